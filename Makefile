@@ -1,0 +1,34 @@
+# The two commands of the README:  make demo  and  make test.
+PYTHON ?= python3.11
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed-$(shell cat pyproject.toml constraints.txt | cksum | cut -d' ' -f1)
+
+.PHONY: setup demo test bench docs-schema clean
+
+$(STAMP): pyproject.toml constraints.txt
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -c constraints.txt -e ".[dev]"
+	rm -f $(VENV)/.installed-*
+	touch $(STAMP)
+
+setup: $(STAMP)
+
+## demo: the paper's architecture closed-loop with the simulated Panda (headless); a recording and a figure
+demo: setup
+	mkdir -p out
+	$(BIN)/dfc run architectures/curiosity/curiosity.yaml --world panda --object cube \
+		--preset architectures/curiosity/presets/baseline.yaml --duration 240s --seed 1 --record out/demo.h5
+	$(BIN)/dfc plot out/demo.h5 --kind learning -o out/demo.png
+	@echo "wrote out/demo.h5 and out/demo.png"
+
+## test: the whole suite (pytest exits non-zero, including 5 when no test runs)
+test: setup
+	$(BIN)/python -m pytest -n 2 tests
+
+bench: setup
+	$(BIN)/python benchmarks/run.py
+
+clean:
+	rm -rf $(VENV) out .pytest_cache .hypothesis

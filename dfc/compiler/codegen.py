@@ -1,0 +1,825 @@
+"""Generate the step function: the plan over preallocated buffers, written out as NumPy source.
+
+One step (docs/semantics.md):
+
+1. outputs f(u) of every field from the state before the update;
+2. every coupling and processing step in topological order, accumulating into input sums;
+3. the explicit Euler update of every field, memory trace, boost ramp, slow boost and Hebbian weight.
+
+The source is readable: each statement carries a comment naming the element or coupling it implements.
+Work on inputs that are exactly zero (Heaviside/ReLU outputs below threshold, empty memory traces,
+closed gates, ports at zero) is skipped with a runtime check, which changes the speed, never the result.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Optional
+
+import numpy as np
+
+from dfc.compiler.convolution import Strided, choose_method, make_convolution
+from dfc.compiler.kernels import centre_value, kernel_terms
+from dfc.compiler.layout import FieldGroup, Layout, build_layout, read_locations
+from dfc.graph.network import Network, Node, Signal
+from dfc.lang.model import Step, kernel_label
+
+_COMPRESS = {"sum": "np.sum", "mean": "np.mean", "max": "np.max", "min": "np.min"}
+
+
+@dataclass
+class NoiseRequest:
+    name: str  # the adder's name in the generated code
+    path: str  # element path (stream key)
+    shape: tuple[int, ...]
+    scale: float  # added to the input sum: q / sqrt(dt / 1 ms)
+
+
+@dataclass
+class ConvChoice:
+    where: str
+    kernels: str
+    shape: tuple[int, ...]
+    border: str
+    method: str
+    estimated_us: float
+
+
+@dataclass
+class Generated:
+    source: str
+    layout: Layout
+    constants: dict[str, Any]
+    noise: list[NoiseRequest]
+    convolutions: list[ConvChoice]
+    reads: dict[tuple[str, str], str]
+    aliases: dict[str, str]
+    initial: dict[str, Any]  # buffer or view name -> initial value (scalar or array without batch axis)
+
+
+def _lit(x: float) -> str:
+    return repr(float(x))
+
+
+def _bcast(nd: int) -> str:
+    """Index turning a (B,) array into (B, 1, ..., 1) with nd trailing axes."""
+    return "" if nd == 0 else "[:, " + ", ".join(["None"] * nd) + "]"
+
+
+class Codegen:
+    def __init__(self, network: Network, batch: int, dtype: np.dtype, convolution: Optional[str] = None):
+        self.net = network
+        self.batch = batch
+        self.dtype = np.dtype(dtype)
+        self.force_method = convolution
+        self.layout = build_layout(network, batch, dtype)
+        self.constants: dict[str, Any] = {}
+        self.noise: list[NoiseRequest] = []
+        self.convolutions: list[ConvChoice] = []
+        self.aliases: dict[str, str] = {}
+        self.initial: dict[str, Any] = {}
+        self.bind_views: list[tuple[str, str]] = []  # derived views built at bind time: (name, expression)
+        self.phase1: list[str] = []
+        self.phase2: list[str] = []
+        self.phase3: list[str] = []
+        self.flags: dict[tuple[str, str], Optional[str]] = {}
+        self.reads = read_locations(self.layout)
+        self.consumers: dict[str, list[tuple[Node, str]]] = {nid: [] for nid in network.nodes}
+        for node in network.nodes.values():
+            for slot, sigs in node.inputs.items():
+                for sig in sigs:
+                    self.consumers[sig.node].append((node, slot))
+        self.fused: dict[str, tuple[str, str]] = {}  # producer id -> (slot buffer, "write"|"add")
+        self.slot_buffer: dict[tuple[str, str], Optional[str]] = {}
+        self.slot_mode: dict[tuple[str, str], str] = {}
+        self._tmp_count = 0
+
+    # ------------------------------------------------------------------------------------------
+    # naming helpers
+    def ident(self, node: Node) -> str:
+        return self.layout.ident(node)
+
+    def out(self, node_id: str, output: str = "output") -> str:
+        node = self.net.nodes[node_id]
+        if node.kind == "field" and output == "output":
+            output = "sigmoid"
+        if node.kind in ("memory_trace", "slow_boost", "iterative_boost") and output == "output":
+            output = "activation"
+        name = self.reads[(node_id, output)]
+        return self.aliases.get(name, name)
+
+    def shape_of(self, sig: Signal) -> tuple[int, ...]:
+        return self.net.nodes[sig.node].output_shape(sig.output)
+
+    def buffer(self, name: str, shape: tuple[int, ...], role: str = "scratch", description: str = "", zeroed: bool = True, boolean: bool = False) -> str:
+        if name not in self.layout.buffers:
+            self.layout.add(name, shape, role, description, zeroed, boolean)
+        return name
+
+    def tmp(self, shape: tuple[int, ...], hint: str = "t") -> str:
+        self._tmp_count += 1
+        return self.buffer(f"tmp{self._tmp_count}_{hint}", shape, "scratch", zeroed=False)
+
+    def const(self, name: str, value: Any) -> str:
+        if isinstance(value, np.ndarray):
+            value = np.ascontiguousarray(value, dtype=self.dtype if value.dtype.kind == "f" else value.dtype)
+        self.constants[name] = value
+        return name
+
+    # ------------------------------------------------------------------------------------------
+    def generate(self) -> Generated:
+        self._plan_slots()
+        self._emit_phase1()
+        self._emit_phase2()
+        self._emit_phase3()
+        source = self._source()
+        return Generated(source, self.layout, self.constants, self.noise, self.convolutions, self.reads, self.aliases, self.initial)
+
+    # ------------------------------------------------------------------------------------------
+    # slots and fusion
+    def _slot_shape(self, node: Node, slot: str) -> tuple[int, ...]:
+        if node.kind == "hebbian":
+            return {"pre": tuple(node.spec.pre_shape), "post": tuple(node.spec.post_shape), "gate": ()}[slot]
+        if node.kind == "boost":
+            return ()
+        if slot == "gate":
+            sigs = node.inputs["gate"]
+            return node.shape if sigs and any(self.shape_of(s) for s in sigs) else ()
+        if node.kind in ("slow_boost", "iterative_boost"):
+            return node.shape
+        return node.shape
+
+    def _plan_slots(self) -> None:
+        for node in self.net.nodes.values():
+            ident = self.ident(node)
+            for slot, sigs in node.inputs.items():
+                key = (node.id, slot)
+                if node.kind == "field":
+                    self.slot_buffer[key] = f"s_{ident}"
+                    self.slot_mode[key] = "group"
+                    continue
+                if not sigs:
+                    self.slot_buffer[key] = None
+                    continue
+                shape = self._slot_shape(node, slot)
+                single = len(sigs) == 1
+                if single and node.in_flow and node.kind not in ("input_port", "output_port", "boost") and slot == "input":
+                    # a processing step with one input reads its producer directly (broadcast at use)
+                    self.slot_buffer[key] = None
+                    continue
+                if single and self.shape_of(sigs[0]) == shape and not self._fusable(sigs[0]):
+                    self.slot_buffer[key] = "alias"
+                    continue
+                name = self.buffer(f"i_{ident}_{slot}", shape, "input", f"input `{slot}` of {node.id}")
+                self.slot_buffer[key] = name
+                self.slot_mode[key] = "write" if single else "add"
+        for node in self.net.nodes.values():
+            if self._fusable_node(node):
+                (consumer, slot), = self.consumers[node.id]
+                buf = self.slot_buffer.get((consumer.id, slot))
+                if buf and buf != "alias" and self._slot_shape(consumer, slot) == node.shape:
+                    mode = self.slot_mode[(consumer.id, slot)]
+                    self.fused[node.id] = (buf, "add" if mode == "group" else mode)
+
+    def _fusable_node(self, node: Node) -> bool:
+        return node.element is None and not node.starts_silent and len(self.consumers[node.id]) == 1
+
+    def _fusable(self, sig: Signal) -> bool:
+        node = self.net.nodes[sig.node]
+        if not self._fusable_node(node):
+            return False
+        (consumer, slot), = self.consumers[node.id]
+        return self._slot_shape(consumer, slot) == node.shape and consumer.kind == "field"
+
+    def slot_value(self, node: Node, slot: str) -> Optional[str]:
+        """The name holding the summed input of a slot (None when nothing is connected)."""
+        key = (node.id, slot)
+        buf = self.slot_buffer.get(key)
+        if buf == "alias":
+            sig = node.inputs[slot][0]
+            return self.out(sig.node, sig.output)
+        return buf
+
+    def input_expr(self, node: Node) -> tuple[str, Optional[str]]:
+        """The input of a processing node (and its zero flag)."""
+        sigs = node.inputs.get("input", [])
+        if len(sigs) == 1 and self.slot_buffer.get((node.id, "input")) is None:
+            sig = sigs[0]
+            expr = self.out(sig.node, sig.output)
+            nd_in = len(self.shape_of(sig))
+            if nd_in == 0 and node.shape and node.kind not in ("projection",) and not (isinstance(node.spec, Step) and node.spec.op == "projection"):
+                expr += _bcast(len(node.shape))
+            return expr, self.flags.get((sig.node, sig.output))
+        buf = self.slot_value(node, "input")
+        flags = [self.flags.get((s.node, s.output)) for s in sigs]
+        return buf or "0.0", (None if any(f is None for f in flags) else " or ".join(f"({f})" for f in flags) or "False")
+
+    # ------------------------------------------------------------------------------------------
+    # phase 1: field outputs
+    def _sigmoid(self, spec: Any, src: str, dst: str, tmp: str, params: Optional[dict[str, str]] = None) -> list[str]:
+        p = params or {}
+        kind = spec.kind
+        if kind == "abs":
+            beta, theta = p.get("beta", _lit(spec.beta)), p.get("threshold", _lit(spec.threshold))
+            first = f"np.multiply({src}, {beta}, out={tmp})" if theta == "0.0" else f"np.subtract({src}, {theta}, out={tmp}); np.multiply({tmp}, {beta}, out={tmp})"
+            return [first, f"np.abs({tmp}, out={dst}); np.add({dst}, 1.0, out={dst}); np.divide({tmp}, {dst}, out={dst}); np.add({dst}, 1.0, out={dst}); np.multiply({dst}, 0.5, out={dst})"]
+        if kind == "exp":  # 1/(1+exp(-x)) = (1 + tanh(x/2)) / 2, which cannot overflow
+            half = p.get("half_beta", _lit(spec.beta / 2))
+            theta = p.get("threshold", _lit(spec.threshold))
+            first = f"np.multiply({src}, {half}, out={dst})" if theta == "0.0" else f"np.subtract({src}, {theta}, out={dst}); np.multiply({dst}, {half}, out={dst})"
+            return [first, f"np.tanh({dst}, out={dst}); np.add({dst}, 1.0, out={dst}); np.multiply({dst}, 0.5, out={dst})"]
+        if kind == "heaviside":
+            return [f"np.greater({src}, {p.get('threshold', _lit(spec.threshold))}, out={dst})"]
+        if kind in ("relu", "semilinear"):
+            theta, beta = p.get("threshold", _lit(spec.threshold)), p.get("beta", _lit(spec.beta))
+            lines = [f"np.maximum({src}, {theta}, out={dst}); np.subtract({dst}, {theta}, out={dst})" if theta != "0.0" else f"np.maximum({src}, 0.0, out={dst})"]
+            if beta != "1.0":
+                lines.append(f"np.multiply({dst}, {beta}, out={dst})")
+            return lines
+        assert kind == "linear"
+        lines = [f"np.multiply({src}, {p.get('factor', _lit(spec.factor))}, out={dst})"]
+        if p.get("offset", _lit(spec.offset)) != "0.0":
+            lines.append(f"np.add({dst}, {p.get('offset', _lit(spec.offset))}, out={dst})")
+        return lines
+
+    def _group_params(self, group: FieldGroup, start: int, stop: int, name: str, values: list[float]) -> str:
+        if len(set(values)) == 1:
+            return _lit(values[0])
+        nd = len(group.shape)
+        arr = np.asarray(values, dtype=float).reshape((1, len(values)) + (1,) * nd)
+        return self.const(f"P_{group.name}_{start}_{name}", arr)
+
+    def _emit_phase1(self) -> None:
+        out = self.phase1
+        for group in self.layout.groups:
+            for kind, start, stop in group.ranges:
+                members = group.members[start:stop]
+                sl = f"[:, {start}:{stop}]" if (start, stop) != (0, group.k) else ""
+                src, dst, tmp = f"U_{group.name}{sl}", f"F_{group.name}{sl}", f"T_{group.name}{sl}"
+                specs = [m.spec.sigmoid for m in members]
+                params = {}
+                for attr in ("beta", "threshold", "factor", "offset"):
+                    if hasattr(specs[0], attr):
+                        params[attr] = self._group_params(group, start, stop, attr, [getattr(s, attr) for s in specs])
+                if kind == "exp":
+                    params["half_beta"] = self._group_params(group, start, stop, "half_beta", [s.beta / 2 for s in specs])
+                names = ", ".join(f"`{m.id}`" for m in members)
+                out.append(f"# {kind} sigmoid of {names}")
+                out.extend(self._sigmoid(specs[0], src, dst, tmp, params))
+                if kind in ("heaviside", "relu", "semilinear") and group.shape:
+                    for m in members:
+                        flag = f"nz_{self.ident(m)}"
+                        out.append(f"{flag} = f_{self.ident(m)}.any()  # `{m.id}` has output above threshold")
+                        self.flags[(m.id, "sigmoid")] = flag
+        for node in self.net.nodes.values():
+            ident = self.ident(node)
+            if node.kind == "memory_trace" and node.shape and self.consumers[node.id]:
+                flag = f"nz_{ident}"
+                out.append(f"{flag} = v_{ident}.any()  # memory trace `{node.id}` is not empty")
+                self.flags[(node.id, "activation")] = flag
+            elif node.kind == "input_port" and node.shape and not node.inputs["input"]:
+                flag = f"nz_{ident}"
+                out.append(f"{flag} = o_{ident}.any()  # port `{node.id}` is not zero")
+                self.flags[(node.id, "output")] = flag
+            elif node.kind == "gauss_input" and node.spec.amplitude == 0.0:
+                self.flags[(node.id, "output")] = "False"
+
+    # ------------------------------------------------------------------------------------------
+    # phase 2: couplings and processing
+    def _guard(self, flag: Optional[str], body: list[str], otherwise: list[str], target: list[str]) -> None:
+        if flag is None:
+            target.extend(body)
+        elif flag == "False":
+            target.extend(otherwise)
+        else:
+            target.append(f"if {flag}:")
+            target.extend("    " + line for line in body)
+            if otherwise:
+                target.append("else:")
+                target.extend("    " + line for line in otherwise)
+
+    def _destination(self, node: Node) -> tuple[str, str]:
+        if node.id in self.fused:
+            return self.fused[node.id]
+        name = self.reads.get((node.id, "output"))
+        assert name is not None, node.id
+        if name not in self.layout.buffers and name not in self.layout.views:
+            self.buffer(name, node.shape, "output", f"output of {node.label}")
+        return name, "write"
+
+    def _write(self, value_expr: str, dst: str, mode: str, shape: tuple[int, ...], writes_out: bool) -> list[str]:
+        """Store a computed value: ``value_expr`` uses ``{out}`` when it can write in place."""
+        if writes_out:
+            if mode == "write":
+                return [value_expr.format(out=dst)]
+            t = self.tmp(shape)
+            return [value_expr.format(out=t) + f"; np.add({dst}, {t}, out={dst})"]
+        if mode == "write":
+            return [f"np.copyto({dst}, {value_expr})"]
+        return [f"np.add({dst}, {value_expr}, out={dst})"]
+
+    def _zero(self, dst: str, mode: str) -> list[str]:
+        return [f"{dst}.fill(0.0)"] if mode == "write" else []
+
+    def _contribute(self, producer: Node, output: str, consumer: Node, slot: str) -> None:
+        """Add a producer's own buffer into a consumer slot (when not fused and not aliased)."""
+        if producer.id in self.fused:
+            return
+        buf = self.slot_buffer.get((consumer.id, slot))
+        if buf in (None, "alias"):
+            return
+        mode = self.slot_mode[(consumer.id, slot)]
+        src = self.out(producer.id, output)
+        nd_src = len(producer.output_shape(output))
+        nd_dst = len(self._slot_shape(consumer, slot))
+        expr = src + (_bcast(nd_dst) if nd_src == 0 and nd_dst else "")
+        flag = self.flags.get((producer.id, output))
+        body = [f"np.copyto({buf}, {expr})" if mode == "write" else f"np.add({buf}, {expr}, out={buf})"]
+        self.phase2.append(f"# {producer.id} -> {consumer.id}{'' if slot in ('input', 'pre') else f'[{slot}]'}")
+        self._guard(flag, body, self._zero(buf, mode if mode == "write" else "add"), self.phase2)
+
+    def _emit_phase2(self) -> None:
+        out = self.phase2
+        # input sums that several couplings add into start at zero
+        for (nid, slot), mode in self.slot_mode.items():
+            if mode == "add":
+                out.append(f"{self.slot_buffer[(nid, slot)]}.fill(0.0)")
+        for group in self.layout.groups:
+            self._emit_group_inputs(group)
+        # outputs of dynamic elements (from phase 1 / the state) flow into their consumers
+        for node in self.net.nodes.values():
+            if node.in_flow:
+                continue
+            for output in node.element.outputs if node.element else ():
+                for consumer, slot in self.consumers[node.id]:
+                    if any(s.node == node.id and s.output == output for s in consumer.inputs[slot]):
+                        self._contribute(node, output, consumer, slot)
+        for nid in self.net.order:
+            node = self.net.nodes[nid]
+            self._emit_flow_node(node)
+            outputs = ("to_pre", "to_post") if node.kind == "hebbian" else ("output",)
+            for output in outputs:
+                for consumer, slot in self.consumers[node.id]:
+                    if any(s.node == node.id and s.output == output for s in consumer.inputs[slot]):
+                        self._contribute(node, output, consumer, slot)
+
+    def _emit_group_inputs(self, group: FieldGroup) -> None:
+        out = self.phase2
+        nd = len(group.shape)
+        g = group.name
+        gis = [m.spec.global_inhibition for m in group.members]
+        if nd == 0:
+            selfs = []
+            for m in group.members:
+                c = sum(centre_value(kernel_terms(k, (), m.spec.border), m.spec.border) for k in m.spec.lateral)
+                selfs.append(c + m.spec.global_inhibition)
+            if any(selfs):
+                coef = self._group_params(group, 0, group.k, "self", selfs) if len(set(selfs)) > 1 else _lit(selfs[0])
+                out.append(f"# nodes {', '.join(m.id for m in group.members)}: self-excitation (kernel centre) + global inhibition")
+                out.append(f"np.multiply(F_{g}, {coef}, out=S_{g})")
+            else:
+                out.append(f"S_{g}.fill(0.0)")
+        else:
+            if any(gis):
+                gsum = self.buffer(f"G_{g}", (group.k,), "scratch", "sum of each field's output", zeroed=False)
+                coef = self._group_params(group, 0, group.k, "global", gis) if len(set(gis)) > 1 else _lit(gis[0])
+                if isinstance(coef, str) and coef.startswith("P_"):
+                    self.constants[coef] = self.constants[coef].reshape(1, group.k)
+                axes = tuple(range(2, 2 + nd))
+                out.append(f"# global inhibition: g * sum of f over all cells, for {', '.join(m.id for m in group.members)}")
+                out.append(f"np.sum(F_{g}, axis={axes}, out={gsum}); np.multiply({gsum}, {coef}, out={gsum}); np.copyto(S_{g}, {gsum}{'[..., ' + ', '.join(['None'] * nd) + ']'})")
+            else:
+                out.append(f"S_{g}.fill(0.0)")
+            for m in group.members:
+                ident = self.ident(m)
+                terms = [t for k in m.spec.lateral for t in kernel_terms(k, m.shape, m.spec.border)]
+                if terms:
+                    label = " + ".join(kernel_label(k) for k in m.spec.lateral)
+                    code = self._convolution(f"lat_{ident}", terms, m.shape, m.spec.border, f"lateral of {m.id}", label)
+                    lines = code.emit(f"f_{ident}", f"s_{ident}", accumulate=True)
+                    self._take(lines)
+                    out.append(f"# `{m.id}`: lateral interaction {label}")
+                    self._guard(self.flags.get((m.id, "sigmoid")), lines.lines, [], out)
+        for m in group.members:
+            q = m.spec.noise.strength
+            if q > 0:
+                ident = self.ident(m)
+                scale = q / math.sqrt(self.net.dt_ms)
+                name = f"noise_{ident}"
+                self.noise.append(NoiseRequest(name, m.id, m.shape, scale))
+                if m.spec.noise.kernel is not None:
+                    xi = self.buffer(f"xi_{ident}", m.shape, "scratch", f"noise of {m.id}")
+                    terms = kernel_terms(m.spec.noise.kernel, m.shape, m.spec.border)
+                    code = self._convolution(f"nk_{ident}", terms, m.shape, m.spec.border, f"noise kernel of {m.id}", kernel_label(m.spec.noise.kernel))
+                    lines = code.emit(xi, f"s_{ident}", accumulate=True)
+                    self._take(lines)
+                    out.append(f"# `{m.id}`: correlated noise, q = {q:g}")
+                    out.append(f"{xi}.fill(0.0); {name}({xi})")
+                    out.extend(lines.lines)
+                else:
+                    out.append(f"{name}(s_{ident})  # `{m.id}`: noise q = {q:g}, q/sqrt(dt) * xi (x dt/tau below)")
+
+    def _convolution(self, name: str, terms: list, shape: tuple[int, ...], border: str, where: str, label: str):
+        from dfc.compiler.convolution import available_methods, estimated_cost_us
+
+        options = available_methods(terms, shape, border)
+        method = self.force_method if self.force_method in options else choose_method(terms, shape, border, self.batch, self.dtype)
+        self.convolutions.append(ConvChoice(where, label, shape, border, method, estimated_cost_us(method, terms, shape, self.batch, self.dtype)))
+        return make_convolution(method, name, terms, shape, border, self.batch, self.dtype)
+
+    def _take(self, emitted: Any) -> None:
+        for name, value in emitted.constants.items():
+            self.constants[name] = value
+        for name, (shape, zeroed) in emitted.scratch.items():
+            if name not in self.layout.buffers:
+                self.layout.buffers[name] = type(next(iter(self.layout.buffers.values())))(tuple(shape), "scratch", "", zeroed)
+
+    def _emit_flow_node(self, node: Node) -> None:
+        out = self.phase2
+        ident = self.ident(node)
+        kind = node.kind
+        if kind == "gauss_input":
+            self._source_constant(node)
+            return
+        if kind == "input_port":
+            self._emit_port(node)
+            return
+        if kind == "output_port":
+            self._emit_port(node)
+            return
+        if kind == "boost":
+            self._emit_boost(node)
+            return
+        if kind == "hebbian":
+            self._emit_hebbian_outputs(node)
+            return
+        if not any(node.inputs.get("input", [])):
+            dst, mode = self._destination(node)
+            out.append(f"# {node.label}: no inputs")
+            out.extend(self._zero(dst, "write"))
+            self.flags[(node.id, "output")] = "False"
+            return
+        spec = node.spec
+        op = spec.op if isinstance(spec, Step) else kind
+        src, flag = self.input_expr(node)
+        dst, mode = self._destination(node)
+        body: list[str] = []
+        if op == "gain":
+            factor = spec.gain if isinstance(spec, Step) else spec.factor
+            body = self._write(f"np.multiply({src}, {_lit(factor)}, out={{out}})", dst, mode, node.shape, True)
+        elif op in ("kernel", "convolution"):
+            kernels = spec.kernels if isinstance(spec, Step) else spec.kernel
+            border = spec.border
+            terms = [t for k in kernels for t in kernel_terms(k, node.shape, border)]
+            label = " + ".join(kernel_label(k) for k in kernels)
+            if not node.shape:
+                c = sum(centre_value(kernel_terms(k, (), border), border) for k in kernels)
+                body = self._write(f"np.multiply({src}, {_lit(c)}, out={{out}})", dst, mode, node.shape, True)
+            else:
+                code = self._convolution(f"cv_{ident}", terms, node.shape, border, node.label, label)
+                emitted = code.emit(src, dst, accumulate=(mode == "add"))
+                self._take(emitted)
+                body = emitted.lines
+        elif op == "projection":
+            proj = spec.projection if isinstance(spec, Step) else spec
+            body = self._projection(node, src, dst, mode, proj.mapping, proj.compression)
+        elif op == "sum" and node.id not in self.fused and "[" not in src:
+            self.aliases[dst] = src  # a sum element is its input sum
+            self.flags[(node.id, "output")] = flag
+            return
+        elif op == "sum":
+            body = self._write(src, dst, mode, node.shape, False)
+        elif op == "product":
+            sigs = node.inputs["input"]
+            factors = [self.out(s.node, s.output) + (_bcast(len(node.shape)) if not self.shape_of(s) and node.shape else "") for s in sigs]
+            t = dst if mode == "write" else self.tmp(node.shape)
+            body = [f"np.copyto({t}, {factors[0]})"] + [f"np.multiply({t}, {f}, out={t})" for f in factors[1:]]
+            if mode == "add":
+                body.append(f"np.add({dst}, {t}, out={dst})")
+            flags = [self.flags.get((s.node, s.output)) for s in sigs]
+            flag = None if all(f is None for f in flags) else " and ".join(f"({f})" for f in flags if f is not None)
+        elif op == "resize":
+            body = self._resize(node, src, dst, mode)
+        else:  # pragma: no cover - every kind is handled above
+            raise AssertionError(op)
+        if node.starts_silent:
+            out.append(f"# {node.label} (silent on the first step)")
+            out.append("if first:")
+            out.extend("    " + line for line in self._zero(dst, "write"))
+            out.append("else:")
+            guarded: list[str] = []
+            self._guard(flag, body, self._zero(dst, mode), guarded)
+            out.extend("    " + line for line in guarded)
+            self.flags[(node.id, "output")] = None
+            return
+        out.append(f"# {node.label}")
+        self._guard(flag, body, self._zero(dst, mode), out)
+        self.flags[(node.id, "output")] = flag
+
+    def _projection(self, node: Node, src: str, dst: str, mode: str, mapping: list, compression: str) -> list[str]:
+        sig = node.inputs["input"][0]
+        in_shape = self.shape_of(sig) if len(node.inputs["input"]) == 1 else node.shape
+        axes = tuple(i + 1 for i, m in enumerate(mapping) if m == "drop")
+        kept = [(i, m) for i, m in enumerate(mapping) if m != "drop"]
+        out_nd = len(node.shape)
+        reduced_shape = tuple(in_shape[i] for i, _ in kept)
+        in_order = [m for _, m in kept]
+        identity = in_order == sorted(in_order) and len(kept) == out_nd
+        fn = _COMPRESS[compression]
+        if identity:
+            if axes:
+                return self._write(f"{fn}({src}, axis={axes}, out={{out}})", dst, mode, node.shape, True)
+            return self._write(src, dst, mode, node.shape, False)
+        if axes:
+            red = self.tmp(reduced_shape, "proj")
+            lines = [f"{fn}({src}, axis={axes}, out={red})"]
+        else:
+            red, lines = src, []
+        order = sorted(range(len(kept)), key=lambda j: kept[j][1])
+        perm = (0,) + tuple(1 + j for j in order)
+        targets = {m for _, m in kept}
+        index = "[:, " + ", ".join(":" if d in targets else "None" for d in range(out_nd)) + "]" if out_nd else ""
+        view = f"{red}.transpose({perm}){index}" if perm != tuple(range(len(perm))) else f"{red}{index}"
+        if axes or red in self.layout.buffers or red in self.layout.views:
+            vname = f"pv_{self.ident(node)}"
+            self.bind_views.append((vname, view))
+            view = vname
+        lines.extend(self._write(view, dst, mode, node.shape, False))
+        return lines
+
+    def _resize(self, node: Node, src: str, dst: str, mode: str) -> list[str]:
+        sig = node.inputs["input"][0]
+        in_shape = self.shape_of(sig)
+        mats = [self.const(f"rz_{self.ident(node)}_{a}", _resize_matrix(in_shape[a], node.shape[a], node.spec.method)) for a in range(len(node.shape))]
+        if len(node.shape) == 1:
+            return self._write(f"np.matmul({src}, {mats[0]}.T, out={{out}})", dst, mode, node.shape, True)
+        mid = self.tmp((node.shape[0], in_shape[1]), "rz")
+        return [f"np.matmul({mats[0]}, {src}, out={mid})"] + self._write(f"np.matmul({mid}, {mats[1]}.T, out={{out}})", dst, mode, node.shape, True)
+
+    def _source_constant(self, node: Node) -> None:
+        name = self.reads[(node.id, "output")]
+        self.buffer(name, node.shape, "constant", f"gauss input {node.id}")
+        self.initial[name] = gauss_input_value(node.spec)
+
+    def _emit_port(self, node: Node) -> None:
+        name = self.reads[(node.id, "output")]
+        sigs = node.inputs["input"]
+        if node.kind == "input_port" and node.element is not None and not node.element.module:
+            self.buffer(name, node.shape, "port", f"input port {node.id}: {node.spec.description}")
+            self.initial[name] = float(node.spec.default)
+            return
+        if not sigs:
+            self.buffer(name, node.shape, "output", f"port {node.id}")
+            self.initial[name] = float(getattr(node.spec, "default", 0.0))
+            self.flags[(node.id, "output")] = None if getattr(node.spec, "default", 0.0) else "False"
+            return
+        buf = self.slot_buffer.get((node.id, "input"))
+        if buf == "alias":
+            self.aliases[name] = self.out(sigs[0].node, sigs[0].output)
+            self.flags[(node.id, "output")] = self.flags.get((sigs[0].node, sigs[0].output))
+        else:
+            self.aliases[name] = buf
+            self.flags[(node.id, "output")] = None
+
+    def _emit_boost(self, node: Node) -> None:
+        name = self.reads[(node.id, "output")]
+        self.buffer(name, node.shape, "output", f"boost {node.id}")
+        spec = node.spec
+        switch = self.slot_value(node, "switch")
+        if switch is None:
+            self.initial[name] = spec.amplitude if spec.active else 0.0
+            self.flags[(node.id, "output")] = None if (spec.active and spec.amplitude) else "False"
+            return
+        on = self.buffer(f"on_{self.ident(node)}", (), "scratch")
+        nd = len(node.shape)
+        self.phase2.append(f"# boost `{node.id}`: {spec.amplitude:g} while its switch is above {spec.switch_threshold:g}")
+        self.phase2.append(f"np.greater({switch}, {_lit(spec.switch_threshold)}, out={on}); np.multiply({on}{_bcast(nd)}, {_lit(spec.amplitude)}, out={name})")
+
+    def _emit_hebbian_outputs(self, node: Node) -> None:
+        ident = self.ident(node)
+        pre, post = tuple(node.spec.pre_shape), tuple(node.spec.post_shape)
+        n, p = int(np.prod(pre)) if pre else 1, int(np.prod(post)) if post else 1
+        W = self.buffer(f"W_{ident}", pre + post, "state", f"Hebbian weights {node.id}")
+        to_pre = self.buffer(f"o_{ident}_to_pre", pre, "output")
+        to_post = self.buffer(f"o_{ident}_to_post", post, "output")
+        B = self.batch
+        self.bind_views += [
+            (f"Wf_{ident}", f"{W}.reshape({B}, {n}, {p})"),
+            (f"tp_{ident}", f"{to_pre}.reshape({B}, {n}, 1)"),
+            (f"tq_{ident}", f"{to_post}.reshape({B}, 1, {p})"),
+        ]
+        post_in, pre_in = self.slot_value(node, "post"), self.slot_value(node, "pre")
+        out = self.phase2
+        out.append(f"# Hebbian `{node.id}`: to_pre = W . post, to_post = pre . W")
+        if post_in:
+            self.bind_views.append((f"hp_{ident}", f"{post_in}.reshape({B}, {p}, 1)"))
+            out.append(f"np.matmul(Wf_{ident}, hp_{ident}, out=tp_{ident})")
+        if pre_in:
+            self.bind_views.append((f"hq_{ident}", f"{pre_in}.reshape({B}, 1, {n})"))
+            out.append(f"np.matmul(hq_{ident}, Wf_{ident}, out=tq_{ident})")
+
+    # ------------------------------------------------------------------------------------------
+    # phase 3: Euler updates
+    def _emit_phase3(self) -> None:
+        out = self.phase3
+        dt = self.net.dt_ms
+        for group in self.layout.groups:
+            g = group.name
+            h = self._group_params(group, 0, group.k, "h", [m.spec.resting_level for m in group.members])
+            c = self._group_params(group, 0, group.k, "dt_tau", [dt / m.spec.tau for m in group.members])
+            out.append(f"# fields {', '.join(m.id for m in group.members)}: u += dt/tau * (-u + h + input)")
+            out.append(f"np.subtract(S_{g}, U_{g}, out=D_{g}); np.add(D_{g}, {h}, out=D_{g}); np.multiply(D_{g}, {c}, out=D_{g}); np.add(U_{g}, D_{g}, out=U_{g})")
+        for node in self.net.nodes.values():
+            if node.kind == "memory_trace":
+                self._emit_trace(node)
+            elif node.kind == "slow_boost":
+                self._emit_slow_boost(node)
+            elif node.kind == "iterative_boost":
+                self._emit_iterative_boost(node)
+            elif node.kind == "hebbian":
+                self._emit_hebbian_update(node)
+
+    def _state(self, node: Node, shape: tuple[int, ...]) -> str:
+        ident = self.ident(node)
+        name = self.buffer(f"v_{ident}", shape, "state", f"state of {node.id}")
+        return name
+
+    def _emit_trace(self, node: Node) -> None:
+        spec = node.spec
+        ident = self.ident(node)
+        v = self._state(node, node.shape)
+        s = self.slot_value(node, "input")
+        if s is None:
+            s = self.buffer(f"zero_{ident}", node.shape, "scratch", "unconnected input")
+        nd = len(node.shape)
+        sg = self.buffer(f"sg_{ident}", node.shape, "scratch", zeroed=False)
+        d = self.buffer(f"d_{ident}", node.shape, "scratch", zeroed=False)
+        t = self.buffer(f"t_{ident}", node.shape, "scratch", zeroed=False)
+        dt = self.net.dt_ms
+        target = sg if spec.build_target == "sigmoid" else s
+        body = self._sigmoid(spec.sigmoid, s, sg, t)
+        body += [
+            f"np.subtract({target}, {v}, out={d}); np.multiply({d}, {sg}, out={d}); np.multiply({d}, {_lit(dt / spec.tau_build)}, out={d})",
+            f"np.subtract(1.0, {sg}, out={t}); np.multiply({t}, {v}, out={t}); np.multiply({t}, {_lit(dt / spec.tau_decay)}, out={t}); np.subtract({d}, {t}, out={d})",
+        ]
+        gate = self.slot_value(node, "gate")
+        guard = None
+        if gate is not None:
+            gate_nd = len(self._slot_shape(node, "gate"))
+            g = gate + (_bcast(nd) if gate_nd == 0 and nd else "")
+            if spec.gate_threshold is not None:
+                open_ = self.buffer(f"go_{ident}", self._slot_shape(node, "gate"), "scratch", zeroed=False, boolean=True)
+                eff = self.buffer(f"ge_{ident}", self._slot_shape(node, "gate"), "scratch", zeroed=False)
+                self.phase3.append(f"np.greater({gate}, {_lit(spec.gate_threshold)}, out={open_}); np.multiply({gate}, {open_}, out={eff})")
+                g = eff + (_bcast(nd) if gate_nd == 0 and nd else "")
+                guard = f"{open_}.any()"
+            else:
+                guard = f"{gate}.any()"
+            body.append(f"np.multiply({d}, {g}, out={d})")
+        body.append(f"np.add({v}, {d}, out={v})")
+        label = f"memory trace `{node.id}`: dv = a [(s - v) f(s) / tau_build - v (1 - f(s)) / tau_decay] dt"
+        self.phase3.append(f"# {label}")
+        self._guard(guard, body, [], self.phase3)
+
+    def _emit_slow_boost(self, node: Node) -> None:
+        spec = node.spec
+        ident = self.ident(node)
+        v = self._state(node, node.shape)
+        a = self.slot_value(node, "active") or "0.0"
+        th = self.slot_value(node, "threshold") or "0.0"
+        d = self.buffer(f"d_{ident}", node.shape, "scratch", zeroed=False)
+        t = self.buffer(f"t_{ident}", node.shape, "scratch", zeroed=False)
+        dt = self.net.dt_ms
+        self.phase3.append(f"# slow boost `{node.id}`: dv = a [(a - v) a / tau_build] + thr [-v (1 - a) / tau_decay] dt")
+        self.phase3.append(f"np.subtract({a}, {v}, out={d}); np.multiply({d}, {a}, out={d}); np.multiply({d}, {a}, out={d}); np.multiply({d}, {_lit(dt / spec.tau_build)}, out={d})")
+        self.phase3.append(f"np.subtract(1.0, {a}, out={t}); np.multiply({t}, {v}, out={t}); np.multiply({t}, {th}, out={t}); np.multiply({t}, {_lit(dt / spec.tau_decay)}, out={t})")
+        self.phase3.append(f"np.subtract({d}, {t}, out={d}); np.add({v}, {d}, out={v})")
+
+    def _emit_iterative_boost(self, node: Node) -> None:
+        spec = node.spec
+        ident = self.ident(node)
+        v = self._state(node, node.shape)
+        ready = self.slot_value(node, "ready")
+        stop = self.slot_value(node, "stop")
+        on = self.buffer(f"rd_{ident}", node.shape, "scratch", zeroed=False)
+        hold = self.buffer(f"hd_{ident}", node.shape, "scratch", zeroed=False, boolean=True)
+        t = self.buffer(f"t_{ident}", node.shape, "scratch", zeroed=False)
+        inc = spec.rate * self.net.dt_ms
+        self.phase3.append(f"# boost ramp `{node.id}`: 0 unless ready; += {inc:g} per step up to {spec.limit:g}; held while stopped")
+        if ready is None:
+            self.phase3.append(f"{v}.fill(0.0)")
+            return
+        self.phase3.append(f"np.greater({ready}, {_lit(spec.ready_threshold)}, out={on})")
+        self.phase3.append(f"np.add({v}, {_lit(inc)}, out={t}); np.minimum({t}, {_lit(spec.limit)}, out={t})")
+        if stop is not None:
+            self.phase3.append(f"np.greater({stop}, {_lit(spec.stop_threshold)}, out={hold}); np.copyto({t}, {v}, where={hold})")
+        self.phase3.append(f"np.multiply({t}, {on}, out={v})")
+
+    def _emit_hebbian_update(self, node: Node) -> None:
+        ident = self.ident(node)
+        pre, post = tuple(node.spec.pre_shape), tuple(node.spec.post_shape)
+        n, p = int(np.prod(pre)) if pre else 1, int(np.prod(post)) if post else 1
+        pre_in, post_in, gate = self.slot_value(node, "pre"), self.slot_value(node, "post"), self.slot_value(node, "gate")
+        if pre_in is None:
+            return
+        B = self.batch
+        hc = self.buffer(f"hc_{ident}", (n,), "scratch", zeroed=False)
+        tw = self.buffer(f"TW_{ident}", (n, p), "scratch", zeroed=False)
+        self.bind_views.append((f"hpre_{ident}", f"{pre_in}.reshape({B}, {n})"))
+        post_row = f"hpost_{ident}"
+        if post_in is not None:
+            self.bind_views.append((post_row, f"{post_in}.reshape({B}, 1, {p})"))
+        factor = -node.spec.learning_rate * self.net.dt_ms
+        out = self.phase3
+        out.append(f"# Hebbian `{node.id}`: dW = -eta r pre (W - post) dt")
+        gate_expr = f"np.multiply(hpre_{ident}, {gate}[:, None], out={hc})" if gate else f"np.copyto({hc}, hpre_{ident})"
+        out.append(gate_expr)
+        body = [f"np.multiply({hc}, {_lit(factor)}, out={hc})"]
+        if post_in is not None:
+            body.append(f"np.subtract(Wf_{ident}, {post_row}, out={tw})")
+        else:
+            body.append(f"np.copyto({tw}, Wf_{ident})")
+        body.append(f"np.multiply({tw}, {hc}[:, :, None], out={tw}); np.add(Wf_{ident}, {tw}, out=Wf_{ident})")
+        self._guard(f"{hc}.any()", body, [], out)
+
+    # ------------------------------------------------------------------------------------------
+    def _source(self) -> str:
+        arch = self.net.architecture
+        names = sorted(set(self.layout.buffers) | set(self.layout.views) | set(self.constants) | {r.name for r in self.noise} | set(self.aliases))
+        header = [
+            f'"""Step function of `{arch.name}`, generated by dfc from {arch.file}.',
+            "",
+            f"dt = {arch.dt_ms:g} ms, dtype = {self.dtype.name}, batch = {self.batch}. Do not edit: regenerate with `dfc compile`.",
+            "Every array has a leading batch axis. `bind(ns)` takes the buffers from `dfc.compile(...)` and",
+            "returns `step(first)`; `first` is True on the first step after a reset.",
+            '"""',
+            "",
+            "import numpy as np",
+            "import scipy.fft",
+            "",
+            "",
+            "def bind(ns):",
+        ]
+        body = [f"    {name} = ns[{name!r}]" for name in names]
+        body += [f"    {name} = {expr}" for name, expr in self.bind_views]
+        body.append("")
+        body.append("    def step(first):")
+        sections = [
+            ("1. outputs of the fields, from the state before this step", self.phase1),
+            ("2. couplings and processing steps, in topological order", self.phase2),
+            ("3. Euler update of every dynamic element", self.phase3),
+        ]
+        for title, lines in sections:
+            body.append(f"        # ---- {title}")
+            body.extend(f"        {line}" if line else "" for line in lines)
+            if not lines:
+                body.append("        pass")
+        body.append("")
+        body.append("    return step")
+        return "\n".join(header + body) + "\n"
+
+
+def gauss_input_value(spec: Any) -> np.ndarray:
+    """out = A prod_d exp(-(x_d - c_d)^2 / (2 sigma_d^2)), cyclic distances wrap (Cedar GaussInput)."""
+    shape = tuple(spec.shape)
+    nd = len(shape)
+    centers = spec.center * nd if len(spec.center) == 1 else spec.center
+    sigmas = spec.sigma * nd if len(spec.sigma) == 1 else spec.sigma
+    cyclic = spec.cyclic * nd if len(spec.cyclic) == 1 else spec.cyclic
+    value = np.array(spec.amplitude, dtype=float)
+    for a in range(nd):
+        x = np.arange(shape[a], dtype=float)
+        dist = x - centers[a]
+        if cyclic[a]:
+            dist = np.abs(dist)
+            dist = np.minimum(dist, shape[a] - dist)
+        g = np.exp(-(dist**2) / (2.0 * sigmas[a] ** 2))
+        if spec.normalize:
+            g = g / g.sum()
+        value = np.multiply.outer(value, g)
+    return value
+
+
+def _resize_matrix(n_in: int, n_out: int, method: str) -> np.ndarray:
+    """Rows map output cells to input cells, cell centres aligned: x = (i + 0.5) n_in / n_out - 0.5."""
+    m = np.zeros((n_out, n_in))
+    for i in range(n_out):
+        x = (i + 0.5) * n_in / n_out - 0.5
+        if method == "nearest":
+            m[i, min(max(int(math.floor(x + 0.5)), 0), n_in - 1)] = 1.0
+            continue
+        x = min(max(x, 0.0), n_in - 1.0)
+        lo = int(math.floor(x))
+        hi = min(lo + 1, n_in - 1)
+        w = x - lo
+        m[i, lo] += 1.0 - w
+        m[i, hi] += w
+    return m
+
+
+def generate(network: Network, batch: int = 1, dtype: Any = np.float64, convolution: Optional[str] = None) -> Generated:
+    return Codegen(network, batch, np.dtype(dtype), convolution).generate()
+
+
+__all__ = ["Generated", "NoiseRequest", "ConvChoice", "generate", "gauss_input_value", "Strided"]

@@ -1,0 +1,176 @@
+"""A compiled architecture: the generated step function bound to its preallocated buffers.
+
+    compiled = dfc.compile(architecture, dtype="float32", batch=4)
+    compiled.reset(seeds=[1, 2, 3, 4]); compiled.step(); compiled.read("u")  # (4, 100)
+
+``CompiledArchitecture`` and ``dfc.reference.ReferenceInterpreter`` share this interface (``Stepper``),
+so the simulator, the tests and the benchmarks drive either one.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any, Mapping, Optional, Sequence
+
+import numpy as np
+
+from dfc.compiler.codegen import ConvChoice, Generated, generate
+from dfc.compiler.convolution import Strided
+from dfc.graph.network import Network
+from dfc.runtime.noise import NoiseSource
+
+
+def seeds_for(seed: Optional[int], batch: int, seeds: Optional[Sequence[int]] = None) -> list[int]:
+    """Instance b of a batch run with run seed s uses seed s + b, unless seeds are given one by one."""
+    if seeds is not None:
+        if len(seeds) != batch:
+            raise ValueError(f"{len(seeds)} seeds given for a batch of {batch}")
+        return [int(s) for s in seeds]
+    base = 0 if seed is None else int(seed)
+    return [base + b for b in range(batch)]
+
+
+def initial_value(node: Any) -> Any:
+    """The value a dynamic element starts from (scalar or array without the batch axis)."""
+    element = node.element
+    if element is not None and element.initial_array is not None:
+        return element.initial_array
+    spec = node.spec
+    if node.kind == "field":
+        return spec.resting_level if spec.initial is None else spec.initial
+    return 0.0 if getattr(spec, "initial", None) is None else spec.initial
+
+
+class CompiledArchitecture:
+    """The generated step function of a network, with its buffers."""
+
+    def __init__(self, network: Network, generated: Generated, batch: int, dtype: np.dtype, noise: str, seeds: Sequence[int], compile_seconds: float):
+        self.network = network
+        self.generated = generated
+        self.batch = batch
+        self.dtype = np.dtype(dtype)
+        self.noise_method = noise
+        self.compile_seconds = compile_seconds
+        self.source = generated.source
+        self.step_index = 0
+        self.ns: dict[str, Any] = {}
+        for name, buf in generated.layout.buffers.items():
+            dtype_ = np.bool_ if buf.boolean else self.dtype
+            self.ns[name] = np.zeros(buf.shape, dtype_) if buf.zeroed else np.empty(buf.shape, dtype_)
+        for name, (base, index) in generated.layout.views.items():
+            self.ns[name] = eval(f"ns[{base!r}]{index}", {"ns": self.ns})  # noqa: S307 - index built by dfc
+        for name, value in generated.constants.items():
+            if not isinstance(value, Strided):
+                self.ns[name] = value.astype(self.dtype) if isinstance(value, np.ndarray) and value.dtype.kind == "f" else value
+        for name in generated.aliases:
+            self.ns[name] = self._resolve_alias(name)
+        for name, value in generated.constants.items():
+            if isinstance(value, Strided):
+                self.ns[name] = value.build(self.ns)
+        self.noise = NoiseSource(seeds, self.dtype, noise)
+        for request in generated.noise:
+            self.ns[request.name] = self.noise.adder(request.path, request.shape, request.scale)
+        module: dict[str, Any] = {"__name__": f"dfc_generated_{network.architecture.name}"}
+        exec(compile(generated.source, f"<dfc step of {network.architecture.name}>", "exec"), module)  # noqa: S102
+        self._step = module["bind"](self.ns)
+        self._ports = {n.id: n for n in network.nodes.values() if n.kind == "input_port" and n.element is not None and not n.element.module}
+        self.reset(seeds)
+
+    def _resolve_alias(self, name: str) -> np.ndarray:
+        seen = set()
+        while name in self.generated.aliases and name not in seen:
+            seen.add(name)
+            name = self.generated.aliases[name]
+        return self.ns[name]
+
+    # ------------------------------------------------------------------------------------------
+    @property
+    def convolutions(self) -> list[ConvChoice]:
+        return self.generated.convolutions
+
+    def state_names(self) -> list[str]:
+        return [n for n, b in self.generated.layout.buffers.items() if b.role in ("state", "port")]
+
+    def reset(self, seeds: Optional[Sequence[int]] = None) -> None:
+        """Back to the initial state; with ``seeds``, the noise restarts from those seeds."""
+        for name, buf in self.generated.layout.buffers.items():
+            if buf.role != "constant":
+                self.ns[name][...] = 0
+        for node in self.network.nodes.values():
+            if node.kind in ("field", "memory_trace", "slow_boost", "iterative_boost"):
+                self.read(node.id, "activation")[...] = initial_value(node)
+        for name, value in self.generated.initial.items():
+            self.ns[name][...] = value
+        if seeds is not None:
+            self.noise.reseed(list(seeds))
+        else:
+            self.noise.reseed(self.noise.seeds)
+        self.step_index = 0
+
+    def step(self) -> None:
+        self._step(self.step_index == 0)
+        self.step_index += 1
+
+    def run(self, steps: int) -> None:
+        fn = self._step
+        if self.step_index == 0 and steps:
+            fn(True)
+            self.step_index += 1
+            steps -= 1
+        for _ in range(steps):
+            fn(False)
+        self.step_index += steps
+
+    # ------------------------------------------------------------------------------------------
+    def location(self, element: str, output: Optional[str] = None) -> str:
+        node = self.network.nodes.get(element)
+        if node is None:
+            raise KeyError(f"no element `{element}`")
+        if output is None:
+            output = {"field": "sigmoid", "hebbian": "to_pre"}.get(node.kind, "activation" if node.dynamic else "output")
+        key = (element, output)
+        if key not in self.generated.reads:
+            options = sorted(o for (e, o) in self.generated.reads if e == element)
+            raise KeyError(f"`{element}` has no output `{output}`; it has {', '.join(options)}")
+        name = self.generated.reads[key]
+        if name not in self.ns:
+            raise KeyError(f"`{element}`.{output} is not computed by this architecture (nothing reads it)")
+        return name
+
+    def read(self, element: str, output: Optional[str] = None) -> np.ndarray:
+        """The live (B, *shape) array of an element's output (a view: copy it to keep it)."""
+        return self.ns[self.location(element, output)]
+
+    def set_input(self, port: str, value: Any) -> None:
+        if port not in self._ports:
+            raise KeyError(f"`{port}` is not a top-level input port; ports: {', '.join(sorted(self._ports)) or 'none'}")
+        target = self.read(port, "output")
+        np.copyto(target, np.broadcast_to(np.asarray(value, dtype=self.dtype), target.shape) if np.ndim(value) < target.ndim else value)
+
+    @property
+    def input_ports(self) -> Mapping[str, Any]:
+        return self._ports
+
+    def state_dict(self) -> dict[str, Any]:
+        """Everything a resumed run needs to continue bit-identically."""
+        state = {name: self.ns[name].copy() for name in self.state_names()}
+        return {"buffers": state, "noise": self.noise.state(), "step_index": self.step_index, "seeds": list(self.noise.seeds)}
+
+    def load_state_dict(self, state: Mapping[str, Any]) -> None:
+        for name, value in state["buffers"].items():
+            if name not in self.ns:
+                raise KeyError(f"the checkpoint has a buffer `{name}` this architecture does not have")
+            np.copyto(self.ns[name], value)
+        self.noise.reseed(state["seeds"])
+        self.noise.set_state(state["noise"])
+        self.step_index = int(state["step_index"])
+
+
+def compile_network(network: Network, dtype: Any = None, batch: int = 1, seed: Optional[int] = None, seeds: Optional[Sequence[int]] = None, noise: str = "numpy", convolution: Optional[str] = None) -> CompiledArchitecture:
+    start = time.perf_counter()
+    dtype_ = np.dtype(dtype or network.architecture.dtype)
+    generated = generate(network, batch=batch, dtype=dtype_, convolution=convolution)
+    run_seeds = seeds_for(network.architecture.seed if seed is None else seed, batch, seeds)
+    compiled = CompiledArchitecture(network, generated, batch, dtype_, noise, run_seeds, 0.0)
+    compiled.compile_seconds = time.perf_counter() - start
+    return compiled

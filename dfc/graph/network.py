@@ -1,0 +1,328 @@
+"""The resolved graph: every element and every coupling step as a node with a known output shape.
+
+    build_network(architecture) -> Network
+
+Coupling pipelines are desugared into processing nodes (``stim -> u#1`` for the first step of that
+coupling), so the compiler sees one uniform graph of sources, processing steps and dynamic elements.
+Shapes are inferred in topological order over the processing nodes and checked at every input slot:
+an input must have the slot's shape, or be 0-D (it then broadcasts to every cell, as in Cedar).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Optional
+
+import networkx as nx
+
+from dfc.graph.checks import check_dead_ends, check_stability
+from dfc.lang.diagnostics import DiagnosticError, Diagnostics, Location
+from dfc.lang.model import Architecture, Element, Step
+from dfc.lang.schema import DYNAMIC_KINDS
+
+Shape = tuple[int, ...]
+
+
+@dataclass(frozen=True)
+class Signal:
+    """An input to a node: one output of an upstream node."""
+
+    node: str
+    output: str
+    location: Location
+
+
+@dataclass
+class Node:
+    id: str
+    kind: str  # an element kind, or a step op ("gain", "kernel", "projection") of a coupling
+    spec: Any  # the element's spec, or the Step
+    location: Location
+    inputs: dict[str, list[Signal]] = field(default_factory=dict)
+    shape: Shape = ()
+    element: Optional[Element] = None
+    starts_silent: bool = False
+    label: str = ""  # human-readable: the element path, or the coupling and its step
+
+    @property
+    def dynamic(self) -> bool:
+        return self.kind in DYNAMIC_KINDS
+
+    @property
+    def in_flow(self) -> bool:
+        """Evaluated in phase 2 (topological order): processing steps, sources, ports, and the Hebbian
+        element, whose outputs W.post / pre.W read its current inputs."""
+        return not self.dynamic or self.kind == "hebbian"
+
+    def output_shape(self, output: str) -> Shape:
+        if self.kind == "hebbian":
+            pre, post = tuple(self.spec.pre_shape), tuple(self.spec.post_shape)
+            return {"to_pre": pre, "to_post": post, "weights": pre + post}[output]
+        return self.shape
+
+
+@dataclass
+class Network:
+    architecture: Architecture
+    nodes: dict[str, Node]
+    order: list[str]  # processing nodes (and sources, ports) in evaluation order
+    graph: nx.DiGraph
+
+    @property
+    def dt_ms(self) -> float:
+        return self.architecture.dt_ms
+
+    def dynamic_nodes(self) -> list[Node]:
+        return [n for n in self.nodes.values() if n.dynamic]
+
+    def of_kind(self, *kinds: str) -> list[Node]:
+        return [n for n in self.nodes.values() if n.kind in kinds]
+
+    def consumers(self, node: str) -> list[tuple[str, str]]:
+        """(node, slot) pairs that read ``node``."""
+        return [(n.id, slot) for n in self.nodes.values() for slot, sigs in n.inputs.items() for s in sigs if s.node == node]
+
+
+def _is_gate(node: Node, upstream: str) -> bool:
+    return any(sig.node == upstream for sig in node.inputs.get("gate", []))
+
+
+def _declared_shape(element: Element) -> Optional[Shape]:
+    shape = getattr(element.spec, "shape", None)
+    return tuple(shape) if shape is not None else None
+
+
+def _slot_shape(node: Node, slot: str) -> Optional[Shape]:
+    """The shape a slot expects; None for processing inputs (inferred)."""
+    kind, spec = node.kind, node.spec
+    if kind == "hebbian":
+        return {"pre": tuple(spec.pre_shape), "post": tuple(spec.post_shape), "gate": ()}[slot]
+    if kind == "boost":
+        return ()
+    if kind in ("field", "memory_trace", "slow_boost", "iterative_boost", "input_port", "output_port"):
+        if slot == "gate":
+            return None  # 0-D or the trace's shape
+        return node.shape
+    return None
+
+
+def build_network(architecture: Architecture, diagnostics: Optional[Diagnostics] = None) -> Network:
+    """Desugar, infer shapes, order and check. Raises ``DiagnosticError`` with every error found."""
+    diag = diagnostics if diagnostics is not None else Diagnostics()
+    nodes: dict[str, Node] = {}
+    for path, element in architecture.elements.items():
+        nodes[path] = Node(
+            id=path,
+            kind=element.kind,
+            spec=element.spec,
+            location=element.location,
+            inputs={slot: [] for slot in element.slots},
+            shape=_declared_shape(element) or (),
+            element=element,
+            starts_silent=getattr(element.spec, "starts_silent", False),
+            label=path,
+        )
+    for conn in architecture.connections:
+        upstream = Signal(conn.source, conn.output, conn.location)
+        for i, step in enumerate(conn.steps, start=1):
+            sid = f"{conn.label}#{i}" if len(conn.steps) > 1 else f"{conn.label}#"
+            while sid in nodes:
+                sid += "'"
+            nodes[sid] = Node(sid, step.op, step, conn.location, {"input": [upstream]}, label=f"{conn.label} ({step.label()})", starts_silent=conn.starts_silent and i == 1)
+            upstream = Signal(sid, "output", conn.location)
+        nodes[conn.target].inputs[conn.slot].append(upstream)
+
+    graph = nx.DiGraph()
+    graph.add_nodes_from(nodes)
+    for node in nodes.values():
+        for sigs in node.inputs.values():
+            for sig in sigs:
+                graph.add_edge(sig.node, node.id)
+
+    # Dynamic elements break the flow within a step: their outputs come from the state.
+    flow = graph.copy()
+    flow.remove_edges_from([(u, v) for u, v in graph.edges if not nodes[v].in_flow or (nodes[v].kind == "hebbian" and _is_gate(nodes[v], u))])
+    while not nx.is_directed_acyclic_graph(flow):
+        cycle = nx.find_cycle(flow)
+        names = " -> ".join([u for u, _ in cycle] + [cycle[0][0]])
+        diag.error(
+            f"algebraic loop: {names} has no field, memory trace or other dynamic element in it",
+            nodes[cycle[0][1]].location,
+            hint="every loop must pass through an element with dynamics; otherwise its value is undefined within a step",
+            code="algebraic-loop",
+        )
+        flow.remove_edge(*cycle[0][:2])
+    order = [n for n in nx.topological_sort(flow) if nodes[n].in_flow]
+
+    _infer_shapes(nodes, order, diag)
+    for node in nodes.values():
+        if node.dynamic or node.kind in ("input_port", "output_port", "boost"):
+            _check_slots(node, nodes, diag)
+    check_stability(architecture, diag)
+    check_dead_ends(nodes, diag)
+    diag.raise_if_errors()
+    return Network(architecture, nodes, order, graph)
+
+
+def _shape_text(shape: Shape) -> str:
+    return "a 0-D node" if not shape else f"shape {list(shape)}"
+
+
+def _signal_shape(sig: Signal, nodes: dict[str, Node]) -> Shape:
+    return nodes[sig.node].output_shape(sig.output)
+
+
+def _common_shape(node: Node, nodes: dict[str, Node], diag: Diagnostics) -> Optional[Shape]:
+    shapes = [(sig, _signal_shape(sig, nodes)) for sigs in node.inputs.values() for sig in sigs]
+    full = [s for _, s in shapes if s]
+    if not shapes:
+        return ()
+    ref = full[0] if full else ()
+    for sig, shape in shapes:
+        if shape and shape != ref:
+            diag.error(
+                f"`{node.label}` combines inputs of {_shape_text(ref)} and {_shape_text(shape)} (from `{sig.node}`)",
+                sig.location,
+                hint="pointwise steps need equal shapes (or 0-D inputs, which broadcast); add a projection",
+                code="shape",
+            )
+            return None
+    return ref
+
+
+def _infer_shapes(nodes: dict[str, Node], order: list[str], diag: Diagnostics) -> None:
+    for nid in order:
+        node = nodes[nid]
+        if node.kind in ("gauss_input", "boost", "input_port", "output_port", "hebbian"):
+            continue
+        if node.kind == "resize":
+            continue  # declared
+        if not any(node.inputs.values()):
+            if node.element is not None:
+                diag.warning(f"`{node.id}` has no inputs; its output is 0", node.location, code="unconnected")
+            declared = getattr(node.spec, "shape", None) if node.element is not None else None
+            node.shape = tuple(declared) if declared is not None else ()
+            continue
+        incoming = _common_shape(node, nodes, diag)
+        if incoming is None:
+            node.shape = ()
+            continue
+        if isinstance(node.spec, Step):
+            step = node.spec
+            node.shape = _projection_shape(node, incoming, step.projection.mapping, step.projection.shape, nodes, diag) if step.op == "projection" else incoming
+        elif node.kind == "projection":
+            node.shape = _projection_shape(node, incoming, node.spec.mapping, node.spec.shape, nodes, diag)
+        else:
+            node.shape = incoming
+        declared = getattr(node.spec, "shape", None) if not isinstance(node.spec, Step) else None
+        if declared is not None and node.kind != "projection" and tuple(declared) != node.shape:
+            diag.error(
+                f"`{node.label}` is declared with shape {list(declared)} but its input gives {_shape_text(node.shape)}",
+                node.location,
+                code="shape",
+            )
+
+
+def _target_shape_of(node: Node, nodes: dict[str, Node]) -> Optional[Shape]:
+    """For the last step of a coupling: the shape its target slot expects."""
+    for other in nodes.values():
+        for slot, sigs in other.inputs.items():
+            if any(s.node == node.id for s in sigs):
+                return _slot_shape(other, slot)
+    return None
+
+
+def _projection_shape(node: Node, incoming: Shape, mapping: list, declared: Optional[list], nodes: dict[str, Node], diag: Diagnostics) -> Shape:
+    if len(mapping) != len(incoming):
+        diag.error(
+            f"`{node.label}`: the projection mapping has {len(mapping)} entries but its input has {len(incoming)} dimension(s)",
+            node.location,
+            hint=f"give one entry per input dimension (an output dimension index or `drop`), e.g. mapping: {['drop'] * len(incoming)}",
+            code="projection",
+        )
+        return ()
+    kept = [(i, m) for i, m in enumerate(mapping) if m != "drop"]
+    targets = [m for _, m in kept]
+    if len(set(targets)) != len(targets):
+        diag.error(f"`{node.label}`: two input dimensions map to the same output dimension", node.location, code="projection")
+        return ()
+    wanted = tuple(declared) if declared is not None else (_target_shape_of(node, nodes) if isinstance(node.spec, Step) else None)
+    ndim = len(wanted) if wanted is not None else (max(targets) + 1 if targets else 0)
+    if any(m >= ndim for m in targets):
+        diag.error(
+            f"`{node.label}`: the mapping sends a dimension to output dimension {max(targets)}, but the output has {ndim} dimension(s)",
+            node.location,
+            hint="output dimensions are numbered from 0",
+            code="projection",
+        )
+        return ()
+    shape: list[Optional[int]] = [None] * ndim
+    for i, m in kept:
+        shape[m] = incoming[i]
+    if wanted is not None:
+        for d, size in enumerate(wanted):
+            if shape[d] is not None and shape[d] != size:
+                diag.error(
+                    f"`{node.label}`: output dimension {d} has {size} cells but input dimension {kept[[m for _, m in kept].index(d)][0]} has {shape[d]}",
+                    node.location,
+                    hint="a mapped dimension keeps its size; resize it first if needed",
+                    code="projection",
+                )
+                return ()
+        return tuple(wanted)
+    if any(s is None for s in shape):
+        diag.error(
+            f"`{node.label}`: the projection creates new dimensions; give the output `shape`",
+            node.location,
+            hint="e.g. shape: [100, 100]",
+            code="projection",
+        )
+        return ()
+    return tuple(int(s) for s in shape)  # type: ignore[arg-type]
+
+
+def _check_slots(node: Node, nodes: dict[str, Node], diag: Diagnostics) -> None:
+    for slot, sigs in node.inputs.items():
+        expected = _slot_shape(node, slot)
+        for sig in sigs:
+            given = _signal_shape(sig, nodes)
+            if not given:
+                continue  # 0-D broadcasts
+            if slot == "gate" and expected is None:
+                if given != node.shape:
+                    diag.error(
+                        f"the gate of `{node.label}` must be 0-D or {_shape_text(node.shape)}; `{sig.node}` gives {_shape_text(given)}",
+                        sig.location,
+                        hint="compress it to 0-D, e.g. projection: {mapping: [drop, drop], compression: max}",
+                        code="shape",
+                    )
+                continue
+            if given != expected:
+                hint = _projection_hint(given, expected or ())
+                diag.error(
+                    f"shape mismatch: `{sig.node}` gives {_shape_text(given)} but `{node.label}`{'' if slot in ('input', 'pre') else f'[{slot}]'} expects {_shape_text(expected or ())}",
+                    sig.location,
+                    hint=hint,
+                    code="shape",
+                )
+
+
+def _projection_hint(given: Shape, expected: Shape) -> str:
+    if not expected:
+        return f"compress it: projection: {{mapping: {['drop'] * len(given)}, compression: max}}"
+    if len(given) < len(expected):
+        return "expand it with a projection, e.g. projection: {mapping: [" + ", ".join(str(i) for i in range(len(given))) + "]}"
+    if len(given) > len(expected):
+        return "compress it with a projection that drops the extra dimension(s)"
+    return "resize it (kind: resize) or fix one of the shapes"
+
+
+def load_network(path: str, overrides: Optional[list[str]] = None, presets: Optional[list[str]] = None, diagnostics: Optional[Diagnostics] = None) -> Network:
+    """``load`` + ``build_network``, reporting into the same diagnostics."""
+    from dfc.lang.loader import load
+
+    diag = diagnostics if diagnostics is not None else Diagnostics()
+    return build_network(load(path, overrides, presets, diag), diag)
+
+
+__all__ = ["Network", "Node", "Signal", "build_network", "load_network", "DiagnosticError"]

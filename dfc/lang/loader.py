@@ -1,0 +1,534 @@
+"""Load an architecture: read YAML files, instantiate modules, substitute parameters, validate, flatten.
+
+    load(path, overrides, presets) -> Architecture
+
+Each module instance is processed top-down: its parameter scope is built (declared defaults, then the
+values its parent gives, then presets and ``-p`` overrides), ``${...}`` references are substituted, and
+each kernel, element and coupling is validated on its own so that one mistake does not hide the others.
+Endpoints are resolved to full dotted paths; crossing into a module must go through its ports.
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Optional
+
+import numpy as np
+from pydantic import TypeAdapter, ValidationError
+
+from dfc.lang.diagnostics import DiagnosticError, Diagnostics, Location, did_you_mean
+from dfc.lang.errors import validation_diagnostics
+from dfc.lang.model import Architecture, Connection, Element, Module, Step
+from dfc.lang.overrides import Override, parse_assignment, read_preset
+from dfc.lang.params import Scope, substitute_tree
+from dfc.lang.schema import (
+    ArchitectureFile,
+    Coupling,
+    ElementSpec,
+    KernelSpec,
+    ModuleBody,
+    ModuleInstance,
+    OUTPUTS,
+    SLOTS,
+)
+from dfc.lang.yamlsource import SourceMap, read_yaml_file
+
+_ELEMENT = TypeAdapter(ElementSpec)
+_KERNEL = TypeAdapter(KernelSpec)
+_TOP_KEYS = ("name", "description", "dt", "seed", "dtype")
+_BODY_KEYS = ("parameters", "kernels", "elements", "couplings", "modules", "templates")
+_ALL_KEYS = _TOP_KEYS + _BODY_KEYS
+_INSTANCE_KEYS = ("file", "template", "parameters", "description")
+
+
+@dataclass
+class _Given:
+    value: Any
+    location: Location
+
+
+class _Loader:
+    def __init__(self, diagnostics: Diagnostics, overrides: list[Override]):
+        self.diag = diagnostics
+        self.overrides = overrides
+        self.elements: dict[str, Element] = {}
+        self.invalid: set[str] = set()
+        self.connections: list[Connection] = []
+        self.modules: dict[str, Module] = {}
+        self.parameters: dict[str, Any] = {}
+        self.header: Optional[ArchitectureFile] = None
+        self._unresolved: set[tuple] = set()  # values whose ${...} failed: no cascade errors there
+        self._attribute_overrides: dict[tuple[str, str], list[tuple[list[str], Override]]] = {}
+        self._files: dict[Path, tuple[Any, SourceMap]] = {}
+
+    # ------------------------------------------------------------------------------------------
+    def read(self, path: Path) -> tuple[Any, SourceMap]:
+        key = path.resolve()
+        if key not in self._files:
+            self._files[key] = read_yaml_file(path, self.diag, display=_display(path))
+        return self._files[key]
+
+    def instantiate(
+        self,
+        raw: Any,
+        source: SourceMap,
+        file: Path,
+        prefix: tuple,
+        module_path: str,
+        given: dict[str, _Given],
+        stack: tuple[Path, ...],
+        location: Location,
+        description: str = "",
+    ) -> Optional[ModuleBody]:
+        """Instantiate one module body found at ``prefix`` of ``source``; register what it defines."""
+        where = source.value(prefix)
+        if not isinstance(raw, dict):
+            self.diag.error("an architecture or module must be a mapping (keys such as `elements:` and `couplings:`)", where)
+            return None
+        raw = copy.deepcopy(raw)
+        allowed = _ALL_KEYS if not module_path and not prefix else _ALL_KEYS + _INSTANCE_KEYS
+        for key in raw:
+            if key not in allowed:
+                hint = did_you_mean(str(key), allowed) or f"allowed keys: {', '.join(allowed)}"
+                self.diag.error(f"unknown key `{key}`", source.key(prefix + (key,)), hint=hint, code="extra_forbidden")
+
+        declared = raw.get("parameters") or {}
+        if not isinstance(declared, dict):
+            self.diag.error("`parameters` must be a mapping of names to values", source.value(prefix + ("parameters",)))
+            declared = {}
+        values = dict(declared)
+        locations = {k: source.value(prefix + ("parameters", k)) for k in declared}
+        scope_name = module_path or ""
+        for name, item in given.items():
+            if name not in declared:
+                hint = did_you_mean(name, declared) or (f"it declares: {', '.join(declared)}" if declared else "it declares no parameters")
+                self.diag.error(f"module `{module_path}` has no parameter `{name}`", item.location, hint=hint, code="parameter")
+                continue
+            values[name], locations[name] = item.value, item.location
+        self._apply_overrides(raw, source, prefix, module_path, values, locations, declared)
+
+        scope = Scope(values, locations, scope_name)
+        resolved_params = scope.resolved(self.diag, where)
+        for name, value in resolved_params.items():
+            self.parameters[f"{module_path}.{name}" if module_path else name] = value
+
+        inline_modules = {
+            name for name, inst in (raw.get("modules") or {}).items() if isinstance(inst, dict) and not ({"file", "template"} & set(inst))
+        } if isinstance(raw.get("modules"), dict) else set()
+
+        def skip(path: tuple) -> bool:
+            if not path:
+                return False
+            if path[0] in ("templates", "parameters"):
+                return True
+            return path[0] == "modules" and len(path) >= 3 and path[1] in inline_modules and path[2] != "parameters"
+
+        def bad_reference(path: tuple, message: str) -> None:
+            self.diag.error(message, source.value(prefix + path), code="parameter")
+            self._unresolved.add(prefix + path)
+
+        body = substitute_tree(raw, scope, bad_reference, skip)
+        body["parameters"] = resolved_params
+
+        header = {k: body[k] for k in _TOP_KEYS if k in body}
+        try:
+            top = ArchitectureFile.model_validate(header)
+        except ValidationError as exc:
+            validation_diagnostics(exc, header, source, self.diag, ArchitectureFile, prefix, self._unresolved)
+            top = None
+        if not module_path:
+            self.header = top
+
+        kernels = self._validate_map(body, "kernels", _KERNEL, source, prefix)
+        elements = self._validate_map(body, "elements", _ELEMENT, source, prefix)
+        self._override_attributes(elements, module_path)
+        couplings = self._validate_couplings(body, source, prefix)
+        self._resolve_kernels(kernels, elements, couplings, source, prefix)
+
+        module = Module(
+            path=module_path,
+            description=description or (top.description if top else ""),
+            file=str(file),
+            location=location,
+            parameters=resolved_params,
+        )
+        self.modules[module_path] = module
+        dotted = f"{module_path}." if module_path else ""
+        for name, spec in elements.items():
+            if spec is None:
+                self.invalid.add(dotted + name)
+                continue
+            el_loc = source.key(prefix + ("elements", name))
+            self.elements[dotted + name] = Element(dotted + name, spec, module_path, el_loc, self._initial_array(spec, file, source, prefix + ("elements", name)))
+
+        templates = body.get("templates") or {}
+        instances = body.get("modules") or {}
+        if not isinstance(instances, dict):
+            self.diag.error("`modules` must be a mapping of names to module instances", source.value(prefix + ("modules",)))
+            instances = {}
+        submodule_bodies = {}
+        for name, instance in instances.items():
+            sub = self._instantiate_child(name, instance, templates, source, file, prefix, dotted, stack)
+            if sub is not None:
+                submodule_bodies[name] = sub
+            if f"{dotted}{name}" in self.modules:
+                module.submodules.append(f"{dotted}{name}")
+
+        for index, coupling in couplings.items():
+            if coupling is not None:
+                self._connect(coupling, index, source, prefix, module_path)
+
+        if top is None:
+            return None
+        try:
+            module.body = ModuleBody.model_validate(
+                {
+                    "description": module.description,
+                    "kernels": {k: v for k, v in kernels.items() if v is not None},
+                    "elements": {k: v for k, v in elements.items() if v is not None},
+                    "couplings": [c for c in couplings.values() if c is not None],
+                }
+            )
+        except ValidationError:  # parts already reported
+            module.body = None
+        return module.body
+
+    # ------------------------------------------------------------------------------------------
+    def _apply_overrides(self, raw: dict, source: SourceMap, prefix: tuple, module_path: str, values: dict, locations: dict, declared: dict) -> None:
+        depth = len(module_path.split(".")) if module_path else 0
+        submodules = raw.get("modules") if isinstance(raw.get("modules"), dict) else {}
+        elements = raw.get("elements") if isinstance(raw.get("elements"), dict) else {}
+        for ov in self.overrides:
+            parts = ov.parts
+            if ov.claimed or parts[:depth] != (module_path.split(".") if module_path else []):
+                continue
+            rest = parts[depth:]
+            if not rest:
+                continue
+            head = rest[0]
+            if len(rest) == 1 and head in declared:
+                values[head], locations[head] = ov.value, ov.location
+                ov.claimed = True
+            elif head in submodules and len(rest) > 1:
+                continue  # the submodule claims it
+            elif head in elements and len(rest) > 1:
+                self._attribute_overrides.setdefault((module_path, head), []).append((rest[1:], ov))
+                ov.claimed = True
+            else:
+                scope = f"module `{module_path}`" if module_path else "the architecture"
+                names = list(declared) + list(submodules) + list(elements)
+                hint = did_you_mean(head, names) or f"{scope} has parameters: {', '.join(declared) or 'none'}"
+                self.diag.error(f"`{ov.key}` names no parameter, module or element of {scope}", ov.location, hint=hint, code="override")
+                ov.claimed = True
+
+    def _override_attributes(self, elements: dict[str, Any], module_path: str) -> None:
+        """Apply ``element.attribute=value`` overrides on top of the validated element (defaults included)."""
+        for name, spec in elements.items():
+            changes = self._attribute_overrides.get((module_path, name))
+            if not changes or spec is None:
+                continue
+            data = spec.model_dump(by_alias=True)
+            for path, ov in changes:
+                target = data
+                for part in path[:-1]:
+                    if not isinstance(target.get(part), dict):
+                        target[part] = {}
+                    target = target[part]
+                target[path[-1]] = ov.value
+            try:
+                elements[name] = _ELEMENT.validate_python(data)
+            except ValidationError as exc:
+                for err in exc.errors(include_url=False):
+                    where = changes[-1][1].location
+                    loc = ".".join(str(p) for p in err["loc"] if p != spec.kind)
+                    self.diag.error(f"override of element `{name}`: {loc}: {str(err['msg']).removeprefix('Value error, ')}", where, code="override")
+                elements[name] = None
+
+    def _validate_map(self, body: dict, key: str, adapter: TypeAdapter, source: SourceMap, prefix: tuple) -> dict[str, Any]:
+        raw = body.get(key) or {}
+        if not isinstance(raw, dict):
+            self.diag.error(f"`{key}` must be a mapping of names to definitions", source.value(prefix + (key,)))
+            return {}
+        out: dict[str, Any] = {}
+        for name, item in raw.items():
+            path = prefix + (key, name)
+            if not isinstance(name, str) or not name.isidentifier() or "." in name:
+                self.diag.error(f"`{name}` is not a valid name", source.key(path), hint="names are letters, digits and `_`, not starting with a digit")
+                out[str(name)] = None
+                continue
+            try:
+                out[name] = adapter.validate_python(item)
+            except ValidationError as exc:
+                validation_diagnostics(exc, item, source, self.diag, adapter._type, path, self._unresolved)  # type: ignore[attr-defined]
+                out[name] = None
+        return out
+
+    def _validate_couplings(self, body: dict, source: SourceMap, prefix: tuple) -> dict[int, Optional[Coupling]]:
+        raw = body.get("couplings") or []
+        if not isinstance(raw, list):
+            self.diag.error("`couplings` must be a list of {from, to, ...} mappings", source.value(prefix + ("couplings",)))
+            return {}
+        out: dict[int, Optional[Coupling]] = {}
+        for i, item in enumerate(raw):
+            try:
+                out[i] = Coupling.model_validate(item)
+            except ValidationError as exc:
+                validation_diagnostics(exc, item, source, self.diag, Coupling, prefix + ("couplings", i), self._unresolved)
+                out[i] = None
+        return out
+
+    def _resolve_kernels(self, kernels: dict, elements: dict, couplings: dict, source: SourceMap, prefix: tuple) -> None:
+        """Replace kernel names by their definitions, in place."""
+
+        def resolve(items: list, path: tuple) -> list:
+            out = []
+            for i, item in enumerate(items):
+                if isinstance(item, str):
+                    if item in kernels and kernels[item] is not None:
+                        out.append(kernels[item])
+                    elif item not in kernels:
+                        hint = did_you_mean(item, kernels) or (f"defined kernels: {', '.join(kernels)}" if kernels else "define it under `kernels:`")
+                        self.diag.error(f"unknown kernel `{item}`", source.value(prefix + path + (i,)), hint=hint, code="reference")
+                else:
+                    out.append(item)
+            return out
+
+        self._kernel_names = {}
+        for name, spec in elements.items():
+            if spec is None:
+                continue
+            base = ("elements", name)
+            if spec.kind == "field":
+                spec.__dict__["lateral"] = resolve(spec.lateral, base + ("lateral",))
+                if spec.noise.kernel is not None:
+                    spec.noise.__dict__["kernel"] = (resolve([spec.noise.kernel], base + ("noise", "kernel")) or [None])[0]
+            elif spec.kind == "convolution":
+                spec.__dict__["kernel"] = resolve(spec.kernel, base + ("kernel",))
+        self._coupling_kernels = {}
+        for index, coupling in couplings.items():
+            if coupling is None:
+                continue
+            base = ("couplings", index)
+            if coupling.kernel is not None:
+                self._coupling_kernels[(prefix, index, None)] = resolve(coupling.kernel, base + ("kernel",))
+            for j, step in enumerate(coupling.pipeline or []):
+                if step.kernel is not None:
+                    self._coupling_kernels[(prefix, index, j)] = resolve(step.kernel, base + ("pipeline", j, "kernel"))
+
+    def _initial_array(self, spec: Any, file: Path, source: SourceMap, path: tuple) -> Optional[np.ndarray]:
+        name = getattr(spec, "initial_file", None)
+        if not name:
+            return None
+        where = source.value(path + ("initial_file",))
+        target = Path(name) if Path(name).is_absolute() else file.parent / name
+        try:
+            array = np.load(target, allow_pickle=False)
+        except (OSError, ValueError) as exc:
+            self.diag.error(f"cannot read initial state `{name}`: {exc}", where, hint="give a .npy file relative to this YAML file")
+            return None
+        shape = tuple(spec.shape)
+        if array.shape != shape:
+            self.diag.error(f"initial state `{name}` has shape {list(array.shape)}, the element has shape {list(shape)}", where)
+            return None
+        return np.asarray(array, dtype=np.float64)
+
+    def _instantiate_child(self, name: str, instance: Any, templates: dict, source: SourceMap, file: Path, prefix: tuple, dotted: str, stack: tuple) -> Optional[ModuleBody]:
+        path = prefix + ("modules", name)
+        where = source.key(path)
+        if not isinstance(instance, dict):
+            self.diag.error(f"module `{name}` must be a mapping with `file:`, `template:` or an inline body", where)
+            return None
+        if not name.isidentifier():
+            self.diag.error(f"`{name}` is not a valid module name", where)
+            return None
+        child_path = dotted + name
+        params = instance.get("parameters") or {}
+        description = instance.get("description", "") if isinstance(instance.get("description", ""), str) else ""
+        if "file" in instance or "template" in instance:
+            header = {k: v for k, v in instance.items() if k in _INSTANCE_KEYS}
+            extra = [k for k in instance if k not in _INSTANCE_KEYS]
+            try:
+                ModuleInstance.model_validate(header | ({"elements": instance["elements"]} if "elements" in extra else {}))
+            except ValidationError as exc:
+                validation_diagnostics(exc, instance, source, self.diag, ModuleInstance, path)
+                return None
+            for key in extra:
+                self.diag.error(f"module `{name}`: unknown key `{key}`", source.key(path + (key,)), hint="a module instance has `file` or `template`, `parameters` and `description`")
+            if not isinstance(params, dict):
+                self.diag.error("`parameters` must be a mapping", source.value(path + ("parameters",)))
+                params = {}
+            given = {k: _Given(v, source.value(path + ("parameters", k))) for k, v in params.items()}
+            if "file" in instance:
+                target = Path(instance["file"])
+                target = target if target.is_absolute() else file.parent / target
+                if target.resolve() in [s.resolve() for s in stack]:
+                    chain = " -> ".join(_display(s) for s in stack + (target,))
+                    self.diag.error(f"include cycle: {chain}", source.value(path + ("file",)), hint="a module cannot include itself, directly or through other modules", code="include-cycle")
+                    return None
+                raw, child_source = self.read(target)
+                if raw is None:
+                    if not child_source.values:
+                        self.diag.error(f"module `{name}`: cannot load `{instance['file']}`", source.value(path + ("file",)))
+                    return None
+                return self.instantiate(raw, child_source, target, (), child_path, given, stack + (target,), where, description)
+            template = instance["template"]
+            if template not in templates:
+                hint = did_you_mean(str(template), templates) or (f"templates: {', '.join(templates)}" if templates else "define it under `templates:`")
+                self.diag.error(f"unknown template `{template}`", source.value(path + ("template",)), hint=hint, code="reference")
+                return None
+            return self.instantiate(templates[template], source, file, prefix + ("templates", template), child_path, given, stack, where, description)
+        body = {k: v for k, v in instance.items() if k != "description"}
+        return self.instantiate(body, source, file, path, child_path, {}, stack, where, description)
+
+    # ------------------------------------------------------------------------------------------
+    def _endpoint(self, ref: str, role: str, module_path: str, where: Location) -> Optional[Element]:
+        dotted = f"{module_path}." if module_path else ""
+        full = dotted + ref
+        if full in self.invalid:
+            return None
+        parts = ref.split(".")
+        if len(parts) > 2:
+            self.diag.error(
+                f"`{ref}` reaches through more than one module",
+                where,
+                hint=f"couple to a port of `{parts[0]}`; it can pass the value on to `{'.'.join(parts[1:])}`",
+                code="reference",
+            )
+            return None
+        element = self.elements.get(full)
+        if element is None:
+            local = [p[len(dotted):] for p, e in self.elements.items() if p.startswith(dotted) and (e.module == module_path or (e.module.count(".") == module_path.count(".") + (1 if module_path else 0) and e.kind.endswith("_port")))]
+            local += [p[len(dotted):] for p in self.invalid if p.startswith(dotted)]
+            scope = f" in module `{module_path}`" if module_path else ""
+            hint = did_you_mean(ref, local) or "check the name; ports of a module are written `module.port`"
+            self.diag.error(f"unknown element `{ref}`{scope}", where, hint=hint, code="reference")
+            return None
+        if len(parts) == 2:
+            wanted = "output_port" if role == "source" else "input_port"
+            if element.kind != wanted:
+                ports = [p.rsplit(".", 1)[-1] for p, e in self.elements.items() if e.module == f"{dotted}{parts[0]}" and e.kind == wanted]
+                self.diag.error(
+                    f"`{ref}` is internal to module `{dotted}{parts[0]}`; a coupling {'from' if role == 'source' else 'into'} a module must use one of its {wanted}s",
+                    where,
+                    hint=f"its {wanted}s: {', '.join(ports)}" if ports else f"add an `{wanted}` to the module",
+                    code="encapsulation",
+                )
+                return None
+        return element
+
+    def _connect(self, coupling: Coupling, index: int, source: SourceMap, prefix: tuple, module_path: str) -> None:
+        base = prefix + ("couplings", index)
+        src = self._endpoint(coupling.source, "source", module_path, source.value(base + ("from",)))
+        dst = self._endpoint(coupling.target, "target", module_path, source.value(base + ("to",)))
+        if src is None or dst is None:
+            return
+        slots = SLOTS[dst.kind]
+        slot = coupling.slot or (slots[0] if slots else "")
+        if not slots:
+            self.diag.error(f"`{coupling.target}` ({dst.kind}) takes no inputs", source.value(base + ("to",)), code="slot")
+            return
+        if slot not in slots:
+            hint = did_you_mean(slot, slots) or f"slots of a {dst.kind}: {', '.join(slots)}"
+            self.diag.error(f"a {dst.kind} has no input slot `{slot}`", source.value(base + ("slot",)), hint=hint, code="slot")
+            return
+        if dst.kind == "input_port" and dst.module == module_path:
+            self.diag.error(
+                f"`{coupling.target}` is an input port of this module; only the including file can feed it",
+                source.value(base + ("to",)),
+                hint="couple to the elements the port feeds instead",
+                code="slot",
+            )
+            return
+        outputs = tuple(o for o in OUTPUTS[src.kind] if o != "weights")
+        output = coupling.output or outputs[0]
+        if output not in outputs:
+            hint = did_you_mean(output, outputs) or f"outputs of a {src.kind}: {', '.join(outputs)}"
+            self.diag.error(f"a {src.kind} has no output `{output}`", source.value(base + ("output",)), hint=hint, code="output")
+            return
+        steps: list[Step] = []
+        if coupling.pipeline is not None:
+            for j, item in enumerate(coupling.pipeline):
+                if item.gain is not None:
+                    steps.append(Step("gain", gain=item.gain))
+                elif item.kernel is not None:
+                    steps.append(Step("kernel", kernels=tuple(self._coupling_kernels.get((prefix, index, j), [])), border=item.border or "zero"))
+                else:
+                    steps.append(Step("projection", projection=item.projection))
+        else:
+            if coupling.kernel is not None:
+                steps.append(Step("kernel", kernels=tuple(self._coupling_kernels.get((prefix, index, None), [])), border=coupling.border or "zero"))
+            if coupling.projection is not None:
+                steps.append(Step("projection", projection=coupling.projection))
+            if coupling.gain is not None:
+                steps.append(Step("gain", gain=coupling.gain))
+        self.connections.append(
+            Connection(
+                source=src.path,
+                output=output,
+                target=dst.path,
+                slot=slot,
+                steps=tuple(s for s in steps if not (s.op == "kernel" and not s.kernels)),
+                location=source.value(base),
+                module=module_path,
+                starts_silent=coupling.starts_silent,
+                description=coupling.description,
+            )
+        )
+
+
+def _display(path: Path) -> str:
+    try:
+        return str(path.resolve().relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(path)
+
+
+def load(
+    path: str | Path,
+    overrides: Optional[list[str]] = None,
+    presets: Optional[list[str | Path]] = None,
+    diagnostics: Optional[Diagnostics] = None,
+) -> Architecture:
+    """Load and resolve an architecture file. Raises ``DiagnosticError`` listing every error found;
+    warnings (if any) are left in ``diagnostics``."""
+    diag = diagnostics if diagnostics is not None else Diagnostics()
+    ovs: list[Override] = []
+    for preset in presets or []:
+        ovs.extend(read_preset(Path(preset), diag))
+    for text in overrides or []:
+        parsed = parse_assignment(text, diag)
+        if parsed is not None:
+            ovs.append(parsed)
+    file = Path(path)
+    loader = _Loader(diag, ovs)
+    raw, source = loader.read(file)
+    if raw is None:
+        if not diag.has_errors():
+            diag.error("the file is empty", Location(_display(file)), hint="an architecture needs `name`, `dt` and `elements`")
+        raise DiagnosticError(diag)
+    loader.instantiate(raw, source, file, (), "", {}, (file,), source.value(()))
+    if not diag.has_errors():
+        for ov in ovs:
+            if not ov.claimed:
+                diag.error(f"`{ov.key}` names no parameter, module or element", ov.location, code="override")
+    header = loader.header
+    if header is not None and header.dt is None:
+        diag.error("the top-level architecture needs `dt`, the Euler step", source.value(()), hint="add e.g. `dt: 20 ms`", code="missing")
+    diag.raise_if_errors()
+    assert header is not None and header.dt is not None
+    architecture = Architecture(
+        name=header.name or file.stem,
+        description=header.description,
+        dt_ms=float(header.dt),
+        seed=header.seed,
+        dtype=header.dtype,
+        file=str(file),
+        elements=loader.elements,
+        connections=loader.connections,
+        modules=loader.modules,
+        parameters=loader.parameters,
+        root=header,
+    )
+    return architecture

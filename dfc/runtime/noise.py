@@ -1,0 +1,181 @@
+"""Noise streams: one independent stream per (run seed, element path).
+
+A field with noise strength q adds q * sqrt(dt/1 ms) / (tau/1 ms) * xi per step (Cedar's scaling),
+xi ~ N(0, 1) per cell. The step function asks the noise source for an *adder*: a callable that adds
+``scale * xi`` to a (B, *shape) buffer, instance b drawing from the stream of seed b. Streams are keyed by
+the element's path (``SeedSequence(seed, spawn_key=crc32(path))``), so adding, removing or reordering
+elements leaves every other element's noise unchanged, and instance b of a batch draws exactly what a
+run with seed b alone draws.
+
+Generators (``method``):
+
+``numpy``  NumPy's PCG64 + ziggurat, fresh normals every step (the reference; ~9 ns per number here).
+``torch``  torch's CPU generator (vectorised), fresh normals every step (~2.7 ns per float32 number).
+``pool``   a pool of 2**22 normals drawn once per instance and element group; each step reads a window
+           at a uniformly random offset (one random integer per element and step). Marginally N(0, 1)
+           and reproducible; values recur at random cells and times (see docs/semantics.md).
+"""
+
+from __future__ import annotations
+
+import zlib
+from typing import Callable, Sequence
+
+import numpy as np
+
+METHODS = ("numpy", "torch", "pool")
+POOL_SIZE = 1 << 22
+_OFFSET_BLOCK = 4096
+
+Adder = Callable[[np.ndarray], None]
+
+
+def _cells(shape: tuple[int, ...]) -> int:
+    return int(np.prod(shape)) if shape else 1
+
+
+def element_seed_sequence(seed: int, path: str) -> np.random.SeedSequence:
+    return np.random.SeedSequence(entropy=seed, spawn_key=(zlib.crc32(path.encode("utf-8")),))
+
+
+class _NumpyStream:
+    def __init__(self, seed: int, path: str, shape: tuple[int, ...], dtype: np.dtype):
+        self.path = path
+        self.generator = np.random.Generator(np.random.PCG64(element_seed_sequence(seed, path)))
+        self.buffer = np.empty(_cells(shape), dtype)
+        self.dtype = np.dtype(dtype)
+
+    def reseed(self, seed: int) -> None:
+        self.generator = np.random.Generator(np.random.PCG64(element_seed_sequence(seed, self.path)))
+
+    def fill(self) -> np.ndarray:
+        self.generator.standard_normal(out=self.buffer, dtype=self.dtype)
+        return self.buffer
+
+    def state(self) -> dict:
+        return {"bit_generator": self.generator.bit_generator.state}
+
+    def set_state(self, state: dict) -> None:
+        self.generator.bit_generator.state = state["bit_generator"]
+
+
+class _TorchStream:
+    def __init__(self, seed: int, path: str, shape: tuple[int, ...], dtype: np.dtype):
+        import torch
+
+        self.path = path
+        self.generator = torch.Generator()
+        self.reseed(seed)
+        self.buffer = np.empty(_cells(shape), dtype)
+        self.tensor = torch.from_numpy(self.buffer)
+
+    def reseed(self, seed: int) -> None:
+        self.generator.manual_seed(int(element_seed_sequence(seed, self.path).generate_state(1, np.uint64)[0] >> np.uint64(1)))
+
+    def fill(self) -> np.ndarray:
+        self.tensor.normal_(generator=self.generator)
+        return self.buffer
+
+    def state(self) -> dict:
+        return {"torch": self.generator.get_state().numpy().copy()}
+
+    def set_state(self, state: dict) -> None:
+        import torch
+
+        self.generator.set_state(torch.from_numpy(np.asarray(state["torch"], dtype=np.uint8)))
+
+
+class _PoolStream:
+    """Windows of a shared pool at random offsets drawn from this element's own integer stream."""
+
+    def __init__(self, seed: int, path: str, shape: tuple[int, ...], dtype: np.dtype, pool: np.ndarray):
+        self.path = path
+        self.size = _cells(shape)
+        self.pool = pool
+        self.reseed(seed)
+
+    def reseed(self, seed: int) -> None:
+        self.generator = np.random.Generator(np.random.PCG64(element_seed_sequence(seed, self.path)))
+        self.offsets = np.empty(0, np.int64)
+        self.next = 0
+
+    def fill(self) -> np.ndarray:
+        if self.next >= len(self.offsets):
+            self.offsets = self.generator.integers(0, len(self.pool) - self.size + 1, size=_OFFSET_BLOCK)
+            self.next = 0
+        start = int(self.offsets[self.next])
+        self.next += 1
+        return self.pool[start : start + self.size]
+
+    def state(self) -> dict:
+        return {"bit_generator": self.generator.bit_generator.state, "offsets": self.offsets.copy(), "next": self.next}
+
+    def set_state(self, state: dict) -> None:
+        self.generator.bit_generator.state = state["bit_generator"]
+        self.offsets = np.asarray(state["offsets"], np.int64).copy()
+        self.next = int(state["next"])
+
+
+class NoiseSource:
+    """All noise streams of one run: ``seeds[b]`` is the seed of batch instance b."""
+
+    def __init__(self, seeds: Sequence[int], dtype: np.dtype, method: str = "numpy"):
+        if method not in METHODS:
+            raise ValueError(f"unknown noise generator {method!r}; choose one of {', '.join(METHODS)}")
+        self.seeds = [int(s) for s in seeds]
+        self.dtype = np.dtype(dtype)
+        self.method = method
+        self.streams: dict[str, list] = {}
+        self._pools: list[np.ndarray] = []
+
+    def _pool(self, b: int) -> np.ndarray:
+        while len(self._pools) <= b:
+            self._pools.append(self._draw_pool(self.seeds[len(self._pools)]))
+        return self._pools[b]
+
+    def _draw_pool(self, seed: int) -> np.ndarray:
+        generator = np.random.Generator(np.random.PCG64(element_seed_sequence(seed, "<noise pool>")))
+        return generator.standard_normal(POOL_SIZE, dtype=self.dtype)
+
+    def reseed(self, seeds: Sequence[int]) -> None:
+        """Restart every stream from new seeds (same number of instances), in place."""
+        if len(seeds) != len(self.seeds):
+            raise ValueError(f"expected {len(self.seeds)} seeds, got {len(seeds)}")
+        self.seeds = [int(s) for s in seeds]
+        for b, pool in enumerate(self._pools):
+            np.copyto(pool, self._draw_pool(self.seeds[b]))
+        for streams in self.streams.values():
+            for stream, seed in zip(streams, self.seeds):
+                stream.reseed(seed)
+
+    def adder(self, path: str, shape: tuple[int, ...], scale: float) -> Adder:
+        """A callable adding ``scale * xi`` to a (B, *shape) buffer, xi drawn fresh for this step."""
+        if path in self.streams:
+            raise ValueError(f"noise stream for `{path}` requested twice")
+        streams = []
+        for b, seed in enumerate(self.seeds):
+            if self.method == "numpy":
+                streams.append(_NumpyStream(seed, path, shape, self.dtype))
+            elif self.method == "torch":
+                streams.append(_TorchStream(seed, path, shape, self.dtype))
+            else:
+                streams.append(_PoolStream(seed, path, shape, self.dtype, self._pool(b)))
+        self.streams[path] = streams
+        tmp = np.empty((len(self.seeds),) + tuple(shape), self.dtype)
+        rows = tmp.reshape(len(self.seeds), -1)
+        factor = self.dtype.type(scale)
+
+        def add(dst: np.ndarray) -> None:
+            for b, stream in enumerate(streams):
+                np.multiply(stream.fill(), factor, out=rows[b])
+            np.add(dst, tmp, out=dst)
+
+        return add
+
+    def state(self) -> dict[str, list[dict]]:
+        return {path: [s.state() for s in streams] for path, streams in self.streams.items()}
+
+    def set_state(self, state: dict[str, list[dict]]) -> None:
+        for path, streams in self.streams.items():
+            for stream, saved in zip(streams, state[path]):
+                stream.set_state(saved)

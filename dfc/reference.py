@@ -133,6 +133,10 @@ class ReferenceInterpreter:
         self.values = {}
         self._outputs()
 
+    @property
+    def input_ports(self) -> Mapping[str, Node]:
+        return self.ports
+
     def set_input(self, port: str, value: Any) -> None:
         if port not in self.ports:
             raise KeyError(f"`{port}` is not a top-level input port")

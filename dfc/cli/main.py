@@ -17,7 +17,7 @@ app = typer.Typer(
     context_settings={"help_option_names": ["-h", "--help"]},
 )
 
-_GROUPS = ("language", "compile", "run", "viz", "importers", "sweep")
+_GROUPS = ("language", "compile", "run", "viz", "import_cedar", "import_cosivina", "sweep")
 
 
 def _version(value: bool) -> None:

@@ -59,7 +59,8 @@ class _Loader:
         self.modules: dict[str, Module] = {}
         self.parameters: dict[str, Any] = {}
         self.header: Optional[ArchitectureFile] = None
-        self._unresolved: set[tuple] = set()  # values whose ${...} failed: no cascade errors there
+        self._unresolved: set[tuple] = set()
+        self.failed_modules: set[str] = set()  # module paths that could not be instantiated  # values whose ${...} failed: no cascade errors there
         self._attribute_overrides: dict[tuple[str, str], list[tuple[list[str], Override]]] = {}
         self._files: dict[Path, tuple[Any, SourceMap]] = {}
 
@@ -168,13 +169,12 @@ class _Loader:
         if not isinstance(instances, dict):
             self.diag.error("`modules` must be a mapping of names to module instances", source.value(prefix + ("modules",)))
             instances = {}
-        submodule_bodies = {}
         for name, instance in instances.items():
-            sub = self._instantiate_child(name, instance, templates, source, file, prefix, dotted, stack)
-            if sub is not None:
-                submodule_bodies[name] = sub
+            self._instantiate_child(name, instance, templates, source, file, prefix, dotted, stack)
             if f"{dotted}{name}" in self.modules:
                 module.submodules.append(f"{dotted}{name}")
+            else:
+                self.failed_modules.add(f"{dotted}{name}")
 
         for index, coupling in couplings.items():
             if coupling is not None:
@@ -389,6 +389,8 @@ class _Loader:
         if full in self.invalid:
             return None
         parts = ref.split(".")
+        if len(parts) > 1 and f"{dotted}{parts[0]}" in self.failed_modules:
+            return None  # the module's own error was reported
         if len(parts) > 2:
             self.diag.error(
                 f"`{ref}` reaches through more than one module",

@@ -88,7 +88,11 @@ def read_yaml(text: str, file: str, diagnostics: Diagnostics) -> tuple[Any, Sour
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         where = Location(file, mark.line + 1, mark.column + 1) if mark else Location(file)
-        diagnostics.error(f"YAML syntax error: {exc.problem or exc}", where, hint="check indentation and quoting near this line")
+        line = text.splitlines()[mark.line] if mark and mark.line < len(text.splitlines()) else ""
+        hint = "check indentation and quoting near this line"
+        if "${" in line and "{" in line.replace("${", ""):
+            hint = 'inside a flow mapping `{...}` quote parameter references: gain: "${name}"'
+        diagnostics.error(f"YAML syntax error: {exc.problem or exc}", where, hint=hint)
         return None, source
     except yaml.YAMLError as exc:
         diagnostics.error(f"YAML error: {exc}", Location(file))

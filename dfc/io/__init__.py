@@ -1,0 +1,1 @@
+"""Importers: other tools' architecture files -> dfc YAML."""

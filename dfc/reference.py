@@ -153,8 +153,9 @@ class ReferenceInterpreter:
         return self.values[(element, output)]
 
     # ------------------------------------------------------------------------------------------
-    def _slot(self, node: Node, slot: str) -> Optional[np.ndarray]:
-        """Sum of a slot's inputs (0-D inputs broadcast), or None when nothing is connected."""
+    def _slot(self, node: Node, slot: str, shape: Optional[tuple[int, ...]] = None) -> Optional[np.ndarray]:
+        """Sum of a slot's inputs, broadcast to ``shape`` (0-D inputs go to every cell); None when
+        nothing is connected."""
         signals = node.inputs.get(slot, [])
         if not signals:
             return None
@@ -162,6 +163,8 @@ class ReferenceInterpreter:
         for sig in signals:
             value = self.values[(sig.node, sig.output)]
             total = value if total is None else _broadcast_add(total, value)
+        if shape is not None:
+            total = _expand(total, shape) + self._zeros(shape)
         return total
 
     def _outputs(self) -> None:
@@ -197,7 +200,7 @@ class ReferenceInterpreter:
             self.values[(node.id, "to_pre")] = np.einsum("bip,bp->bi", Wf, post_v.reshape(self.batch, p)).reshape((self.batch,) + pre_shape)
             self.values[(node.id, "to_post")] = np.einsum("bi,bip->bp", pre_v.reshape(self.batch, n), Wf).reshape((self.batch,) + post_shape)
             return
-        x = self._slot(node, "input")
+        x = self._slot(node, "input", node.shape if kind in ("input_port", "output_port", "sum") else None)
         if x is None:
             value = self._zeros(node.shape) + (getattr(node.spec, "default", 0.0) if kind == "input_port" else 0.0)
         elif kind in ("input_port", "output_port", "sum"):
@@ -240,7 +243,7 @@ class ReferenceInterpreter:
                 lateral = convolve(f, spec.lateral, spec.border) if spec.lateral else 0.0
                 cells = tuple(range(1, f.ndim))
                 global_ = spec.global_inhibition * (f.sum(axis=cells, keepdims=True) if cells else f)
-                inputs = self._slot(node, "input")
+                inputs = self._slot(node, "input", node.shape)
                 noise = self._zeros(node.shape)
                 if node.id in self.adders:
                     self.adders[node.id](noise)
@@ -248,8 +251,8 @@ class ReferenceInterpreter:
                 updates[node.id] = u + dt / spec.tau * du
             elif node.kind == "memory_trace":
                 v = self.state[node.id]
-                s = self._slot(node, "input")
-                s = self._zeros(node.shape) if s is None else s + self._zeros(node.shape)
+                s = self._slot(node, "input", node.shape)
+                s = self._zeros(node.shape) if s is None else s
                 fs = sigmoid(spec.sigmoid, s)
                 target = fs if spec.build_target == "sigmoid" else s
                 dv = (target - v) * fs / spec.tau_build - v * (1.0 - fs) / spec.tau_decay
@@ -260,15 +263,15 @@ class ReferenceInterpreter:
                 updates[node.id] = v + dt * a * dv
             elif node.kind == "slow_boost":
                 v = self.state[node.id]
-                a = self._slot(node, "active")
-                t = self._slot(node, "threshold")
+                a = self._slot(node, "active", node.shape)
+                t = self._slot(node, "threshold", node.shape)
                 a = 0.0 if a is None else a
                 t = 0.0 if t is None else t
                 updates[node.id] = v + dt * (a * (a - v) * a / spec.tau_build + t * (-v * (1.0 - a)) / spec.tau_decay)
             elif node.kind == "iterative_boost":
                 b = self.state[node.id]
-                ready = self._slot(node, "ready")
-                stop = self._slot(node, "stop")
+                ready = self._slot(node, "ready", node.shape)
+                stop = self._slot(node, "stop", node.shape)
                 ramp = np.minimum(b + spec.rate * dt, spec.limit)
                 held = np.where(stop > spec.stop_threshold, b, ramp) if stop is not None else ramp
                 updates[node.id] = np.where(ready > spec.ready_threshold, held, 0.0) if ready is not None else np.zeros_like(b)

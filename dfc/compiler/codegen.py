@@ -168,7 +168,7 @@ class Codegen:
                     # a processing step with one input reads its producer directly (broadcast at use)
                     self.slot_buffer[key] = None
                     continue
-                if single and self.shape_of(sigs[0]) == shape and not self._fusable(sigs[0]):
+                if single and self.shape_of(sigs[0]) == shape and not self._fusable(sigs[0]) and not self._is_state(sigs[0]):
                     self.slot_buffer[key] = "alias"
                     continue
                 name = self.buffer(f"i_{ident}_{slot}", shape, "input", f"input `{slot}` of {node.id}")
@@ -181,6 +181,12 @@ class Codegen:
                 if buf and buf != "alias" and self._slot_shape(consumer, slot) == node.shape:
                     mode = self.slot_mode[(consumer.id, slot)]
                     self.fused[node.id] = (buf, "add" if mode == "group" else mode)
+
+    def _is_state(self, sig: Signal) -> bool:
+        """True for outputs that *are* state buffers, updated in place in phase 3: an input must copy them
+        in phase 2, or an element updated later in phase 3 would read the new value (not synchronous)."""
+        kind = self.net.nodes[sig.node].kind
+        return (kind == "field" and sig.output == "activation") or (kind in ("memory_trace", "slow_boost", "iterative_boost") and sig.output == "activation") or sig.output == "weights"
 
     def _fusable_node(self, node: Node) -> bool:
         return node.element is None and not node.starts_silent and len(self.consumers[node.id]) == 1
@@ -553,7 +559,7 @@ class Codegen:
         in_shape = self.shape_of(sig)
         mats = [self.const(f"rz_{self.ident(node)}_{a}", _resize_matrix(in_shape[a], node.shape[a], node.spec.method)) for a in range(len(node.shape))]
         if len(node.shape) == 1:
-            return self._write(f"np.matmul({src}, {mats[0]}.T, out={{out}})", dst, mode, node.shape, True)
+            return self._write(f"np.matmul({src}[:, None, :], {mats[0]}.T, out={{out}}[:, None, :])", dst, mode, node.shape, True)
         mid = self.tmp((node.shape[0], in_shape[1]), "rz")
         return [f"np.matmul({mats[0]}, {src}, out={mid})"] + self._write(f"np.matmul({mid}, {mats[1]}.T, out={{out}})", dst, mode, node.shape, True)
 

@@ -144,9 +144,9 @@ class MatrixConvolution(Convolution):
             if acc:
                 code.scratch[tmp] = (full, False)
             names = [f"{self.name}_m{k}_{a}" for a in range(nd)]
-            if nd == 1:
+            if nd == 1:  # (B, 1, n) @ (n, n): one product per instance, so a batch equals its instances run alone
                 code.constants[names[0]] = np.ascontiguousarray(mats[0].T, dtype=self.dtype)
-                _accumulate(code.lines, f"np.matmul({src}, {names[0]}, out={{out}})", dst, acc, tmp)
+                _accumulate(code.lines, f"np.matmul({src}[:, None, :], {names[0]}, out={{out}}[:, None, :])", dst, acc, tmp)
             elif nd == 2:
                 mid = f"{self.name}_r"
                 code.scratch[mid] = (full, False)

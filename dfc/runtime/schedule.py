@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any, Mapping, Optional, Sequence
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError, model_validator
 
 from dfc.lang.diagnostics import Diagnostics, DiagnosticError, Location
 from dfc.lang.errors import validation_diagnostics
@@ -71,9 +71,7 @@ class Event(_Strict):
         return self
 
 
-class ScheduleFile(_Strict):
-    description: str = ""
-    inputs: dict[str, list[Event]]
+_EVENTS = TypeAdapter(list[Event])
 
 
 def bump_array(bump: Bump, shape: Sequence[int]) -> np.ndarray:
@@ -161,18 +159,24 @@ def load_schedule(path: str | Path, ports: Mapping[str, tuple[tuple[int, ...], f
         return _load_csv(path, ports, diag)
     data, source = read_yaml_file(path, diag)
     diag.raise_if_errors()
-    try:
-        model = ScheduleFile.model_validate(data)
-    except ValidationError as exc:
-        validation_diagnostics(exc, data, source, diag, ScheduleFile)
-        raise DiagnosticError(diag) from None
+    if not isinstance(data, dict) or not isinstance(data.get("inputs"), dict):
+        diag.error("a schedule is a mapping with `inputs:` (port -> list of events)", source.value(()))
+        raise DiagnosticError(diag)
+    for key in data:
+        if key not in ("inputs", "description"):
+            diag.error(f"unknown key `{key}` in schedule", source.key((key,)), hint="a schedule has `description` and `inputs`")
     result: dict[str, PortSchedule] = {}
-    for port, events in model.inputs.items():
+    for port, raw_events in data["inputs"].items():
         if port not in ports:
             from dfc.lang.diagnostics import did_you_mean
 
-            hint = did_you_mean(port, ports) or f"input ports: {', '.join(sorted(ports)) or 'none'}"
+            hint = did_you_mean(str(port), ports) or f"input ports: {', '.join(sorted(ports)) or 'none'}"
             diag.error(f"the architecture has no input port `{port}`", source.key(("inputs", port)), hint=hint)
+            continue
+        try:
+            events = _EVENTS.validate_python(raw_events)
+        except ValidationError as exc:
+            validation_diagnostics(exc, raw_events, source, diag, list[Event], ("inputs", port))
             continue
         shape, default = ports[port]
         intervals = []

@@ -1,0 +1,173 @@
+"""The compiled step function equals the reference interpreter (1e-12 in float64) and batches equal
+single runs, on every example and on randomly generated architectures."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import dfc
+from dfc.graph.network import build_network
+from dfc.reference import ReferenceInterpreter
+
+EXAMPLES = sorted(p for p in Path("examples").glob("*.yaml"))
+
+
+def _outputs(network):
+    for node in network.nodes.values():
+        if node.element is None or node.kind == "gauss_input":
+            continue
+        for output in node.element.outputs:
+            yield node.id, output
+
+
+def _max_difference(compiled, reference, network) -> float:
+    worst = 0.0
+    for element, output in _outputs(network):
+        worst = max(worst, float(np.max(np.abs(compiled.read(element, output) - reference.read(element, output)))))
+    return worst
+
+
+def _drive(steppers, network, steps: int, seed: int) -> float:
+    rng = np.random.default_rng(seed)
+    ports = {p: n.shape for p, n in steppers[0].input_ports.items()}
+    worst = 0.0
+    for _ in range(steps):
+        for port, shape in ports.items():
+            value = rng.uniform(0, 2, (steppers[0].batch,) + tuple(shape))
+            for s in steppers:
+                s.set_input(port, value)
+        for s in steppers:
+            s.step()
+        worst = max(worst, _max_difference(steppers[0], steppers[1], network))
+    return worst
+
+
+@pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: p.stem)
+@pytest.mark.parametrize("method", [None, "matrix", "fft"])
+def test_compiled_equals_reference_on_every_example(path, method):
+    network = dfc.network(str(path))
+    compiled = dfc.compile(network, batch=2, seeds=[11, 12], convolution=method)
+    reference = ReferenceInterpreter(network, batch=2, seeds=[11, 12])
+    assert _drive([compiled, reference], network, steps=60, seed=1) <= 1e-12
+
+
+@pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: p.stem)
+def test_a_batch_equals_its_instances_run_alone(path):
+    network = dfc.network(str(path))
+    batch = dfc.compile(network, batch=3, seeds=[5, 6, 7])
+    singles = [dfc.compile(network, batch=1, seeds=[s]) for s in (5, 6, 7)]
+    rng = np.random.default_rng(0)
+    for _ in range(40):
+        for port, node in batch.input_ports.items():
+            value = rng.uniform(0, 2, (3,) + tuple(node.shape))
+            batch.set_input(port, value)
+            for b, single in enumerate(singles):
+                single.set_input(port, value[b : b + 1])
+        batch.step()
+        for single in singles:
+            single.step()
+    for element, output in _outputs(network):
+        for b, single in enumerate(singles):
+            assert np.array_equal(batch.read(element, output)[b], single.read(element, output)[0]), (element, output, b)
+
+
+def test_float32_stays_close_to_float64():
+    network = dfc.network("examples/field_2d.yaml")
+    a = dfc.compile(network, dtype="float32", seed=1)
+    b = dfc.compile(network, dtype="float64", seed=1, noise="numpy")
+    a.run(50)
+    b.run(50)
+    assert a.read("u", "activation").dtype == np.float32
+    assert np.abs(a.read("u", "activation") - b.read("u", "activation")).max() < 0.05
+
+
+# ---------------------------------------------------------------------------------------------
+# Random architectures
+
+SIGMOIDS = [
+    {"kind": "abs", "beta": 10.0, "threshold": 0.0},
+    {"kind": "exp", "beta": 4.0, "threshold": -0.5},
+    {"kind": "heaviside", "threshold": 0.0},
+    {"kind": "relu", "beta": 0.5, "threshold": 0.2},
+]
+
+
+@st.composite
+def kernels(draw, ndim: int):
+    kind = draw(st.sampled_from(["gauss", "dog", "box"]))
+    if kind == "gauss":
+        return {"kind": "gauss", "amplitude": draw(st.floats(-2, 2)), "sigma": draw(st.floats(0.6, 3)), "limit": draw(st.sampled_from([3.0, 5.0]))}
+    if kind == "dog":
+        return {"kind": "dog", "excitatory": {"amplitude": 2.0, "sigma": 1.0}, "inhibitory": {"amplitude": -1.0, "sigma": draw(st.floats(2, 4))}}
+    return {"kind": "box", "amplitude": draw(st.floats(-1, 1)), "width": draw(st.integers(1, 4))}
+
+
+@st.composite
+def architectures(draw):
+    shapes = draw(st.lists(st.sampled_from([[], [7], [12], [5, 8], [6, 6]]), min_size=2, max_size=5))
+    elements, couplings = {}, []
+    for i, shape in enumerate(shapes):
+        sigmoid = draw(st.sampled_from(SIGMOIDS))
+        bounded = sigmoid["kind"] != "relu"
+        spec = {
+            "kind": "field",
+            "shape": shape,
+            "tau": f"{draw(st.sampled_from([60, 100, 200]))} ms",
+            "resting_level": draw(st.floats(-3, 0)),
+            "sigmoid": sigmoid,
+            "noise": draw(st.sampled_from([0.0, 0.2])),
+            "global_inhibition": draw(st.sampled_from([0.0, -0.05])),
+        }
+        if bounded and draw(st.booleans()):
+            spec["lateral"] = [draw(kernels(len(shape)))]
+            spec["border"] = draw(st.sampled_from(["zero", "cyclic", "reflect", "replicate"]))
+        elements[f"f{i}"] = spec
+    names = list(elements)
+    for j in range(draw(st.integers(0, 2))):
+        shape = draw(st.sampled_from(shapes))
+        elements[f"mt{j}"] = {
+            "kind": "memory_trace",
+            "shape": shape,
+            "tau_build": "200 ms",
+            "tau_decay": "1 s",
+            "sigmoid": {"kind": "abs", "beta": 5.0, "threshold": 0.3},
+            "gate_threshold": draw(st.sampled_from([None, 0.1])),
+        }
+        sources = [n for n in names if elements[n]["shape"] == shape]
+        couplings.append({"from": draw(st.sampled_from(sources)), "to": f"mt{j}"})
+        nodes = [n for n in names if elements[n]["shape"] == []]
+        if nodes and draw(st.booleans()):
+            couplings.append({"from": draw(st.sampled_from(nodes)), "to": f"mt{j}", "slot": "gate"})
+        names.append(f"mt{j}")
+    elements["port"] = {"kind": "input_port", "shape": shapes[0]}
+    couplings.append({"from": "port", "to": "f0", "gain": 0.5})
+    for _ in range(draw(st.integers(1, 6))):
+        src, dst = draw(st.sampled_from(names)), draw(st.sampled_from([n for n in names if n.startswith("f")]))
+        s_shape, d_shape = elements[src]["shape"], elements[dst]["shape"]
+        coupling = {"from": src, "to": dst, "gain": draw(st.floats(-1.5, 1.5))}
+        if s_shape == d_shape and s_shape and draw(st.booleans()):
+            coupling["kernel"] = draw(kernels(len(s_shape)))
+            coupling["border"] = draw(st.sampled_from(["zero", "cyclic"]))
+        elif s_shape != d_shape and s_shape:
+            coupling["projection"] = {"mapping": ["drop"] * len(s_shape), "compression": draw(st.sampled_from(["sum", "mean", "max", "min"]))}
+        elif len(s_shape) == 1 and len(d_shape) == 2 and d_shape[1] == s_shape[0]:
+            coupling["projection"] = {"mapping": [1]}
+        couplings.append(coupling)
+    return {"name": "random", "dt": "20 ms", "seed": draw(st.integers(0, 1000)), "elements": elements, "couplings": couplings}
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+@given(data=architectures(), method=st.sampled_from([None, "matrix", "fft"]))
+def test_compiled_equals_reference_on_random_architectures(tmp_path, data, method):
+    path = tmp_path / "random.yaml"
+    path.write_text(yaml.safe_dump(data))
+    network = build_network(dfc.load(path))
+    compiled = dfc.compile(network, batch=2, seeds=[1, 2], convolution=method)
+    reference = ReferenceInterpreter(network, batch=2, seeds=[1, 2])
+    assert _drive([compiled, reference], network, steps=25, seed=3) <= 1e-12

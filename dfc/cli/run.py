@@ -10,8 +10,8 @@ from typing import Any, Optional
 
 import typer
 
-from dfc.cli.common import OverrideOption, PresetOption, guarded
-from dfc.lang.diagnostics import Diagnostics
+from dfc.cli.common import OverrideOption, PresetOption, guarded, print_diagnostics
+from dfc.lang.diagnostics import DiagnosticError, Diagnostics
 
 
 def default_probes(network: Any) -> list[str]:
@@ -90,12 +90,15 @@ def run_command(
 
             options = dict(kv.split("=", 1) for kv in world_options or [] if "=" in kv)
             if objects:
-                options["objects"] = objects
+                options["objects"] = [name.strip() for name in objects.split(",") if name.strip()]
             if gui:
                 options["gui"] = "true"
             attached = attach_world(sim, world, options, bindings, arch)
         if load_state:
             sim.load_state(load_state)
+    except DiagnosticError as exc:
+        print_diagnostics(exc.diagnostics.sorted(), sys.stderr)
+        raise typer.Exit(1) from None
     except (KeyError, ValueError) as exc:
         print(f"error: {exc.args[0] if exc.args else exc}", file=sys.stderr)
         raise typer.Exit(1) from None

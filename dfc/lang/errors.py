@@ -181,6 +181,8 @@ def _report(err: dict[str, Any], walk: _Walk, data: Any, base: DataPath, source:
         allowed = _keys_of(walk.parent_model) if walk.parent_model else []
         message = f"{prefix}unknown key `{key}`"
         hint = did_you_mean(str(key), allowed) or (f"allowed keys: {', '.join(allowed)}" if allowed else "remove it")
+        if isinstance(key, str) and not key.isidentifier():
+            hint = "this looks like the rest of a text cut at a comma: inside `{...}` quote texts that contain , or :"
     elif kind == "missing":
         location = source.value(path[:-1])
         message = f"{prefix}missing required key `{key}`"

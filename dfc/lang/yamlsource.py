@@ -92,6 +92,8 @@ def read_yaml(text: str, file: str, diagnostics: Diagnostics) -> tuple[Any, Sour
         hint = "check indentation and quoting near this line"
         if "${" in line and "{" in line.replace("${", ""):
             hint = 'inside a flow mapping `{...}` quote parameter references: gain: "${name}"'
+        elif "mapping values are not allowed" in str(exc.problem):
+            hint = 'a ": " inside a plain text starts a new key; put the text in quotes'
         diagnostics.error(f"YAML syntax error: {exc.problem or exc}", where, hint=hint)
         return None, source
     except yaml.YAMLError as exc:

@@ -1,0 +1,137 @@
+"""Discrete dynamic movement primitives in the form of Pastor et al. (2009), as in the paper's appendix "Dynamic
+Motion Primitives". One independent transformation system per dimension, one shared phase::
+
+    tau * dv/dt = K (g - x) - D v - K (g - x0) s + K f(s)
+    tau * dx/dt = v
+    tau * ds/dt = -alpha s,        s(0) = 1, so s(t) = exp(-alpha t / tau)
+
+with K = 100, D = 20 (critically damped, D = 2 sqrt(K)) and alpha = ln(100) (s = 0.01 at t = tau). ``v`` is the
+time-scaled velocity ``tau dx/dt``, so a larger ``tau`` is a proportionally slower copy of the same path.
+
+Learning from a demonstration x(t), t = 0..T sampled every dt (tau_demo = T, x0 = x(0), g = x(T)), uses the
+paper's target::
+
+    f_target(t) = (tau * dv/dt + D v) / K - (g - x) + (g - x0) s
+                = (tau^2 x'' + D tau x') / K - (g - x) + (g - x0) s
+
+Two approximations of f are offered:
+
+* ``"rbf"`` (default, the paper's equation): ``f(s) = s * sum_i w_i psi_i(s) / sum_i psi_i(s)`` with Gaussian bases
+  ``psi_i(s) = exp(-h_i (s - c_i)^2)`` whose centres are spaced evenly in time (``c_i = exp(-alpha i / (N - 1))``)
+  and ``h_i = 1 / (c_{i+1} - c_i)^2``; the weights minimise ``J = sum_t (f_target - f)^2`` (ridge-regularised linear
+  least squares). The paper prints ``s`` in the denominator too, where it would cancel the numerator's; it is left
+  out here, as in Pastor (2009), so that f vanishes with s and the system converges to g.
+* ``"linear"``: the ROS ``dmp`` package the paper's code used (``LinearApprox``): ``f_target / s`` tabulated over the
+  normalised time ``t / tau`` and interpolated piecewise-linearly, ``f = s * table(t / tau)``.
+
+Generation integrates the system with semi-implicit Euler at ``integration_dt`` from any start to any goal, and runs
+until ``t >= tau`` and ``|x - g| < goal_tolerance`` (at most ``max_duration_factor * tau``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from sim.config import DMPConfig
+
+
+@dataclass(frozen=True)
+class Rollout:
+    """A generated trajectory: ``positions[k]`` is the position at ``times[k]`` (seconds from the start)."""
+
+    times: np.ndarray
+    positions: np.ndarray
+
+    @property
+    def duration(self) -> float:
+        return float(self.times[-1])
+
+
+class DMP:
+    """A learned multi-dimensional primitive. Build one with ``DMP.learn(demo, dt, config)``."""
+
+    def __init__(self, config: DMPConfig, tau_demo: float, table: np.ndarray) -> None:
+        self.config = config
+        self.tau_demo = tau_demo
+        self._table = table  # rbf: (n_basis, dims) weights; linear: (n_samples, dims) values of f_target / s
+
+    @property
+    def dims(self) -> int:
+        return self._table.shape[1]
+
+    @classmethod
+    def learn(cls, demo: np.ndarray, dt: float, config: DMPConfig = DMPConfig()) -> DMP:
+        """Fit the forcing term to a demonstration ``demo`` of shape (samples, dims) sampled every ``dt`` seconds."""
+        demo = np.asarray(demo, dtype=float)
+        if demo.ndim != 2 or demo.shape[0] < 3:
+            raise ValueError(f"a demonstration needs at least 3 samples of shape (samples, dims), got {demo.shape}")
+        tau = dt * (demo.shape[0] - 1)
+        times = dt * np.arange(demo.shape[0])
+        phase = np.exp(-config.phase_decay * times / tau)
+        x0, goal = demo[0], demo[-1]
+        velocity = np.gradient(demo, dt, axis=0)
+        acceleration = np.gradient(velocity, dt, axis=0)
+        f_target = (
+            (tau**2 * acceleration + config.damping * tau * velocity) / config.stiffness
+            - (goal - demo)
+            + (goal - x0) * phase[:, None]
+        )
+        if config.forcing == "linear":
+            return cls(config, tau, f_target / phase[:, None])
+        design = phase[:, None] * _normalised_basis(phase, config)
+        gram = design.T @ design + config.ridge * np.eye(design.shape[1])
+        weights = np.linalg.solve(gram, design.T @ f_target)
+        return cls(config, tau, weights)
+
+    def forcing(self, phase: np.ndarray) -> np.ndarray:
+        """f(s) for an array of phases, shape (len(phase), dims)."""
+        if self.config.forcing == "linear":
+            normalised_time = np.clip(-np.log(phase) / self.config.phase_decay, 0.0, 1.0)
+            grid = np.linspace(0.0, 1.0, self._table.shape[0])
+            values = np.stack([np.interp(normalised_time, grid, column) for column in self._table.T], axis=1)
+        else:
+            values = _normalised_basis(phase, self.config) @ self._table
+        return phase[:, None] * values
+
+    def rollout(self, start: np.ndarray, goal: np.ndarray, tau: float | None = None, dt: float = 0.01) -> Rollout:
+        """Generate from ``start`` (at rest) to ``goal``; ``tau`` defaults to ``tau_factor * tau_demo``.
+
+        Positions are returned every ``dt`` seconds (a multiple of ``integration_dt``), last sample included.
+        """
+        cfg = self.config
+        tau = cfg.tau_factor * self.tau_demo if tau is None else tau
+        start, goal = np.asarray(start, dtype=float), np.asarray(goal, dtype=float)
+        if start.shape != (self.dims,) or goal.shape != (self.dims,):
+            raise ValueError(f"start and goal must have shape ({self.dims},), got {start.shape} and {goal.shape}")
+        h = cfg.integration_dt
+        every = max(1, round(dt / h))
+        max_steps = int(np.ceil(cfg.max_duration_factor * tau / h))
+        phase = np.exp(-cfg.phase_decay * h * np.arange(max_steps + 1) / tau)
+        # Everything that does not depend on the state, per step: K (g - (g - x0) s + f(s)).
+        drive = cfg.stiffness * (goal - np.outer(phase, goal - start) + self.forcing(phase))
+        x, v = start.copy(), np.zeros_like(start)
+        positions, times = [x.copy()], [0.0]
+        step, tau_steps = 0, int(np.ceil(tau / h))
+        while step < max_steps:
+            v = v + h * (drive[step] - cfg.stiffness * x - cfg.damping * v) / tau
+            x = x + h * v / tau
+            step += 1
+            done = step >= tau_steps and float(np.linalg.norm(x - goal)) < cfg.goal_tolerance
+            if step % every == 0 or done:
+                positions.append(x.copy())
+                times.append(step * h)
+            if done:
+                break
+        return Rollout(times=np.asarray(times), positions=np.asarray(positions))
+
+
+def _normalised_basis(phase: np.ndarray, config: DMPConfig) -> np.ndarray:
+    """psi_i(s) / sum_j psi_j(s), shape (len(phase), n_basis)."""
+    n = config.n_basis
+    centres = np.exp(-config.phase_decay * np.linspace(0.0, 1.0, n))
+    gaps = np.abs(np.diff(centres))
+    widths = 1.0 / np.append(gaps, gaps[-1]) ** 2
+    activations = np.exp(-widths * (phase[:, None] - centres) ** 2)
+    return activations / activations.sum(axis=1, keepdims=True)

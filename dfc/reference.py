@@ -247,6 +247,8 @@ class ReferenceInterpreter:
                 noise = self._zeros(node.shape)
                 if node.id in self.adders:
                     self.adders[node.id](noise)
+                    if spec.noise.kernel is not None:
+                        noise = convolve(noise, [spec.noise.kernel], spec.border)
                 du = -u + spec.resting_level + lateral + global_ + (0.0 if inputs is None else inputs) + noise
                 updates[node.id] = u + dt / spec.tau * du
             elif node.kind == "memory_trace":

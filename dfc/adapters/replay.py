@@ -7,10 +7,12 @@ The world acts on a clock: one action per ``action_period`` (``ee_moving`` durin
   a goal (``discoveries``: the n-th exploration yields goal (colour, angle) with a first error): the goal
   is perceived for 2 s, a DMP is created (one-hot pulse on ``dmp_created``) and the first error is
   delivered;
+* ``introductions`` deliver a goal at a given time whatever the architecture does (the paper's
+  persistence simulations start with two known goals);
 * while it exploits (``exploit`` > 0.8), the action is a trial on the current goal (the arg-max > 0.8 of
-  ``current_goal``, matched to a scripted goal within 3 cells); every ``trials_per_sample``-th trial
-  delivers the goal's next replayed error sample ("four trials without success before receiving a sample",
-  appendix "Persistence in the Locus Coeruleus").
+  ``current_goal``, matched to a scripted goal within 3 cells); every ``trials_per_sample``-th trial of
+  a selection delivers the goal's next replayed error sample ("once a goal is selected, the robot performs
+  four trials without success before receiving a sample", appendix "Persistence in the Locus Coeruleus").
 
 An error is a bump of height = error at (goal, colour) for 1 s with ``error_time`` on, delivered
 ``error_lead`` before ``end_of_action`` (the paper computes the error while the arm returns home).
@@ -62,6 +64,13 @@ class Discovery(_Strict):
     error: float = Field(ge=0, le=1)
 
 
+class Introduction(_Strict):
+    at: Duration = Field(description="when the goal is perceived (whatever the architecture is doing)")
+    colour: float = Field(ge=0, le=100)
+    goal: float = Field(ge=0, le=100)
+    error: float = Field(ge=0, le=1)
+
+
 class ScriptedGoal(_Strict):
     colour: float = Field(ge=0, le=100)
     goal: float = Field(ge=0, le=100)
@@ -76,6 +85,7 @@ class Script(_Strict):
     trials_per_sample: int = Field(5, ge=1)
     objects: list[ObjectInView] = Field(default_factory=list)
     discoveries: list[Discovery] = Field(default_factory=list)
+    introductions: list[Introduction] = Field(default_factory=list)
     goals: list[ScriptedGoal] = Field(default_factory=list)
 
 
@@ -133,8 +143,9 @@ class ReplayWorld:
         self.events: list[WorldEvent] = []
         self.action_index = 0
         self.explorations = 0
-        self.discovered: list[Discovery] = []
+        self.pending = sorted(self.script.introductions, key=lambda i: i.at)
         self.goals = [_GoalState(g) for g in self.script.goals]
+        self._selected: Optional[_GoalState] = None
         self.counters = {"actions": 0.0, "goals_discovered": 0.0, "exploitations": 0.0, "samples": 0.0}
         self._outcome_done = False
 
@@ -143,11 +154,12 @@ class ReplayWorld:
         return bump_array(Bump(center=[goal, colour], sigma=[SIGMA], amplitude=amplitude), (100, 100))
 
     def _active(self, name: str) -> np.ndarray:
+        """Pulses on a channel: bumps add up; on/off signals (0-D, one-hot) are on if any pulse is."""
         shape = self.sensors[name].shape
         total = np.zeros(shape)
         for p in self.pulses[name]:
             if p.start <= self.time_ms < p.end:
-                total = total + p.value
+                total = total + p.value if len(shape) == 2 else np.maximum(total, p.value)
         return total
 
     def sense(self) -> Mapping[str, np.ndarray]:
@@ -182,6 +194,17 @@ class ReplayWorld:
         self.pulses["error_time"].append(_Pulse(at, at + 1000.0, np.array(1.0)))
         self.events.append(WorldEvent(at, "error", field_position=goal, value=value, detail=f"colour {colour:g}"))
 
+    def _discover(self, colour: float, goal: float, error: float, t: float, error_at: float) -> None:
+        """A new goal: perceived for 2 s, a DMP created (1 s pulse), its first error delivered."""
+        index = int(self.counters["goals_discovered"])
+        self.pulses["goal_perceived"].append(_Pulse(t, t + 2000.0, self._bump(float(int(goal)), float(int(colour)), 1.0)))
+        one_hot = np.zeros(DMP_SLOTS)
+        one_hot[min(index, DMP_SLOTS - 1)] = 1.0
+        self.pulses["dmp_created"].append(_Pulse(t, t + 1000.0, one_hot))
+        self._deliver_error(goal, colour, error, error_at)
+        self.counters["goals_discovered"] += 1
+        self.events.append(WorldEvent(t, "goal_discovered", field_position=goal, value=error, detail=f"colour {colour:g}"))
+
     def _outcome(self) -> None:
         """The action's movement is over: what did it yield?"""
         t = self.time_ms
@@ -193,18 +216,14 @@ class ReplayWorld:
             self.explorations += 1
             for d in self.script.discoveries:
                 if d.exploration == self.explorations:
-                    index = len(self.discovered)
-                    self.discovered.append(d)
-                    self.pulses["goal_perceived"].append(_Pulse(t, t + 2000.0, self._bump(float(int(d.goal)), float(int(d.colour)), 1.0)))
-                    one_hot = np.zeros(DMP_SLOTS)
-                    one_hot[min(index, DMP_SLOTS - 1)] = 1.0
-                    self.pulses["dmp_created"].append(_Pulse(t, t + 1000.0, one_hot))
-                    self._deliver_error(d.goal, d.colour, d.error, error_at)
-                    self.counters["goals_discovered"] += 1
-                    self.events.append(WorldEvent(t, "goal_discovered", field_position=d.goal, value=d.error, detail=f"colour {d.colour:g}"))
+                    self._discover(d.colour, d.goal, d.error, t, error_at)
         elif exploit:
             state = self._current_goal()
             self.counters["exploitations"] += 1
+            if state is not self._selected:  # a new selection: its trials count from zero
+                self._selected = state
+                if state is not None:
+                    state.trials = 0
             if state is not None:
                 state.trials += 1
                 if state.trials % self.script.trials_per_sample == 0:
@@ -215,6 +234,10 @@ class ReplayWorld:
 
     def advance(self, dt_ms: float) -> None:
         self.time_ms += dt_ms
+        while self.pending and self.pending[0].at <= self.time_ms:
+            i = self.pending.pop(0)
+            self._discover(i.colour, i.goal, i.error, self.time_ms, self.time_ms + 250.0)
+            self.pulses["end_of_action"].append(_Pulse(self.time_ms + 1250.0, self.time_ms + 2250.0, np.array(1.0)))
         period = self.script.action_period
         start = self.action_index * period
         if not self._outcome_done and self.time_ms >= start + self.script.action_duration:

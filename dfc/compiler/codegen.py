@@ -163,6 +163,9 @@ class Codegen:
                     self.slot_buffer[key] = None
                     continue
                 shape = self._slot_shape(node, slot)
+                if node.kind == "product":  # factors are read one by one, never summed
+                    self.slot_buffer[key] = None
+                    continue
                 single = len(sigs) == 1
                 if single and node.in_flow and node.kind not in ("input_port", "output_port", "boost") and slot == "input":
                     # a processing step with one input reads its producer directly (broadcast at use)
@@ -189,7 +192,11 @@ class Codegen:
         return (kind == "field" and sig.output == "activation") or (kind in ("memory_trace", "slow_boost", "iterative_boost") and sig.output == "activation") or sig.output == "weights"
 
     def _fusable_node(self, node: Node) -> bool:
-        return node.element is None and not node.starts_silent and len(self.consumers[node.id]) == 1
+        """A coupling step with one consumer can write straight into that consumer's input sum (not into a
+        product, whose factors are multiplied one by one)."""
+        if node.element is not None or node.starts_silent or len(self.consumers[node.id]) != 1:
+            return False
+        return self.consumers[node.id][0][0].kind != "product"
 
     def _fusable(self, sig: Signal) -> bool:
         node = self.net.nodes[sig.node]
@@ -490,7 +497,7 @@ class Codegen:
         elif op == "projection":
             proj = spec.projection if isinstance(spec, Step) else spec
             body = self._projection(node, src, dst, mode, proj.mapping, proj.compression)
-        elif op == "sum" and node.id not in self.fused and "[" not in src:
+        elif op == "sum" and node.id not in self.fused and "[" not in src and not node.starts_silent:
             self.aliases[dst] = src  # a sum element is its input sum
             self.flags[(node.id, "output")] = flag
             return

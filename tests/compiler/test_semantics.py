@@ -397,3 +397,41 @@ def test_resize_interpolates_cell_centres(tmp_path):
     c.step()
     assert np.allclose(c.read("r")[0], [0, 0.25, 0.75, 1.25, 1.75, 2.25, 2.75, 3.0])
     assert np.allclose(c.read("n")[0], [1.0, 3.0])
+
+
+def test_regressions_found_by_the_cosivina_importer(tmp_path):
+    """A silent sum element, a product fed by a coupling with a step, a correlated-noise field."""
+    text = """
+        name: regressions
+        dt: 20 ms
+        elements:
+          b: {kind: boost, amplitude: 1}
+          s: {kind: sum, starts_silent: true}
+          u: {kind: field, tau: 200 ms, resting_level: 0, sigmoid: {kind: linear}}
+          a3: {kind: boost, amplitude: 2, shape: [3]}
+          b3: {kind: boost, amplitude: 3, shape: [3]}
+          p: {kind: product}
+          w: {kind: field, shape: [3], tau: 200 ms, resting_level: 0, sigmoid: {kind: linear}}
+          nz: {kind: field, shape: [30], tau: 100 ms, resting_level: -1, noise: {strength: 0.5, kernel: {kind: gauss, sigma: 2}}}
+        couplings:
+          - {from: b, to: s}
+          - {from: s, to: u}
+          - {from: a3, to: p, gain: 1}
+          - {from: b3, to: p}
+          - {from: p, to: w}
+    """
+    path = tmp_path / "r.yaml"
+    path.write_text(textwrap.dedent(text))
+    network = dfc.network(str(path))
+    compiled = dfc.compile(network, seed=3)
+    reference = dfc.ReferenceInterpreter(network, seed=3)
+    compiled.step()
+    reference.step()
+    assert compiled.read("u", "activation")[0] == 0.0 == reference.read("u", "activation")[0]  # silent first step
+    for _ in range(5):
+        compiled.step()
+        reference.step()
+    assert compiled.read("p")[0] == pytest.approx([6.0, 6.0, 6.0])
+    for name in ("u", "w", "nz"):
+        assert np.abs(compiled.read(name, "activation") - reference.read(name, "activation")).max() < 1e-12, name
+    assert np.std(compiled.read("nz", "activation")) > 0

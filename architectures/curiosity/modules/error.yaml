@@ -6,6 +6,8 @@
 # NF the new one, for the learning-progress module. Error fields use ReLU outputs (their value matters).
 description: Errors of all goals, the current goal's error before and after an update.
 parameters:
+  inhibition_sigma: 3     # sigma of the current goal's inhibition in the filter MT (mid.json `Convolution`)
+  filter_gain: 1.0        # filter MT -> goal error MT (mid.json 1.06; see docs/architecture.md)
   noise: 0.1
 kernels:
   g2_small: {kind: gauss, amplitude: 0.4, sigma: 2}
@@ -100,10 +102,11 @@ elements:
 couplings:
   - {from: phasic_goal, to: current_goal_nf, gain: 3}                                            # Static Gain 9
   - {from: errors_mt, to: filter_mt}
-  - {from: current_goal_nf, to: filter_mt, kernel: {kind: gauss, amplitude: 3.1, sigma: 3}, gain: -1,
+  - {from: current_goal_nf, to: filter_mt, kernel: {kind: gauss, amplitude: 3.1, sigma: "${inhibition_sigma}"}, gain: -1,
      description: "inhibition of the current goal (mid.json's plugin ignores this input; the paper needs it)"}
   - {from: error, to: compute_error}
-  - {from: filter_mt, to: compute_error, gain: 1.06}                                             # Static Gain 18
+  - {from: filter_mt, to: compute_error, gain: "${filter_gain}",
+     description: "mid.json Static Gain 18 is 1.06; with this input summed that inflates the other goals' errors ~4% per update"}
   - {from: compute_error, to: goal_error_mt}
   - {from: time_node, to: goal_error_mt, slot: gate}
   - {from: goal_error_mt, to: errors_mt}
@@ -121,7 +124,7 @@ couplings:
   - {from: errors_mt, to: errors}
   - {from: local_error_nf, to: local_error}
   - {from: current_goal_nf, to: current_goal}
-  - {from: current_goal_nf, to: current_goal_inhibition, kernel: {kind: gauss, amplitude: 3.1, sigma: 3}, gain: -1}
+  - {from: current_goal_nf, to: current_goal_inhibition, kernel: {kind: gauss, amplitude: 3.1, sigma: "${inhibition_sigma}"}, gain: -1}
   - {from: local_goal_nf, to: previous_error, projection: {mapping: [drop, drop], compression: max}}
   - {from: updated_error_nf, to: updated_error, projection: {mapping: [drop, drop], compression: max}}
   - {from: lp_update_node, to: lp_gate}

@@ -7,6 +7,7 @@ description: Learning progress of every goal, from the change of the current goa
 parameters:
   lp_tau_build: 2000 ms     # compute LP MT tau+ (baseline)
   lp_tau_decay: 2000 ms     # compute LP MT tau-
+  filter_gain: 1.0          # filter NF -> compute LP MT (mid.json 1.007)
   noise: 0.1
 kernels:
   g3: {kind: gauss, sigma: 3}
@@ -82,7 +83,7 @@ couplings:
   - {from: current_goal_inhibition, to: filter_nf}
   - {from: lp_mt, to: filter_nf, description: "summed as the paper's filter needs (the plugin ignores this input)"}
   - {from: variation_nf, to: compute_lp_mt, kernel: {kind: gauss, amplitude: 1.4, sigma: 1.5}}   # Convolution 2
-  - {from: filter_nf, to: compute_lp_mt, gain: 1.007}          # Static Gain 28
+  - {from: filter_nf, to: compute_lp_mt, gain: "${filter_gain}"}   # mid.json Static Gain 28 is 1.007 (see error.yaml)
   - {from: time_node, to: compute_lp_mt, slot: gate}
   - {from: compute_lp_mt, to: lp_mt}
   - {from: lp_gate, to: lp_mt, slot: gate}

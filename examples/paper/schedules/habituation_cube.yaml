@@ -1,0 +1,8 @@
+description: The cube alone; actions end every 5 s without a new goal (paper Fig. habituation, left column).
+inputs:
+  visible_objects:
+    - {at: 0 s, bump: {center: 24, sigma: 3, amplitude: 1}}
+  explore:
+    - {at: 0 s, value: 1}
+  end_of_action:
+    - {at: 5 s, for: 1 s, every: 5 s, count: 40, value: 1}

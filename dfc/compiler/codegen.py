@@ -34,6 +34,7 @@ class NoiseRequest:
     path: str  # element path (stream key)
     shape: tuple[int, ...]
     scale: float  # added to the input sum: q / sqrt(dt / 1 ms)
+    members: tuple[tuple[str, float], ...] = ()  # a group of 0-D fields: (path, scale) per column
 
 
 @dataclass
@@ -130,6 +131,7 @@ class Codegen:
     # ------------------------------------------------------------------------------------------
     def generate(self) -> Generated:
         self._plan_slots()
+        self._count_shared_terms()
         self._emit_phase1()
         self._emit_phase2()
         self._emit_phase3()
@@ -234,9 +236,18 @@ class Codegen:
         p = params or {}
         kind = spec.kind
         if kind == "abs":
-            beta, theta = p.get("beta", _lit(spec.beta)), p.get("threshold", _lit(spec.threshold))
-            first = f"np.multiply({src}, {beta}, out={tmp})" if theta == "0.0" else f"np.subtract({src}, {theta}, out={tmp}); np.multiply({tmp}, {beta}, out={tmp})"
-            return [first, f"np.abs({tmp}, out={dst}); np.add({dst}, 1.0, out={dst}); np.divide({tmp}, {dst}, out={dst}); np.add({dst}, 1.0, out={dst}); np.multiply({dst}, 0.5, out={dst})"]
+            # 0.5 (1 + b x / (1 + b |x|)) written as 0.5 + 0.5 x / (1/b + |x|): one pass fewer
+            theta = p.get("threshold", _lit(spec.threshold))
+            inv = p.get("inv_beta", _lit(1.0 / spec.beta) if spec.beta else None)
+            x = src
+            lines = []
+            if theta != "0.0":
+                lines.append(f"np.subtract({src}, {theta}, out={dst})")
+                x = dst
+            if inv is None:  # b = 0: a constant 0.5
+                return [f"{dst}.fill(0.5)"]
+            lines.append(f"np.abs({x}, out={tmp}); np.add({tmp}, {inv}, out={tmp}); np.divide({x}, {tmp}, out={dst}); np.multiply({dst}, 0.5, out={dst}); np.add({dst}, 0.5, out={dst})")
+            return lines
         if kind == "exp":  # 1/(1+exp(-x)) = (1 + tanh(x/2)) / 2, which cannot overflow
             half = p.get("half_beta", _lit(spec.beta / 2))
             theta = p.get("threshold", _lit(spec.threshold))
@@ -263,6 +274,14 @@ class Codegen:
         arr = np.asarray(values, dtype=float).reshape((1, len(values)) + (1,) * nd)
         return self.const(f"P_{group.name}_{start}_{name}", arr)
 
+    def _flat_params(self, name: str, group: FieldGroup) -> str:
+        """A per-field parameter array reshaped to (1, k), for (B, k) sums; scalars pass through."""
+        if name.startswith("P_"):
+            flat = f"{name}_k"
+            self.constants[flat] = self.constants[name].reshape(1, group.k)
+            return flat
+        return name
+
     def _emit_phase1(self) -> None:
         out = self.phase1
         for group in self.layout.groups:
@@ -275,6 +294,9 @@ class Codegen:
                 for attr in ("beta", "threshold", "factor", "offset"):
                     if hasattr(specs[0], attr):
                         params[attr] = self._group_params(group, start, stop, attr, [getattr(s, attr) for s in specs])
+                if kind == "abs":
+                    if specs[0].beta:  # ranges never mix zero and non-zero slopes (layout._range_key)
+                        params["inv_beta"] = self._group_params(group, start, stop, "inv_beta", [1.0 / sp.beta for sp in specs])
                 if kind == "exp":
                     params["half_beta"] = self._group_params(group, start, stop, "half_beta", [s.beta / 2 for s in specs])
                 names = ", ".join(f"`{m.id}`" for m in members)
@@ -378,42 +400,53 @@ class Codegen:
                         self._contribute(node, output, consumer, slot)
 
     def _emit_group_inputs(self, group: FieldGroup) -> None:
+        """S = h + self-excitation or global inhibition (then lateral interaction, noise and couplings add
+        into S): the resting level starts the sum, so the Euler update is u += dt/tau (S - u)."""
         out = self.phase2
         nd = len(group.shape)
         g = group.name
         gis = [m.spec.global_inhibition for m in group.members]
+        h = self._group_params(group, 0, group.k, "h", [m.spec.resting_level for m in group.members])
         if nd == 0:
             selfs = []
             for m in group.members:
                 c = sum(centre_value(kernel_terms(k, (), m.spec.border), m.spec.border) for k in m.spec.lateral)
                 selfs.append(c + m.spec.global_inhibition)
             if any(selfs):
-                coef = self._group_params(group, 0, group.k, "self", selfs) if len(set(selfs)) > 1 else _lit(selfs[0])
-                out.append(f"# nodes {', '.join(m.id for m in group.members)}: self-excitation (kernel centre) + global inhibition")
-                out.append(f"np.multiply(F_{g}, {coef}, out=S_{g})")
+                coef = self._group_params(group, 0, group.k, "self", selfs)
+                out.append(f"# nodes {', '.join(m.id for m in group.members)}: h + self-excitation (kernel centre) + global inhibition")
+                out.append(f"np.multiply(F_{g}, {coef}, out=S_{g}); np.add(S_{g}, {h}, out=S_{g})")
             else:
-                out.append(f"S_{g}.fill(0.0)")
+                out.append(f"# nodes {', '.join(m.id for m in group.members)}: resting level h")
+                out.append(f"np.copyto(S_{g}, {h})")
         else:
             if any(gis):
-                gsum = self.buffer(f"G_{g}", (group.k,), "scratch", "sum of each field's output", zeroed=False)
-                coef = self._group_params(group, 0, group.k, "global", gis) if len(set(gis)) > 1 else _lit(gis[0])
-                if isinstance(coef, str) and coef.startswith("P_"):
-                    self.constants[coef] = self.constants[coef].reshape(1, group.k)
-                axes = tuple(range(2, 2 + nd))
-                out.append(f"# global inhibition: g * sum of f over all cells, for {', '.join(m.id for m in group.members)}")
-                out.append(f"np.sum(F_{g}, axis={axes}, out={gsum}); np.multiply({gsum}, {coef}, out={gsum}); np.copyto(S_{g}, {gsum}{'[..., ' + ', '.join(['None'] * nd) + ']'})")
+                gsum = self.buffer(f"G_{g}", (group.k,), "scratch", "h + g * sum of each field's output", zeroed=False)
+                coef = self._flat_params(self._group_params(group, 0, group.k, "global", gis), group)
+                hk = self._flat_params(h, group) if h.startswith("P_") else h
+                cells = int(np.prod(group.shape))
+                ones = self.const(f"ones_{g}", np.ones((cells, 1)))
+                self.bind_views.append((f"Fr_{g}", f"F_{g}.reshape({self.batch}, {group.k}, {cells})"))
+                out.append(f"# h + global inhibition g * sum of f over all cells, for {', '.join(m.id for m in group.members)}")
+                out.append(f"np.matmul(Fr_{g}, {ones}, out={gsum}[..., None]); np.multiply({gsum}, {coef}, out={gsum}); np.add({gsum}, {hk}, out={gsum}); np.copyto(S_{g}, {gsum}{'[..., ' + ', '.join(['None'] * nd) + ']'})")
             else:
-                out.append(f"S_{g}.fill(0.0)")
+                out.append(f"# resting level h of {', '.join(m.id for m in group.members)}")
+                out.append(f"np.copyto(S_{g}, {h})")
             for m in group.members:
                 ident = self.ident(m)
                 terms = [t for k in m.spec.lateral for t in kernel_terms(k, m.shape, m.spec.border)]
                 if terms:
                     label = " + ".join(kernel_label(k) for k in m.spec.lateral)
-                    code = self._convolution(f"lat_{ident}", terms, m.shape, m.spec.border, f"lateral of {m.id}", label)
-                    lines = code.emit(f"f_{ident}", f"s_{ident}", accumulate=True)
-                    self._take(lines)
+                    lines = self._convolve(f"lat_{ident}", f"f_{ident}", f"s_{ident}", True, terms, m.shape, m.spec.border, f"lateral of {m.id}", label)
                     out.append(f"# `{m.id}`: lateral interaction {label}")
-                    self._guard(self.flags.get((m.id, "sigmoid")), lines.lines, [], out)
+                    self._guard(self.flags.get((m.id, "sigmoid")), lines, [], out)
+        if nd == 0:
+            noisy = [(j, m) for j, m in enumerate(group.members) if m.spec.noise.strength > 0]
+            if noisy and len(noisy) == group.k and all(m.spec.noise.kernel is None for m in group.members):
+                members = tuple((m.id, m.spec.noise.strength / math.sqrt(self.net.dt_ms)) for _, m in noisy)
+                self.noise.append(NoiseRequest(f"noise_{g}", "", (), 0.0, members))
+                out.append(f"noise_{g}(S_{g})  # nodes {', '.join(m.id for m in group.members)}: noise q/sqrt(dt) * xi (x dt/tau below)")
+                return
         for m in group.members:
             q = m.spec.noise.strength
             if q > 0:
@@ -432,6 +465,93 @@ class Codegen:
                     out.extend(lines.lines)
                 else:
                     out.append(f"{name}(s_{ident})  # `{m.id}`: noise q = {q:g}, q/sqrt(dt) * xi (x dt/tau below)")
+
+    def _share_key(self, src: str, term: Any, shape: tuple[int, ...], border: str) -> Optional[tuple]:
+        """Terms with equal taps on the same field output or trace are computed once (shared); only the
+        outputs of phase 1 and trace states qualify, as they do not change during phase 2."""
+        if not term.separable or term.amplitude == 0.0 or not (src.startswith("f_") or src.startswith("v_")) or "[" in src:
+            return None
+        return (src, shape, border, tuple(term.lows), tuple(t.tobytes() for t in term.taps))
+
+    def _count_shared_terms(self) -> None:
+        counts: dict[tuple, int] = {}
+        for group in self.layout.groups:
+            if not group.shape:
+                continue
+            for m in group.members:
+                for k in m.spec.lateral:
+                    for t in kernel_terms(k, m.shape, m.spec.border):
+                        key = self._share_key(f"f_{self.ident(m)}", t, m.shape, m.spec.border)
+                        counts[key] = counts.get(key, 0) + 1
+        for node in self.net.nodes.values():
+            spec = node.spec
+            op = spec.op if isinstance(spec, Step) else node.kind
+            if op not in ("kernel", "convolution") or not node.shape or node.starts_silent or len(node.inputs.get("input", [])) != 1:
+                continue
+            sig = node.inputs["input"][0]
+            if self.shape_of(sig) != node.shape:
+                continue
+            src = self.out(sig.node, sig.output)
+            for k in (spec.kernels if isinstance(spec, Step) else spec.kernel):
+                for t in kernel_terms(k, node.shape, spec.border):
+                    key = self._share_key(src, t, node.shape, spec.border)
+                    counts[key] = counts.get(key, 0) + 1
+        for node in self.net.nodes.values():
+            key = self._projection_key(node)
+            if key is not None:
+                counts[key] = counts.get(key, 0) + 1
+        self.shared_terms = {key for key, n in counts.items() if key is not None and n > 1}
+        self.shared_done: dict[tuple, tuple[str, float]] = {}
+
+    def _projection_key(self, node: Node) -> Optional[tuple]:
+        """Reductions (max, sum, ...) of the same field output or trace over the same axes, computed once."""
+        spec = node.spec
+        op = spec.op if isinstance(spec, Step) else node.kind
+        if op != "projection" or node.starts_silent or len(node.inputs.get("input", [])) != 1:
+            return None
+        proj = spec.projection if isinstance(spec, Step) else spec
+        kept = [m for m in proj.mapping if m != "drop"]
+        if kept != sorted(kept) or len(kept) != len(node.shape) or len(kept) == len(proj.mapping):
+            return None
+        sig = node.inputs["input"][0]
+        src = self.out(sig.node, sig.output)
+        if not (src.startswith("f_") or src.startswith("v_")):
+            return None
+        return ("projection", src, tuple(proj.mapping), proj.compression)
+
+    def _convolve(self, name: str, src: str, dst: str, accumulate: bool, terms: list, shape: tuple[int, ...], border: str, where: str, label: str, shareable: bool = True) -> list[str]:
+        """Statements for dst (+)= kernel * src. A term also used elsewhere on the same source is computed
+        into a shared buffer on first use and scaled from there by every later use."""
+        lines: list[str] = []
+        plain = []
+        acc = accumulate
+        for term in terms:
+            key = self._share_key(src, term, shape, border) if shareable else None
+            if key is None or key not in self.shared_terms:
+                plain.append(term)
+                continue
+            if key not in self.shared_done:
+                buf = self.buffer(f"sh{len(self.shared_done)}_{name}", shape, "scratch", f"convolution shared by every use of {src}", zeroed=False)
+                code = self._convolution(f"{name}_sh", [term], shape, border, where, label)
+                emitted = code.emit(src, buf, accumulate=False)
+                self._take(emitted)
+                lines.extend(emitted.lines)
+                self.shared_done[key] = (buf, term.amplitude)
+            else:
+                self.convolutions.append(ConvChoice(where, label, shape, border, "shared", 0.0))
+            buf, amplitude = self.shared_done[key]
+            ratio = term.amplitude / amplitude
+            if ratio == 1.0:
+                lines.append(f"np.add({dst}, {buf}, out={dst})" if acc else f"np.copyto({dst}, {buf})")
+            else:
+                lines.extend(self._write(f"np.multiply({buf}, {_lit(ratio)}, out={{out}})", dst, "add" if acc else "write", shape, True))
+            acc = True
+        if plain:
+            code = self._convolution(name, plain, shape, border, where, label)
+            emitted = code.emit(src, dst, accumulate=acc)
+            self._take(emitted)
+            lines.extend(emitted.lines)
+        return lines
 
     def _convolution(self, name: str, terms: list, shape: tuple[int, ...], border: str, where: str, label: str):
         from dfc.compiler.convolution import available_methods, estimated_cost_us
@@ -490,13 +610,21 @@ class Codegen:
                 c = sum(centre_value(kernel_terms(k, (), border), border) for k in kernels)
                 body = self._write(f"np.multiply({src}, {_lit(c)}, out={{out}})", dst, mode, node.shape, True)
             else:
-                code = self._convolution(f"cv_{ident}", terms, node.shape, border, node.label, label)
-                emitted = code.emit(src, dst, accumulate=(mode == "add"))
-                self._take(emitted)
-                body = emitted.lines
+                shareable = not node.starts_silent
+                body = self._convolve(f"cv_{ident}", src, dst, mode == "add", terms, node.shape, border, node.label, label, shareable)
         elif op == "projection":
             proj = spec.projection if isinstance(spec, Step) else spec
-            body = self._projection(node, src, dst, mode, proj.mapping, proj.compression)
+            key = self._projection_key(node)
+            if key is not None and key in self.shared_terms:
+                if key not in self.shared_done:
+                    buf = self.buffer(f"sh{len(self.shared_done)}_{ident}", node.shape, "scratch", f"projection shared by every use of {src}", zeroed=False)
+                    self.shared_done[key] = (buf, 1.0)
+                    body = self._projection(node, src, buf, "write", proj.mapping, proj.compression)
+                else:
+                    buf, body = self.shared_done[key][0], []
+                body = body + self._write(buf, dst, mode, node.shape, False)
+            else:
+                body = self._projection(node, src, dst, mode, proj.mapping, proj.compression)
         elif op == "sum" and node.id not in self.fused and "[" not in src and not node.starts_silent:
             self.aliases[dst] = src  # a sum element is its input sum
             self.flags[(node.id, "output")] = flag
@@ -639,10 +767,10 @@ class Codegen:
         dt = self.net.dt_ms
         for group in self.layout.groups:
             g = group.name
-            h = self._group_params(group, 0, group.k, "h", [m.spec.resting_level for m in group.members])
             c = self._group_params(group, 0, group.k, "dt_tau", [dt / m.spec.tau for m in group.members])
-            out.append(f"# fields {', '.join(m.id for m in group.members)}: u += dt/tau * (-u + h + input)")
-            out.append(f"np.subtract(S_{g}, U_{g}, out=D_{g}); np.add(D_{g}, {h}, out=D_{g}); np.multiply(D_{g}, {c}, out=D_{g}); np.add(U_{g}, D_{g}, out=U_{g})")
+            out.append(f"# fields {', '.join(m.id for m in group.members)}: u += dt/tau * (-u + S), S = h + every input")
+            # the sigmoid scratch T is free again here: reusing it keeps the step's memory footprint small
+            out.append(f"np.subtract(S_{g}, U_{g}, out=T_{g}); np.multiply(T_{g}, {c}, out=T_{g}); np.add(U_{g}, T_{g}, out=U_{g})")
         for node in self.net.nodes.values():
             if node.kind == "memory_trace":
                 self._emit_trace(node)
@@ -671,14 +799,18 @@ class Codegen:
         t = self.buffer(f"t_{ident}", node.shape, "scratch", zeroed=False)
         dt = self.net.dt_ms
         target = sg if spec.build_target == "sigmoid" else s
+        cb, cd = dt / spec.tau_build, dt / spec.tau_decay
+        # v + a dt [(s - v) f / tau_build - v (1 - f) / tau_decay] = v + a [f (cb s - (cb - cd) v) - cd v]
         body = self._sigmoid(spec.sigmoid, s, sg, t)
-        body += [
-            f"np.subtract({target}, {v}, out={d}); np.multiply({d}, {sg}, out={d}); np.multiply({d}, {_lit(dt / spec.tau_build)}, out={d})",
-            f"np.subtract(1.0, {sg}, out={t}); np.multiply({t}, {v}, out={t}); np.multiply({t}, {_lit(dt / spec.tau_decay)}, out={t}); np.subtract({d}, {t}, out={d})",
-        ]
+        body.append(f"np.multiply({target}, {_lit(cb)}, out={d})")
+        if cb != cd:
+            body.append(f"np.multiply({v}, {_lit(cb - cd)}, out={t}); np.subtract({d}, {t}, out={d})")
+        body.append(f"np.multiply({d}, {sg}, out={d})")
         gate = self.slot_value(node, "gate")
         guard = None
-        if gate is not None:
+        if gate is None:
+            body.append(f"np.multiply({v}, {_lit(1.0 - cd)}, out={v}); np.add({v}, {d}, out={v})")
+        else:
             gate_nd = len(self._slot_shape(node, "gate"))
             g = gate + (_bcast(nd) if gate_nd == 0 and nd else "")
             if spec.gate_threshold is not None:
@@ -689,9 +821,12 @@ class Codegen:
                 guard = f"{open_}.any()"
             else:
                 guard = f"{gate}.any()"
-            body.append(f"np.multiply({d}, {g}, out={d})")
-        body.append(f"np.add({v}, {d}, out={v})")
-        label = f"memory trace `{node.id}`: dv = a [(s - v) f(s) / tau_build - v (1 - f(s)) / tau_decay] dt"
+            body.append(f"np.multiply({v}, {_lit(cd)}, out={t}); np.subtract({d}, {t}, out={d}); np.multiply({d}, {g}, out={d}); np.add({v}, {d}, out={v})")
+        if nd and spec.build_target == "input":
+            # s = v = 0 exactly leaves v at 0 (every term is a product with s or v): skip the work
+            empty = f"({s}.any() or {self.flags.get((node.id, 'activation')) or v + '.any()'})"
+            guard = empty if guard is None else f"{guard} and {empty}"
+        label = f"memory trace `{node.id}`: v += a dt [(s - v) f(s) / tau_build - v (1 - f(s)) / tau_decay]"
         self.phase3.append(f"# {label}")
         self._guard(guard, body, [], self.phase3)
 

@@ -69,7 +69,10 @@ class CompiledArchitecture:
                 self.ns[name] = value.build(self.ns)
         self.noise = NoiseSource(seeds, self.dtype, noise)
         for request in generated.noise:
-            self.ns[request.name] = self.noise.adder(request.path, request.shape, request.scale)
+            if request.members:
+                self.ns[request.name] = self.noise.scalar_group([p for p, _ in request.members], [q for _, q in request.members])
+            else:
+                self.ns[request.name] = self.noise.adder(request.path, request.shape, request.scale)
         module: dict[str, Any] = {"__name__": f"dfc_generated_{network.architecture.name}"}
         exec(compile(generated.source, f"<dfc step of {network.architecture.name}>", "exec"), module)  # noqa: S102
         self._step = module["bind"](self.ns)

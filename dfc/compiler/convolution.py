@@ -168,12 +168,18 @@ class BandedConvolution(Convolution):
     method = "banded"
 
     @staticmethod
-    def block_size(n: int, taps: int) -> int:
-        """The divisor s of n minimising s + K - 1 (work per output) plus a per-block overhead."""
+    def block_size(n: int, taps: int, last_axis: bool = False) -> int:
+        """The divisor s of n minimising the work per output, s + K - 1, plus a per-block overhead.
+
+        Along the last axis a block is a product with only s output columns, which runs below full
+        speed for s < 10 (measured here: AVX-512 holds 16 float32), so narrow blocks cost more there."""
         best, cost = n, math.inf
         for s in range(1, n + 1):
             if n % s == 0:
-                c = (s + taps - 1) * n + 320.0 * (n // s)
+                if last_axis:
+                    c = (s + taps - 1) * n / min(1.0, s / 10.0) + 100.0 * (n // s)
+                else:
+                    c = (s + taps - 1) * n + 40.0 * (n // s)
                 if c < cost:
                     best, cost = s, c
         return best
@@ -199,12 +205,12 @@ class BandedConvolution(Convolution):
             lows, Ks = term.lows, [len(t) for t in term.taps]
             his = [lows[a] + Ks[a] - 1 for a in range(nd)]
             assert all(lo <= 0 <= hi for lo, hi in zip(lows, his)), "kernel windows contain offset 0"
-            sizes = [self.block_size(self.shape[a], Ks[a]) for a in range(nd)]
+            sizes = [self.block_size(self.shape[a], Ks[a], last_axis=(a == nd - 1 and nd > 1)) for a in range(nd)]
             pre = f"{self.name}_{k}"
             if nd == 1:
                 (n,), (K,), (hi,), (s,) = self.shape, Ks, his, sizes
                 nb = n // s
-                pad = f"{pre}_p"
+                pad = f"bp_{n}_{K}_{hi}"
                 code.scratch[pad] = ((B, n + K - 1), True)
                 code.lines.append(f"np.copyto({pad}[:, {hi}:{hi + n}], {src})")
                 code.constants[f"{pre}_w"] = Strided(pad, (B, nb, s + K - 1), (s, 1))  # type: ignore[assignment]
@@ -214,7 +220,10 @@ class BandedConvolution(Convolution):
             else:
                 (n0, n1), (K0, K1), (h0, h1), (s0, s1) = self.shape, Ks, his, sizes
                 nb0, nb1 = n0 // s0, n1 // s1
-                p0, p1 = f"{pre}_p0", f"{pre}_p1"
+                # padded scratch is shared by every banded convolution of the same geometry (they run one
+                # after the other; each fills the interior and the zero margins stay zero): a smaller cache
+                # footprint per step
+                p0, p1 = f"bp0_{n0}x{n1}_{K0}_{h0}", f"bp1_{n0}x{n1}_{K1}_{h1}"
                 w0, w1 = n1, n1 + K1 - 1  # row lengths of the two padded buffers
                 code.scratch[p0] = ((B, n0 + K0 - 1, n1), True)
                 code.scratch[p1] = ((B, n0, n1 + K1 - 1), True)
@@ -228,8 +237,8 @@ class BandedConvolution(Convolution):
                 code.constants[f"{pre}_d"] = Strided(dst, (B, nb1, n0, s1), (s1, n1, 1), writeable=True)  # type: ignore[assignment]
                 product = f"np.matmul({pre}_w1, {pre}_a, out={{out}})"
             if acc:
-                res = f"{pre}_r"
                 shape = (B, self.shape[0] // sizes[0], sizes[0]) if nd == 1 else (B, self.shape[1] // sizes[1], self.shape[0], sizes[1])
+                res = "br_" + "x".join(str(d) for d in shape[1:])
                 code.scratch[res] = (shape, False)
                 code.lines.append(f"{product.format(out=res)}; np.add({pre}_d, {res}, out={pre}_d)")
             else:
@@ -321,7 +330,7 @@ def estimated_cost_us(method: str, terms: Sequence[Term], shape: Sequence[int], 
         for t in terms:
             for a, n in enumerate(shape):
                 K = len(t.taps[a])
-                s = BandedConvolution.block_size(n, K)
+                s = BandedConvolution.block_size(n, K, last_axis=(a == len(shape) - 1 and len(shape) > 1))
                 total += 2.0 * cells * (s + K - 1) / flop_rate + 2 * call + cells * 0.0002
         return total
     # fft: forward + multiply + inverse, padded size

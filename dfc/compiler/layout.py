@@ -75,6 +75,12 @@ class Layout:
         return self.names[node.id]
 
 
+def _range_key(node: Node) -> tuple[int, bool]:
+    """Fields sharing one sigmoid statement: same kind (and, for abs, both with or without a slope)."""
+    sig = node.spec.sigmoid
+    return SIGMOID_ORDER.index(sig.kind), sig.kind == "abs" and sig.beta == 0
+
+
 def build_layout(network: Network, batch: int, dtype: np.dtype) -> Layout:
     layout = Layout(network, batch, np.dtype(dtype))
     used: set[str] = set()
@@ -93,22 +99,20 @@ def build_layout(network: Network, batch: int, dtype: np.dtype) -> Layout:
     for node in fields:
         by_shape.setdefault(node.shape, []).append(node)
     for g, (shape, members) in enumerate(sorted(by_shape.items(), key=lambda kv: (len(kv[0]), kv[0]))):
-        members.sort(key=lambda n: (SIGMOID_ORDER.index(n.spec.sigmoid.kind), n.id))
+        members.sort(key=lambda n: (_range_key(n), n.id))
         name = f"g{g}"
         group = FieldGroup(name, shape, members)
         start = 0
         for i, node in enumerate(members + [None]):  # type: ignore[list-item]
-            kind = node.spec.sigmoid.kind if node is not None else None
-            if i > 0 and (node is None or kind != members[start].spec.sigmoid.kind):
+            if i > 0 and (node is None or _range_key(node) != _range_key(members[start])):
                 group.ranges.append((members[start].spec.sigmoid.kind, start, i))
                 start = i
         stacked = (group.k,) + shape
         desc = ", ".join(m.id for m in members)
         layout.add(f"U_{name}", stacked, "state", f"activation u of {desc}")
         layout.add(f"F_{name}", stacked, "output", "output f(u)")
-        layout.add(f"S_{name}", stacked, "input", "input sum (couplings, lateral, global, noise)")
-        layout.add(f"D_{name}", stacked, "scratch", "Euler scratch", zeroed=False)
-        layout.add(f"T_{name}", stacked, "scratch", "sigmoid scratch", zeroed=False)
+        layout.add(f"S_{name}", stacked, "input", "drive: h + couplings + lateral + global inhibition + noise")
+        layout.add(f"T_{name}", stacked, "scratch", "sigmoid and Euler scratch", zeroed=False)
         layout.groups.append(group)
         for i, node in enumerate(members):
             layout.group_of[node.id] = group

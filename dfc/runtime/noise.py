@@ -11,6 +11,9 @@ Generators (``method``):
 
 ``numpy``  NumPy's PCG64 + ziggurat, fresh normals every step (the reference; ~9 ns per number here).
 ``torch``  torch's CPU generator (vectorised), fresh normals every step (~2.7 ns per float32 number).
+0-D elements draw their numbers in blocks of 4096 (consumed one per step), so a group of 0-D fields adds
+its noise as one vector per step; a lone 0-D element is a group of one and draws the same numbers.
+
 ``pool``   a pool of 2**22 normals drawn once per instance and element group; each step reads a window
            at a uniformly random offset (one random integer per element and step). Marginally N(0, 1)
            and reproducible; values recur at random cells and times (see docs/semantics.md).
@@ -52,6 +55,9 @@ class _NumpyStream:
         self.generator.standard_normal(out=self.buffer, dtype=self.dtype)
         return self.buffer
 
+    def block(self, n: int) -> np.ndarray:
+        return self.generator.standard_normal(n, dtype=self.dtype)
+
     def state(self) -> dict:
         return {"bit_generator": self.generator.bit_generator.state}
 
@@ -76,6 +82,13 @@ class _TorchStream:
         self.tensor.normal_(generator=self.generator)
         return self.buffer
 
+    def block(self, n: int) -> np.ndarray:
+        import torch
+
+        values = torch.empty(n, dtype=self.tensor.dtype)
+        values.normal_(generator=self.generator)
+        return values.numpy()
+
     def state(self) -> dict:
         return {"torch": self.generator.get_state().numpy().copy()}
 
@@ -99,13 +112,21 @@ class _PoolStream:
         self.offsets = np.empty(0, np.int64)
         self.next = 0
 
-    def fill(self) -> np.ndarray:
+    def start(self) -> int:
+        """The offset of this step's window."""
         if self.next >= len(self.offsets):
             self.offsets = self.generator.integers(0, len(self.pool) - self.size + 1, size=_OFFSET_BLOCK)
             self.next = 0
         start = int(self.offsets[self.next])
         self.next += 1
+        return start
+
+    def fill(self) -> np.ndarray:
+        start = self.start()
         return self.pool[start : start + self.size]
+
+    def block(self, n: int) -> np.ndarray:
+        return self.pool[self.generator.integers(0, len(self.pool), size=n)]
 
     def state(self) -> dict:
         return {"bit_generator": self.generator.bit_generator.state, "offsets": self.offsets.copy(), "next": self.next}
@@ -114,6 +135,68 @@ class _PoolStream:
         self.generator.bit_generator.state = state["bit_generator"]
         self.offsets = np.asarray(state["offsets"], np.int64).copy()
         self.next = int(state["next"])
+
+
+class _ScalarGroup:
+    """The noise of k 0-D elements as one vector add per step: each element's stream yields blocks of
+    ``_OFFSET_BLOCK`` numbers (stacked, pre-scaled), consumed one column per step. A lone 0-D element is a
+    group of one, so a compiled group and the reference interpreter's single elements draw the same."""
+
+    def __init__(self, streams: list[list], scales: Sequence[float], dtype: np.dtype):
+        self.streams = streams  # [member][instance]
+        self.batch = len(streams[0])
+        self.scales = np.asarray(scales, dtype=dtype)
+        self.values = np.empty((self.batch, len(streams), _OFFSET_BLOCK), dtype)
+        self.starts: list[list[dict]] = [[{} for _ in row] for row in streams]  # stream states before each block
+        self.next = _OFFSET_BLOCK
+
+    def refill(self) -> None:
+        for j, row in enumerate(self.streams):
+            for b, stream in enumerate(row):
+                self.starts[j][b] = stream.state()
+                np.multiply(stream.block(_OFFSET_BLOCK), self.scales[j], out=self.values[b, j])
+        self.next = 0
+
+    def add(self, dst: np.ndarray) -> None:
+        if self.next == _OFFSET_BLOCK:
+            self.refill()
+        np.add(dst, self.values[:, :, self.next], out=dst)
+        self.next += 1
+
+    def add_single(self, dst: np.ndarray) -> None:
+        if self.next == _OFFSET_BLOCK:
+            self.refill()
+        np.add(dst, self.values[:, 0, self.next], out=dst)
+        self.next += 1
+
+
+class _GroupMember:
+    """Member j, instance b of a scalar group, as the stream interface NoiseSource keeps per path."""
+
+    def __init__(self, group: _ScalarGroup, j: int, b: int):
+        self.group, self.j, self.b = group, j, b
+
+    @property
+    def stream(self):
+        return self.group.streams[self.j][self.b]
+
+    def reseed(self, seed: int) -> None:
+        self.stream.reseed(seed)
+        self.group.next = _OFFSET_BLOCK
+
+    def state(self) -> dict:
+        g = self.group
+        if g.next == _OFFSET_BLOCK:
+            return {"stream": self.stream.state(), "next": _OFFSET_BLOCK}
+        return {"stream": g.starts[self.j][self.b], "next": g.next}
+
+    def set_state(self, state: dict) -> None:
+        g = self.group
+        self.stream.set_state(state["stream"])
+        g.next = int(state["next"])
+        if g.next < _OFFSET_BLOCK:  # redraw the block this state started, then continue inside it
+            g.starts[self.j][self.b] = state["stream"]
+            np.multiply(self.stream.block(_OFFSET_BLOCK), g.scales[self.j], out=g.values[self.b, self.j])
 
 
 class NoiseSource:
@@ -127,6 +210,7 @@ class NoiseSource:
         self.method = method
         self.streams: dict[str, list] = {}
         self._pools: list[np.ndarray] = []
+        self._scaled: dict[tuple[int, float], np.ndarray] = {}  # (instance, scale) -> scale * pool
 
     def _pool(self, b: int) -> np.ndarray:
         while len(self._pools) <= b:
@@ -144,12 +228,13 @@ class NoiseSource:
         self.seeds = [int(s) for s in seeds]
         for b, pool in enumerate(self._pools):
             np.copyto(pool, self._draw_pool(self.seeds[b]))
+        for (b, scale), scaled in self._scaled.items():
+            np.multiply(self._pools[b], self.dtype.type(scale), out=scaled)
         for streams in self.streams.values():
             for stream, seed in zip(streams, self.seeds):
                 stream.reseed(seed)
 
-    def adder(self, path: str, shape: tuple[int, ...], scale: float) -> Adder:
-        """A callable adding ``scale * xi`` to a (B, *shape) buffer, xi drawn fresh for this step."""
+    def _new_streams(self, path: str, shape: tuple[int, ...]) -> list:
         if path in self.streams:
             raise ValueError(f"noise stream for `{path}` requested twice")
         streams = []
@@ -160,7 +245,25 @@ class NoiseSource:
                 streams.append(_TorchStream(seed, path, shape, self.dtype))
             else:
                 streams.append(_PoolStream(seed, path, shape, self.dtype, self._pool(b)))
+        return streams
+
+    def scalar_group(self, paths: Sequence[str], scales: Sequence[float]) -> Adder:
+        """A callable adding ``scales[j] * xi_j`` to column j of a (B, k) buffer, for k 0-D elements."""
+        group = _ScalarGroup([self._new_streams(p, ()) for p in paths], scales, self.dtype)
+        for j, path in enumerate(paths):
+            self.streams[path] = [_GroupMember(group, j, b) for b in range(len(self.seeds))]
+        return group.add
+
+    def adder(self, path: str, shape: tuple[int, ...], scale: float) -> Adder:
+        """A callable adding ``scale * xi`` to a (B, *shape) buffer, xi drawn fresh for this step."""
+        if not shape:
+            group = _ScalarGroup([self._new_streams(path, ())], [scale], self.dtype)
+            self.streams[path] = [_GroupMember(group, 0, b) for b in range(len(self.seeds))]
+            return group.add_single
+        streams = self._new_streams(path, shape)
         self.streams[path] = streams
+        if self.method == "pool" and self._prescaled_ok(scale):
+            return self._pool_adder(streams, tuple(shape), scale)
         tmp = np.empty((len(self.seeds),) + tuple(shape), self.dtype)
         rows = tmp.reshape(len(self.seeds), -1)
         factor = self.dtype.type(scale)
@@ -169,6 +272,39 @@ class NoiseSource:
             for b, stream in enumerate(streams):
                 np.multiply(stream.fill(), factor, out=rows[b])
             np.add(dst, tmp, out=dst)
+
+        return add
+
+    def _prescaled_ok(self, scale: float) -> bool:
+        """Pools pre-multiplied by a noise scale cost POOL_SIZE numbers each: keep at most 8 per run."""
+        scales = {k[1] for k in self._scaled}
+        return float(scale) in scales or (len(scales) + 1) * len(self.seeds) <= 8
+
+    def _scaled_pool(self, b: int, scale: float) -> np.ndarray:
+        key = (b, float(scale))
+        if key not in self._scaled:
+            self._scaled[key] = self._pool(b) * self.dtype.type(scale)
+        return self._scaled[key]
+
+    def _pool_adder(self, streams: list, shape: tuple[int, ...], scale: float) -> Adder:
+        """dst += window of the pool pre-multiplied by ``scale``: one pass, no scratch (same numbers as
+        multiplying each step, since each product is the same two factors)."""
+        size = _cells(shape)
+        pools = [self._scaled_pool(b, scale) for b in range(len(streams))]
+        if len(streams) == 1:
+            (stream,), (pool,) = streams, pools
+            full = (1,) + shape
+
+            def add_one(dst: np.ndarray) -> None:
+                start = stream.start()
+                np.add(dst, pool[start : start + size].reshape(full), out=dst)
+
+            return add_one
+
+        def add(dst: np.ndarray) -> None:
+            for b, stream in enumerate(streams):
+                start = stream.start()
+                np.add(dst[b], pools[b][start : start + size].reshape(shape), out=dst[b])
 
         return add
 

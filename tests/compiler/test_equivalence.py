@@ -27,9 +27,12 @@ def _outputs(network):
 
 
 def _max_difference(compiled, reference, network) -> float:
+    """Largest difference, relative where the values exceed 1 (float64 resolves ~1e-16 of a value)."""
     worst = 0.0
     for element, output in _outputs(network):
-        worst = max(worst, float(np.max(np.abs(compiled.read(element, output) - reference.read(element, output)))))
+        ref = reference.read(element, output)
+        scale = np.maximum(1.0, np.abs(ref))
+        worst = max(worst, float(np.max(np.abs(compiled.read(element, output) - ref) / scale)))
     return worst
 
 

@@ -1,0 +1,250 @@
+"""dfc's speed, measured side by side in one process (``make bench``).
+
+Sections (``--only`` picks some):
+
+``examples``   every example architecture: steps/s of the generated step and of the reference interpreter,
+               float64 and float32, their ratio, the compile time;
+``field``      one 100 x 100 field with a 31 x 31 Gaussian lateral kernel: us per step, per convolution method;
+``curiosity``  the paper's architecture: steps/s per dtype and noise generator, the reference interpreter,
+               compile time, the convolution method each kernel got;
+``imports``    mid.json through ``dfc import-cedar`` and the two COSIVINA presets through ``dfc import-cosivina``;
+``scene``      a workload the size of COSIVINA's scene representation (benchmarks/architectures/scene_like.yaml);
+``world``      the closed loop on the simulated Panda (ground-truth perception) and on the replay world:
+               simulated seconds per wall second.
+
+Each figure is the best of several timed runs (``--repeats``); ``--quick`` shortens every run (a smoke test).
+``--json FILE`` also writes the numbers. Timings on a loaded machine are slower: compare ratios.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any, Callable, Optional
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # one core, as the targets are stated
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+import numpy as np  # noqa: E402
+
+import dfc  # noqa: E402
+
+SHARED = ROOT.parent / "shared"
+CURIOSITY = ROOT / "architectures" / "curiosity" / "curiosity.yaml"
+SECTIONS = ("examples", "field", "curiosity", "imports", "scene", "world")
+
+
+class Bench:
+    def __init__(self, quick: bool, repeats: int):
+        self.quick = quick
+        self.repeats = repeats
+        self.results: dict[str, Any] = {}
+
+    def rate(self, stepper: Any, steps: int) -> float:
+        """Steps per second: best of ``repeats`` runs of ``steps`` steps, after a warm-up."""
+        steps = max(5, steps // 10) if self.quick else steps
+        stepper.run(min(steps, 20))
+        best = float("inf")
+        for _ in range(1 if self.quick else self.repeats):
+            start = time.perf_counter()
+            stepper.run(steps)
+            best = min(best, time.perf_counter() - start)
+        return steps / best
+
+    def record(self, section: str, row: dict[str, Any]) -> None:
+        self.results.setdefault(section, []).append(row)
+
+
+def table(title: str, header: list[str], rows: list[list[Any]]) -> None:
+    cells = [[str(c) for c in header]] + [[_fmt(c) for c in row] for row in rows]
+    widths = [max(len(r[i]) for r in cells) for i in range(len(header))]
+    print(f"\n## {title}")
+    for k, row in enumerate(cells):
+        print("  ".join(c.ljust(w) if i == 0 else c.rjust(w) for i, (c, w) in enumerate(zip(row, widths))))
+        if k == 0:
+            print("  ".join("-" * w for w in widths))
+    sys.stdout.flush()
+
+
+def _fmt(value: Any) -> str:
+    if isinstance(value, float):
+        if value >= 100:
+            return f"{value:,.0f}"
+        if value >= 10:
+            return f"{value:.1f}"
+        return f"{value:.2f}"
+    return str(value)
+
+
+def compiled_and_reference(bench: Bench, name: str, network: Any, steps: int, ref_steps: int, rows: list, section: str) -> None:
+    for dtype in ("float64", "float32"):
+        start = time.perf_counter()
+        compiled = dfc.compile(network, dtype=dtype, noise="numpy")
+        compile_s = time.perf_counter() - start
+        fast = bench.rate(compiled, steps)
+        slow = bench.rate(dfc.ReferenceInterpreter(network, dtype=dtype, noise="numpy"), ref_steps)
+        rows.append([name, dtype, fast, slow, fast / slow, compile_s])
+        bench.record(section, {"name": name, "dtype": dtype, "compiled_steps_per_s": fast, "reference_steps_per_s": slow, "compile_s": compile_s})
+
+
+def section_examples(bench: Bench) -> None:
+    rows: list = []
+    for path in sorted((ROOT / "examples").glob("*.yaml")):
+        compiled_and_reference(bench, path.stem, dfc.network(str(path)), 2000, 300, rows, "examples")
+    table("examples: generated step vs reference interpreter (numpy noise)", ["example", "dtype", "compiled steps/s", "reference steps/s", "ratio", "compile s"], rows)
+
+
+FIELD_YAML = """
+name: field_100x100
+dt: 10 ms
+kernels:
+  lateral: {kind: gauss, amplitude: 1.0, sigma: 6, limit: 5}
+elements:
+  u: {kind: field, shape: [100, 100], tau: 100 ms, resting_level: -5, sigmoid: {kind: abs, beta: 100}, lateral: [lateral], noise: NOISE}
+  stimulus: {kind: gauss_input, shape: [100, 100], center: [50, 50], sigma: [5, 5], amplitude: 7}
+couplings:
+  - {from: stimulus, to: u}
+"""
+
+
+def section_field(bench: Bench) -> None:
+    rows: list = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for noise in (0.0, 0.2):
+            path = Path(tmp) / f"field_{noise}.yaml"
+            path.write_text(FIELD_YAML.replace("NOISE", str(noise)))
+            network = dfc.network(str(path))
+            for method in (None, "banded", "matrix", "fft"):
+                for dtype in ("float32", "float64"):
+                    for gen in ("pool", "numpy") if noise else ("numpy",):
+                        compiled = dfc.compile(network, dtype=dtype, noise=gen, convolution=method)
+                        chosen = compiled.convolutions[0].method
+                        us = 1e6 / bench.rate(compiled, 3000)
+                        label = f"auto ({chosen})" if method is None else method
+                        rows.append([label, dtype, f"{noise:g}" + (f" {gen}" if noise else ""), us])
+                        bench.record("field", {"method": label, "dtype": dtype, "noise": noise, "generator": gen, "us_per_step": us})
+    table("one 100 x 100 field, 31 x 31 Gaussian lateral kernel (target: <= 60 us/step float32)", ["convolution", "dtype", "noise", "us/step"], rows)
+
+
+def section_curiosity(bench: Bench) -> None:
+    network = dfc.network(str(CURIOSITY))
+    rows: list = []
+    for dtype, gen in (("float32", "pool"), ("float32", "torch"), ("float32", "numpy"), ("float64", "pool"), ("float64", "numpy")):
+        start = time.perf_counter()
+        compiled = dfc.compile(network, dtype=dtype, noise=gen)
+        compile_s = time.perf_counter() - start
+        rate = bench.rate(compiled, 1000)
+        rows.append([dtype, gen, rate, rate * network.dt_ms / 1000.0, compile_s])
+        bench.record("curiosity", {"dtype": dtype, "noise": gen, "steps_per_s": rate, "compile_s": compile_s})
+    ref = bench.rate(dfc.ReferenceInterpreter(network, dtype="float64", noise="numpy"), 60)
+    rows.append(["float64", "numpy (reference interpreter)", ref, ref * network.dt_ms / 1000.0, 0.0])
+    bench.record("curiosity", {"dtype": "float64", "noise": "numpy", "reference_steps_per_s": ref})
+    table(f"curiosity architecture ({len(network.nodes)} graph nodes; target: >= 1000 steps/s float32 with noise)",
+          ["dtype", "noise", "steps/s", "x real time", "compile s"], rows)
+    compiled = dfc.compile(network, dtype="float32", noise="pool")
+    methods: dict[str, int] = {}
+    for choice in compiled.convolutions:
+        methods[choice.method] = methods.get(choice.method, 0) + 1
+    detail = [[c.where, c.kernels, "x".join(map(str, c.shape)) or "0-D", c.method] for c in compiled.convolutions if c.shape and len(c.shape) == 2]
+    table("curiosity: convolution method of every 2-D kernel (" + ", ".join(f"{v} {k}" for k, v in sorted(methods.items())) + " in all)",
+          ["where", "kernel", "shape", "method"], detail)
+
+
+def section_imports(bench: Bench) -> None:
+    rows: list = []
+    with tempfile.TemporaryDirectory() as tmp:
+        jobs: list[tuple[str, Callable[[Path], Path]]] = []
+        mid = SHARED / "cedar" / "mid.json"
+        if mid.exists():
+            jobs.append(("mid.json (Cedar)", lambda out: _import("cedar", mid, out)))
+        for preset in sorted((SHARED / "cosivina").glob("preset*.json")):
+            jobs.append((f"{preset.stem} (COSIVINA)", lambda out, p=preset: _import("cosivina", p, out)))
+        for name, job in jobs:
+            start = time.perf_counter()
+            path = job(Path(tmp) / (name.split()[0].replace(".json", "") + ".yaml"))
+            import_s = time.perf_counter() - start
+            network = dfc.network(str(path))
+            start = time.perf_counter()
+            compiled = dfc.compile(network, dtype="float32", noise="pool")
+            compile_s = time.perf_counter() - start
+            fast32 = bench.rate(compiled, 500)
+            fast64 = bench.rate(dfc.compile(network, dtype="float64", noise="numpy"), 500)
+            rows.append([name, len(network.nodes), import_s, compile_s, fast32, fast64])
+            bench.record("imports", {"name": name, "nodes": len(network.nodes), "import_s": import_s, "compile_s": compile_s, "float32_pool_steps_per_s": fast32, "float64_numpy_steps_per_s": fast64})
+    table("imported architectures", ["source", "graph nodes", "import s", "compile s", "float32 pool steps/s", "float64 numpy steps/s"], rows)
+
+
+def _import(kind: str, source: Path, out: Path) -> Path:
+    """Run an importer as ``dfc import-cedar`` / ``dfc import-cosivina`` do; returns the main YAML file."""
+    if kind == "cedar":
+        from dfc.io.cedar import import_cedar
+
+        import_cedar(source, out, force=True)
+        return out / "main.yaml"
+    from dfc.io.cosivina import import_file, write_checked
+
+    write_checked(import_file(source).yaml, out)
+    return out
+
+
+def section_scene(bench: Bench) -> None:
+    network = dfc.network(str(ROOT / "benchmarks" / "architectures" / "scene_like.yaml"))
+    rows: list = []
+    cosivina_numba = 380.0  # cosivina_python with numba on its scene representation, measured on this machine (issue 3)
+    for dtype, gen in (("float32", "pool"), ("float32", "numpy"), ("float64", "pool"), ("float64", "numpy")):
+        rate = bench.rate(dfc.compile(network, dtype=dtype, noise=gen), 1000)
+        rows.append([dtype, gen, rate, rate / cosivina_numba])
+        bench.record("scene", {"dtype": dtype, "noise": gen, "steps_per_s": rate, "vs_cosivina_numba": rate / cosivina_numba})
+    table("scene-representation-sized workload (targets: >= 4x cosivina_python-numba's ~380 steps/s in float32, >= 2x in float64)",
+          ["dtype", "noise", "steps/s", "x cosivina-numba"], rows)
+
+
+def section_world(bench: Bench) -> None:
+    from dfc.adapters.binding import attach_world
+    from dfc.runtime.simulator import Simulator
+
+    rows: list = []
+    seconds = 10.0 if bench.quick else 60.0
+    arch = dfc.load(str(CURIOSITY))
+    network = dfc.network(arch)
+    fields_only = bench.rate(dfc.compile(network, dtype="float32", noise="pool"), 500)
+    for world, options in (("panda", {"objects": ["cube"]}), ("replay", {})):
+        sim = Simulator(dfc.compile(network, dtype="float32", noise="pool", seed=1))
+        attached = attach_world(sim, world, options, None, arch)
+        steps = int(round(seconds * 1000.0 / arch.dt_ms))
+        start = time.perf_counter()
+        sim.run(steps=steps, before_step=attached.before_step, after_step=attached.after_step)
+        wall = time.perf_counter() - start
+        summary = attached.summary()
+        attached.close()
+        rows.append([world, seconds, wall, seconds / wall, steps / wall, summary])
+        bench.record("world", {"world": world, "simulated_s": seconds, "wall_s": wall, "real_time_factor": seconds / wall, "steps_per_s": steps / wall})
+    rows.append(["(fields alone)", "", "", fields_only * arch.dt_ms / 1000.0, fields_only, ""])
+    table("closed loop: curiosity float32 + world (target: >= 20x real time with the Panda)",
+          ["world", "simulated s", "wall s", "x real time", "steps/s", "counters"], rows)
+
+
+def main(argv: Optional[list[str]] = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--only", nargs="*", choices=SECTIONS, help="run only these sections")
+    parser.add_argument("--quick", action="store_true", help="short runs (a smoke test, not a measurement)")
+    parser.add_argument("--repeats", type=int, default=5, help="timed runs per figure (the best counts)")
+    parser.add_argument("--json", type=Path, help="also write the numbers here")
+    args = parser.parse_args(argv)
+    bench = Bench(args.quick, args.repeats)
+    print(f"dfc {dfc.__version__} benchmark, numpy {np.__version__}, {os.cpu_count()} CPUs" + (" (quick: not a measurement)" if args.quick else ""))
+    for name in args.only or SECTIONS:
+        globals()[f"section_{name}"](bench)
+    if args.json:
+        args.json.write_text(json.dumps(bench.results, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

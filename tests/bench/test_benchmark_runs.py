@@ -1,0 +1,26 @@
+"""The benchmark script runs and prints its tables (a smoke test: it measures nothing)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_benchmark_prints_every_example_and_the_field_table(tmp_path):
+    out = tmp_path / "bench.json"
+    proc = subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks" / "run.py"), "--quick", "--only", "examples", "field", "--json", str(out)],
+        capture_output=True, text=True, timeout=600, cwd=ROOT,
+    )
+    assert proc.returncode == 0, proc.stderr
+    for example in sorted((ROOT / "examples").glob("*.yaml")):
+        assert f"\n{example.stem} " in proc.stdout, example.stem
+    assert "one 100 x 100 field" in proc.stdout and "auto (banded)" in proc.stdout
+    results = json.loads(out.read_text())
+    assert {row["name"] for row in results["examples"]} == {p.stem for p in (ROOT / "examples").glob("*.yaml")}
+    assert all(row["compiled_steps_per_s"] > 0 and row["reference_steps_per_s"] > 0 for row in results["examples"])
+    assert {row["method"] for row in results["field"]} >= {"banded", "matrix", "fft"}

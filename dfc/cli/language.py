@@ -51,10 +51,9 @@ def validate(
 
 def schema(output: Optional[Path] = typer.Option(None, "-o", "--output", help="write to this file instead of stdout")) -> None:
     """Print the JSON Schema of the architecture file format (for YAML language servers)."""
-    from dfc.lang.schema import ArchitectureFile
+    from dfc.lang.schema import json_schema
 
-    document = ArchitectureFile.model_json_schema()
-    document = {"$schema": "https://json-schema.org/draft/2020-12/schema", "$id": SCHEMA_ID, "title": "dfc architecture", **document}
+    document = {"$schema": "https://json-schema.org/draft/2020-12/schema", "$id": SCHEMA_ID, **json_schema(), "title": "dfc architecture"}
     text = json.dumps(document, indent=2, ensure_ascii=False)
     if output:
         output.write_text(text + "\n", encoding="utf-8")

@@ -15,7 +15,7 @@ from typing import Any, Optional
 
 import networkx as nx
 
-from dfc.graph.checks import check_dead_ends, check_stability
+from dfc.graph.checks import check_dead_ends, check_kernels, check_single_inputs, check_stability
 from dfc.lang.diagnostics import DiagnosticError, Diagnostics, Location
 from dfc.lang.model import Architecture, Element, Step
 from dfc.lang.schema import DYNAMIC_KINDS
@@ -158,6 +158,8 @@ def build_network(architecture: Architecture, diagnostics: Optional[Diagnostics]
     for node in nodes.values():
         if node.dynamic or node.kind in ("input_port", "output_port", "boost"):
             _check_slots(node, nodes, diag)
+    check_kernels(nodes, diag)
+    check_single_inputs(nodes, diag)
     check_stability(architecture, diag)
     check_dead_ends(nodes, diag)
     diag.raise_if_errors()
@@ -196,7 +198,8 @@ def _infer_shapes(nodes: dict[str, Node], order: list[str], diag: Diagnostics) -
         if node.kind in ("gauss_input", "boost", "input_port", "output_port", "hebbian"):
             continue
         if node.kind == "resize":
-            continue  # declared
+            _check_resize(node, nodes, diag)
+            continue  # its shape is declared
         if not any(node.inputs.values()):
             if node.element is not None:
                 diag.warning(f"`{node.id}` has no inputs; its output is 0", node.location, code="unconnected")
@@ -219,6 +222,21 @@ def _infer_shapes(nodes: dict[str, Node], order: list[str], diag: Diagnostics) -
             diag.error(
                 f"`{node.label}` is declared with shape {list(declared)} but its input gives {_shape_text(node.shape)}",
                 node.location,
+                code="shape",
+            )
+
+
+def _check_resize(node: Node, nodes: dict[str, Node], diag: Diagnostics) -> None:
+    """A resize changes the number of cells, not of dimensions; its inputs (summed) share one shape."""
+    if _common_shape(node, nodes, diag) is None:
+        return
+    for sig in node.inputs["input"]:
+        given = _signal_shape(sig, nodes)
+        if len(given) != len(node.shape):
+            diag.error(
+                f"`{node.label}` resizes to {_shape_text(node.shape)}, but `{sig.node}` gives {_shape_text(given)}: a resize keeps the number of dimensions",
+                sig.location,
+                hint="change the number of dimensions with a projection before or after the resize",
                 code="shape",
             )
 

@@ -26,15 +26,22 @@ def _unwrap(tp: Any) -> Any:
 
 
 def _union_members(tp: Any) -> list[Any]:
+    """The types a (possibly nested, optional, annotated) union admits, ``None`` left out."""
     tp = _unwrap(tp)
     if get_origin(tp) in (Union, types.UnionType):
-        return [_unwrap(m) for m in get_args(tp) if m is not type(None)]
+        return [m for arg in get_args(tp) if arg is not type(None) for m in _union_members(arg)]
     return [tp]
 
 
 def _kind_tags(model: type[BaseModel]) -> tuple[str, ...]:
     field = model.model_fields.get("kind")
     return tuple(get_args(field.annotation)) if field is not None else ()
+
+
+def _kinds_of(tp: Any) -> list[str]:
+    """The `kind` values of the models a (union) type admits, in declaration order."""
+    tags = [tag for m in _union_members(tp) if isclass(m) and issubclass(m, BaseModel) for tag in _kind_tags(m)]
+    return list(dict.fromkeys(tags))
 
 
 def _field_type(model: type[BaseModel], key: str) -> Any:
@@ -72,6 +79,10 @@ class _Walk:
                 continue
             if isinstance(part, str) and part in ("ref", "str", "int", "float", "bool") and not (isinstance(node, dict) and part in node):
                 continue  # a union branch name
+            if isinstance(part, int) and not isinstance(node, list):  # one value written for a list: `sigma: 2`
+                tp = self._child_type(members, part)
+                self.model = self._model_of(_union_members(tp)) if tp is not None else None
+                continue
             if isinstance(node, dict) and part in node:
                 node = node[part]
             elif isinstance(node, list) and isinstance(part, int) and 0 <= part < len(node):
@@ -83,6 +94,7 @@ class _Walk:
             self.path += (part,)
             tp, self.parent_model = self._child_type(members, part), self._model_of(members)
             self.model = self._model_of(_union_members(tp)) if tp is not None else None
+        self.type = tp  # the type expected at ``path``
 
     @staticmethod
     def _model_of(members: list[Any]) -> type[BaseModel] | None:
@@ -171,10 +183,12 @@ def _report(err: dict[str, Any], walk: _Walk, data: Any, base: DataPath, source:
     path = base + local
     where = describe_path(path)
     prefix = f"{where}: " if where else ""
-    message = str(err["msg"]).removeprefix("Value error, ")
+    message = _plain(str(err["msg"]).removeprefix("Value error, "))
     hint = ""
     location = source.value(path)
     key = path[-1] if path else ""
+    label = _key_label(local)
+    value = _value_at(data, local)
 
     if kind == "extra_forbidden":
         location = source.key(path)
@@ -187,27 +201,23 @@ def _report(err: dict[str, Any], walk: _Walk, data: Any, base: DataPath, source:
         location = source.value(path[:-1])
         message = f"{prefix}missing required key `{key}`"
         hint = f"add `{key}: ...`"
-    elif kind in ("union_tag_invalid", "union_tag_not_found"):
-        ctx = err.get("ctx", {})
-        tags = [t.strip(" '") for t in str(ctx.get("expected_tags", "")).split(",") if t.strip()]
-        value = _value_at(data, local)
+    elif kind in ("union_tag_invalid", "union_tag_not_found") or (kind == "kernel" and isinstance(value, dict)):
+        tags = _kinds_of(walk.type)
         given = value.get("kind") if isinstance(value, dict) else None
-        if kind == "union_tag_invalid" and given is not None:
+        if given is not None:
             location = source.value(path + ("kind",))
-            message = f"{prefix}unknown kind `{given}`"
+            message = _named(prefix, label, f"unknown kind `{given}`")
             hint = did_you_mean(str(given), tags) or f"one of: {', '.join(tags)}"
         else:
-            label = f"`{key}` " if isinstance(key, str) and key and key not in ("elements", "kernels") and not describe_path(path).endswith(f"`{key}`") else ""
-            message = f"{prefix}{label}needs a `kind`"
-            hint = f"one of: {', '.join(tags)}" if tags else ""
+            message = f"{prefix}`{label}` needs a `kind`" if label else f"{prefix}needs a `kind`"
+            hint = f"one of: {', '.join(tags)}"
     elif kind == "literal_error":
         expected = str(err.get("ctx", {}).get("expected", ""))
         options = [o.strip(" '") for o in expected.replace(" or ", ",").split(",") if o.strip(" '")]
-        value = _value_at(data, local)
-        message = f"{prefix}`{key}` cannot be {value!r}"
+        message = f"{prefix}`{label}` cannot be {value!r}"
         hint = did_you_mean(str(value), options) or f"one of: {', '.join(options)}"
     elif kind == "kernel":
-        message = f"{prefix}{message}"
+        message = _named(prefix, label, message)
         hint = "e.g. `lateral: excite` or `lateral: {kind: gauss, amplitude: 5, sigma: 3}`"
     elif kind == "dict_type" and path and path[-1] in ("elements", "kernels", "modules", "parameters"):
         message = f"{prefix}`{key}` must be a mapping of names to definitions"
@@ -217,6 +227,36 @@ def _report(err: dict[str, Any], walk: _Walk, data: Any, base: DataPath, source:
         message = f"{prefix}`{bad}` is not a valid name"
         hint = "names are letters, digits and `_`, not starting with a digit (no dots or spaces)"
     else:
-        label = f"`{key}`: " if isinstance(key, str) and key else ""
-        message = f"{prefix}{label}{message}"
+        message = _named(prefix, label, message)
     diagnostics.error(message, location, hint=hint, code=kind)
+
+
+def _named(prefix: str, label: str, message: str) -> str:
+    """``element `u`: `sigma`: message``; without the key when the message is about the whole value."""
+    return f"{prefix}`{label}`: {message}" if label else f"{prefix}{message}"
+
+
+_PLAIN = (
+    ("a valid dictionary or object to extract fields from", "a mapping (`key: value` lines or `{...}`)"),
+    ("a valid dictionary", "a mapping (`key: value` lines or `{...}`)"),
+    ("Input should be", "must be"),
+    ("List should have", "must have"),
+    ("String should have", "must have"),
+    (" after validation", ""),
+)
+
+
+def _plain(message: str) -> str:
+    """pydantic's wording of common errors in the words of an architecture file."""
+    for pydantic_words, ours in _PLAIN:
+        message = message.replace(pydantic_words, ours)
+    return message
+
+
+def _key_label(local: DataPath) -> str:
+    """The innermost key of ``local`` with the list indices after it: ``sigma``, ``shape[0]``; ``""``
+    for the value itself (whose name the message already gives)."""
+    keys = [i for i, part in enumerate(local) if isinstance(part, str)]
+    if not keys:
+        return ""
+    return str(local[keys[-1]]) + "".join(f"[{part}]" for part in local[keys[-1] + 1:])

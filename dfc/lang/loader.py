@@ -38,9 +38,11 @@ from dfc.lang.yamlsource import SourceMap, read_yaml_file
 _ELEMENT = TypeAdapter(ElementSpec)
 _KERNEL = TypeAdapter(KernelSpec)
 _TOP_KEYS = ("name", "description", "dt", "seed", "dtype")
+_RUN_KEYS = ("dt", "seed", "dtype")  # only the top-level file sets these
 _BODY_KEYS = ("parameters", "kernels", "elements", "couplings", "modules", "templates")
 _ALL_KEYS = _TOP_KEYS + _BODY_KEYS
 _INSTANCE_KEYS = ("file", "template", "parameters", "description")
+_Kernels = list[tuple[KernelSpec, Location]]  # resolved kernels and where each is written
 
 
 @dataclass
@@ -59,16 +61,20 @@ class _Loader:
         self.modules: dict[str, Module] = {}
         self.parameters: dict[str, Any] = {}
         self.header: Optional[ArchitectureFile] = None
-        self._unresolved: set[tuple] = set()
-        self.failed_modules: set[str] = set()  # module paths that could not be instantiated  # values whose ${...} failed: no cascade errors there
+        self._unresolved: set[tuple] = set()  # values whose ${...} failed: no cascade errors there
+        self.failed_modules: set[str] = set()  # module paths that could not be instantiated
         self._attribute_overrides: dict[tuple[str, str], list[tuple[list[str], Override]]] = {}
         self._files: dict[Path, tuple[Any, SourceMap]] = {}
+        self._unreadable: set[Path] = set()  # files whose reading reported an error and gave nothing
 
     # ------------------------------------------------------------------------------------------
     def read(self, path: Path) -> tuple[Any, SourceMap]:
         key = path.resolve()
         if key not in self._files:
+            errors = len(self.diag.errors)
             self._files[key] = read_yaml_file(path, self.diag, display=_display(path))
+            if self._files[key][0] is None and len(self.diag.errors) > errors:
+                self._unreadable.add(key)
         return self._files[key]
 
     def instantiate(
@@ -94,6 +100,13 @@ class _Loader:
             if key not in allowed:
                 hint = did_you_mean(str(key), allowed) or f"allowed keys: {', '.join(allowed)}"
                 self.diag.error(f"unknown key `{key}`", source.key(prefix + (key,)), hint=hint, code="extra_forbidden")
+            elif module_path and key in _RUN_KEYS:
+                self.diag.warning(
+                    f"module `{module_path}`: `{key}` is ignored in a module",
+                    source.key(prefix + (key,)),
+                    hint=f"the top-level file's `{key}` applies to the whole architecture; remove it here",
+                    code="ignored",
+                )
 
         declared = raw.get("parameters") or {}
         if not isinstance(declared, dict):
@@ -146,7 +159,7 @@ class _Loader:
         elements = self._validate_map(body, "elements", _ELEMENT, source, prefix)
         self._override_attributes(elements, module_path)
         couplings = self._validate_couplings(body, source, prefix)
-        self._resolve_kernels(kernels, elements, couplings, source, prefix)
+        element_kernels, coupling_kernels = self._resolve_kernels(kernels, elements, couplings, source, prefix)
 
         module = Module(
             path=module_path,
@@ -162,9 +175,13 @@ class _Loader:
                 self.invalid.add(dotted + name)
                 continue
             el_loc = source.key(prefix + ("elements", name))
-            self.elements[dotted + name] = Element(dotted + name, spec, module_path, el_loc, self._initial_array(spec, file, source, prefix + ("elements", name)))
+            initial = self._initial_array(spec, file, source, prefix + ("elements", name))
+            self.elements[dotted + name] = Element(dotted + name, spec, module_path, el_loc, initial, element_kernels.get(name, {}))
 
         templates = body.get("templates") or {}
+        if not isinstance(templates, dict):
+            self.diag.error("`templates` must be a mapping of names to module bodies", source.value(prefix + ("templates",)), hint="e.g. templates: {memory: {elements: ...}}")
+            templates = None
         instances = body.get("modules") or {}
         if not isinstance(instances, dict):
             self.diag.error("`modules` must be a mapping of names to module instances", source.value(prefix + ("modules",)))
@@ -178,7 +195,7 @@ class _Loader:
 
         for index, coupling in couplings.items():
             if coupling is not None:
-                self._connect(coupling, index, source, prefix, module_path)
+                self._connect(coupling, index, source, prefix, module_path, coupling_kernels)
 
         if top is None:
             return None
@@ -217,34 +234,60 @@ class _Loader:
                 self._attribute_overrides.setdefault((module_path, head), []).append((rest[1:], ov))
                 ov.claimed = True
             else:
-                scope = f"module `{module_path}`" if module_path else "the architecture"
-                names = list(declared) + list(submodules) + list(elements)
-                hint = did_you_mean(head, names) or f"{scope} has parameters: {', '.join(declared) or 'none'}"
-                self.diag.error(f"`{ov.key}` names no parameter, module or element of {scope}", ov.location, hint=hint, code="override")
+                self._misdirected_override(ov, head, module_path, declared, submodules, elements)
                 ov.claimed = True
+
+    def _misdirected_override(self, ov: Override, head: str, module_path: str, declared: dict, submodules: dict, elements: dict) -> None:
+        """Report an override that names a module or an element as if it were a parameter, or nothing."""
+        dotted = f"{module_path}." if module_path else ""
+        name = dotted + head
+        if head in submodules:
+            message, hint = f"`{name}` is a module, not a parameter", f"set one of its parameters: -p {name}.<parameter>=value"
+        elif head in elements:
+            message, hint = f"`{name}` is an element, not a parameter", f"set one of its attributes: -p {name}.<attribute>=value"
+        elif head in declared:
+            message, hint = f"`{ov.key}`: the parameter `{name}` has no parts", f"set it as a whole: -p {name}=value"
+        else:
+            scope = f"module `{module_path}`" if module_path else "the architecture"
+            names = list(declared) + list(submodules) + list(elements)
+            message = f"`{ov.key}` names no parameter, module or element of {scope}"
+            hint = did_you_mean(head, names) or f"{scope} has parameters: {', '.join(declared) or 'none'}"
+        self.diag.error(message, ov.location, hint=hint, code="override")
 
     def _override_attributes(self, elements: dict[str, Any], module_path: str) -> None:
         """Apply ``element.attribute=value`` overrides on top of the validated element (defaults included)."""
+        dotted = f"{module_path}." if module_path else ""
         for name, spec in elements.items():
             changes = self._attribute_overrides.get((module_path, name))
-            if not changes or spec is None:
-                continue
-            data = spec.model_dump(by_alias=True)
-            for path, ov in changes:
-                target = data
-                for part in path[:-1]:
-                    if not isinstance(target.get(part), dict):
-                        target[part] = {}
-                    target = target[part]
-                target[path[-1]] = ov.value
-            try:
-                elements[name] = _ELEMENT.validate_python(data)
-            except ValidationError as exc:
-                for err in exc.errors(include_url=False):
-                    where = changes[-1][1].location
-                    loc = ".".join(str(p) for p in err["loc"] if p != spec.kind)
-                    self.diag.error(f"override of element `{name}`: {loc}: {str(err['msg']).removeprefix('Value error, ')}", where, code="override")
-                elements[name] = None
+            if changes and spec is not None:
+                elements[name] = self._overridden(dotted + name, spec, changes)
+
+    def _overridden(self, path: str, spec: Any, changes: list[tuple[list[str], Override]]) -> Any:
+        """``spec`` with the attribute ``changes`` applied and validated again; None (reported) if invalid.
+        Errors point at the override they concern (else at the last one). A changed nested `kind` (say,
+        of the sigmoid) drops the old attributes of that mapping."""
+        base = ("elements", path)
+        data = spec.model_dump(by_alias=True)
+        located = SourceMap(changes[-1][1].location.file)
+        located.values[base] = changes[-1][1].location
+        for keys, ov in sorted(changes, key=lambda change: change[0][-1] != "kind"):  # kinds first
+            if keys == ["kind"] and ov.value != spec.kind:
+                self.diag.error(f"element `{path}`: `-p {ov.key}` cannot change the kind of an element", ov.location, hint="an element's kind decides its attributes; change it in the file", code="override")
+                return None
+            target = data
+            for part in keys[:-1]:
+                if not isinstance(target.get(part), dict):
+                    target[part] = {}
+                target = target[part]
+            if keys[-1] == "kind" and ov.value != target.get("kind"):
+                target.clear()  # e.g. a new sigmoid kind starts from its own defaults
+            target[keys[-1]] = ov.value
+            located.values[base + tuple(keys)] = ov.location
+        try:
+            return _ELEMENT.validate_python(data)
+        except ValidationError as exc:
+            validation_diagnostics(exc, data, located, self.diag, _ELEMENT._type, base)  # type: ignore[attr-defined]
+            return None
 
     def _validate_map(self, body: dict, key: str, adapter: TypeAdapter, source: SourceMap, prefix: tuple) -> dict[str, Any]:
         raw = body.get(key) or {}
@@ -279,43 +322,50 @@ class _Loader:
                 out[i] = None
         return out
 
-    def _resolve_kernels(self, kernels: dict, elements: dict, couplings: dict, source: SourceMap, prefix: tuple) -> None:
-        """Replace kernel names by their definitions, in place."""
+    def _resolve_kernels(self, kernels: dict, elements: dict, couplings: dict, source: SourceMap, prefix: tuple) -> tuple[dict, dict]:
+        """Replace kernel names by their definitions, in place. Returns where each kernel is used: per
+        element {attribute: locations}, and per coupling step {(coupling index, pipeline index or None): kernels}."""
 
-        def resolve(items: list, path: tuple) -> list:
+        def resolve(items: list, path: tuple) -> _Kernels:
             out = []
             for i, item in enumerate(items):
+                where = source.value(prefix + path + (i,))
                 if isinstance(item, str):
-                    if item in kernels and kernels[item] is not None:
-                        out.append(kernels[item])
-                    elif item not in kernels:
+                    if item not in kernels:
                         hint = did_you_mean(item, kernels) or (f"defined kernels: {', '.join(kernels)}" if kernels else "define it under `kernels:`")
-                        self.diag.error(f"unknown kernel `{item}`", source.value(prefix + path + (i,)), hint=hint, code="reference")
-                else:
-                    out.append(item)
+                        self.diag.error(f"unknown kernel `{item}`", where, hint=hint, code="reference")
+                        continue
+                    if kernels[item] is None:
+                        continue  # its definition's error was reported
+                    item = kernels[item]
+                out.append((item, where))
             return out
 
-        self._kernel_names = {}
+        element_kernels: dict[str, dict[str, tuple[Location, ...]]] = {}
         for name, spec in elements.items():
-            if spec is None:
-                continue
             base = ("elements", name)
-            if spec.kind == "field":
-                spec.__dict__["lateral"] = resolve(spec.lateral, base + ("lateral",))
+            used: dict[str, _Kernels] = {}
+            if spec is not None and spec.kind == "field":
+                used["lateral"] = resolve(spec.lateral, base + ("lateral",))
+                spec.__dict__["lateral"] = [k for k, _ in used["lateral"]]
                 if spec.noise.kernel is not None:
-                    spec.noise.__dict__["kernel"] = (resolve([spec.noise.kernel], base + ("noise", "kernel")) or [None])[0]
-            elif spec.kind == "convolution":
-                spec.__dict__["kernel"] = resolve(spec.kernel, base + ("kernel",))
-        self._coupling_kernels = {}
+                    used["noise.kernel"] = resolve([spec.noise.kernel], base + ("noise", "kernel"))
+                    spec.noise.__dict__["kernel"] = used["noise.kernel"][0][0] if used["noise.kernel"] else None
+            elif spec is not None and spec.kind == "convolution":
+                used["kernel"] = resolve(spec.kernel, base + ("kernel",))
+                spec.__dict__["kernel"] = [k for k, _ in used["kernel"]]
+            element_kernels[name] = {attribute: tuple(where for _, where in found) for attribute, found in used.items()}
+        coupling_kernels: dict[tuple[int, Optional[int]], _Kernels] = {}
         for index, coupling in couplings.items():
             if coupling is None:
                 continue
             base = ("couplings", index)
             if coupling.kernel is not None:
-                self._coupling_kernels[(prefix, index, None)] = resolve(coupling.kernel, base + ("kernel",))
+                coupling_kernels[(index, None)] = resolve(coupling.kernel, base + ("kernel",))
             for j, step in enumerate(coupling.pipeline or []):
                 if step.kernel is not None:
-                    self._coupling_kernels[(prefix, index, j)] = resolve(step.kernel, base + ("pipeline", j, "kernel"))
+                    coupling_kernels[(index, j)] = resolve(step.kernel, base + ("pipeline", j, "kernel"))
+        return element_kernels, coupling_kernels
 
     def _initial_array(self, spec: Any, file: Path, source: SourceMap, path: tuple) -> Optional[np.ndarray]:
         name = getattr(spec, "initial_file", None)
@@ -328,13 +378,16 @@ class _Loader:
         except (OSError, ValueError) as exc:
             self.diag.error(f"cannot read initial state `{name}`: {exc}", where, hint="give a .npy file relative to this YAML file")
             return None
+        if array.dtype.kind not in "biuf":
+            self.diag.error(f"initial state `{name}` holds {array.dtype} values, not numbers", where, hint="save an array of numbers, e.g. np.save(path, np.zeros(shape))")
+            return None
         shape = tuple(spec.shape)
         if array.shape != shape:
             self.diag.error(f"initial state `{name}` has shape {list(array.shape)}, the element has shape {list(shape)}", where)
             return None
         return np.asarray(array, dtype=np.float64)
 
-    def _instantiate_child(self, name: str, instance: Any, templates: dict, source: SourceMap, file: Path, prefix: tuple, dotted: str, stack: tuple) -> Optional[ModuleBody]:
+    def _instantiate_child(self, name: str, instance: Any, templates: Optional[dict], source: SourceMap, file: Path, prefix: tuple, dotted: str, stack: tuple) -> Optional[ModuleBody]:
         path = prefix + ("modules", name)
         where = source.key(path)
         if not isinstance(instance, dict):
@@ -355,7 +408,8 @@ class _Loader:
                 validation_diagnostics(exc, instance, source, self.diag, ModuleInstance, path)
                 return None
             for key in extra:
-                self.diag.error(f"module `{name}`: unknown key `{key}`", source.key(path + (key,)), hint="a module instance has `file` or `template`, `parameters` and `description`")
+                hint = did_you_mean(str(key), _INSTANCE_KEYS) or "a module instance has `file` or `template`, `parameters` and `description`"
+                self.diag.error(f"module `{name}`: unknown key `{key}`", source.key(path + (key,)), hint=hint, code="extra_forbidden")
             if not isinstance(params, dict):
                 self.diag.error("`parameters` must be a mapping", source.value(path + ("parameters",)))
                 params = {}
@@ -368,12 +422,16 @@ class _Loader:
                     self.diag.error(f"include cycle: {chain}", source.value(path + ("file",)), hint="a module cannot include itself, directly or through other modules", code="include-cycle")
                     return None
                 raw, child_source = self.read(target)
+                if target.resolve() in self._unreadable:
+                    self.diag.error(f"module `{name}`: cannot load `{instance['file']}`", source.value(path + ("file",)), hint="see the error reported for that file")
+                    return None
                 if raw is None:
-                    if not child_source.values:
-                        self.diag.error(f"module `{name}`: cannot load `{instance['file']}`", source.value(path + ("file",)))
+                    self.diag.error(f"module `{name}`: `{instance['file']}` is empty", source.value(path + ("file",)), hint="a module file defines `elements:` (and `couplings:`, `parameters:`)")
                     return None
                 return self.instantiate(raw, child_source, target, (), child_path, given, stack + (target,), where, description)
             template = instance["template"]
+            if templates is None:
+                return None  # `templates:` itself was reported
             if template not in templates:
                 hint = did_you_mean(str(template), templates) or (f"templates: {', '.join(templates)}" if templates else "define it under `templates:`")
                 self.diag.error(f"unknown template `{template}`", source.value(path + ("template",)), hint=hint, code="reference")
@@ -420,7 +478,7 @@ class _Loader:
                 return None
         return element
 
-    def _connect(self, coupling: Coupling, index: int, source: SourceMap, prefix: tuple, module_path: str) -> None:
+    def _connect(self, coupling: Coupling, index: int, source: SourceMap, prefix: tuple, module_path: str, kernels: dict[tuple[int, Optional[int]], _Kernels]) -> None:
         base = prefix + ("couplings", index)
         src = self._endpoint(coupling.source, "source", module_path, source.value(base + ("from",)))
         dst = self._endpoint(coupling.target, "target", module_path, source.value(base + ("to",)))
@@ -455,12 +513,12 @@ class _Loader:
                 if item.gain is not None:
                     steps.append(Step("gain", gain=item.gain))
                 elif item.kernel is not None:
-                    steps.append(Step("kernel", kernels=tuple(self._coupling_kernels.get((prefix, index, j), [])), border=item.border or "zero"))
+                    steps.append(_kernel_step(kernels[(index, j)], item.border))
                 else:
                     steps.append(Step("projection", projection=item.projection))
         else:
             if coupling.kernel is not None:
-                steps.append(Step("kernel", kernels=tuple(self._coupling_kernels.get((prefix, index, None), [])), border=coupling.border or "zero"))
+                steps.append(_kernel_step(kernels[(index, None)], coupling.border))
             if coupling.projection is not None:
                 steps.append(Step("projection", projection=coupling.projection))
             if coupling.gain is not None:
@@ -478,6 +536,10 @@ class _Loader:
                 description=coupling.description,
             )
         )
+
+
+def _kernel_step(kernels: _Kernels, border: Optional[str]) -> Step:
+    return Step("kernel", kernels=tuple(k for k, _ in kernels), border=border or "zero", kernel_locations=tuple(where for _, where in kernels))
 
 
 def _display(path: Path) -> str:

@@ -39,6 +39,7 @@ class Step:
     kernels: tuple[KernelSpec, ...] = ()
     border: str = "zero"
     projection: Optional[ProjectionOp] = None
+    kernel_locations: tuple[Location, ...] = field(default=(), compare=False)  # where each kernel is written
 
     def label(self) -> str:
         if self.op == "gain":
@@ -70,6 +71,7 @@ class Element:
     module: str
     location: Location
     initial_array: Optional[np.ndarray] = None
+    kernel_locations: dict[str, tuple[Location, ...]] = field(default_factory=dict)  # "lateral", "noise.kernel", "kernel"
 
     @property
     def kind(self) -> str:
@@ -209,6 +211,8 @@ class Architecture:
         return yaml.dump(self.to_document(), Dumper=_Dumper, sort_keys=False, allow_unicode=True, width=110)
 
     def to_document(self) -> dict[str, Any]:
+        """The resolved architecture as YAML-ready data; a literal ``${`` in a text is written ``$${``
+        again, so that the document loads back to the same architecture."""
         root = self.modules[""]
         doc: dict[str, Any] = {"name": self.name}
         if self.description:
@@ -219,7 +223,7 @@ class Architecture:
         if self.dtype != "float64":
             doc["dtype"] = self.dtype
         doc.update(self._module_document(root))
-        return doc
+        return _escape_references(doc)
 
     def _module_document(self, module: Module) -> dict[str, Any]:
         assert module.body is not None
@@ -246,6 +250,17 @@ class Architecture:
         if module.submodules:
             out["modules"] = {self.modules[p].name: self._module_document(self.modules[p]) for p in module.submodules}
         return out
+
+
+def _escape_references(data: Any) -> Any:
+    """``data`` with every ``${`` in its texts written ``$${`` (values are resolved: none is a reference)."""
+    if isinstance(data, dict):
+        return {key: _escape_references(value) for key, value in data.items()}
+    if isinstance(data, list):
+        return [_escape_references(value) for value in data]
+    if isinstance(data, str):
+        return data.replace("${", "$${")
+    return data
 
 
 class _Dumper(yaml.SafeDumper):

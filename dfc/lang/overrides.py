@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from dfc.lang.diagnostics import Diagnostics, Location
+from dfc.lang.diagnostics import Diagnostics, Location, did_you_mean
 from dfc.lang.yamlsource import read_yaml, read_yaml_file
 
 _KEY = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*$")
@@ -42,8 +42,11 @@ def parse_assignment(text: str, diagnostics: Diagnostics) -> Override | None:
     if not _KEY.match(key):
         diagnostics.error(f"`{key}` is not a parameter path", where, hint="use dotted names, e.g. module.parameter or element.attribute")
         return None
-    value, _ = read_yaml(raw.strip() or "''", where.file, diagnostics)
-    return Override(key, value, where)
+    problems = Diagnostics()
+    value, _ = read_yaml(raw.strip() or "''", where.file, problems)
+    for problem in problems.items:  # positions inside a one-line value would only confuse: report at `-p`
+        diagnostics.error(f"cannot read the value of `{key}`: {problem.message}", where, hint=problem.hint)
+    return None if problems.has_errors() else Override(key, value, where)
 
 
 def _flatten(data: Any, prefix: str, source_map: Any, path: tuple, out: list[Override], diagnostics: Diagnostics) -> None:
@@ -66,9 +69,10 @@ def read_preset(path: Path, diagnostics: Diagnostics) -> list[Override]:
     if not isinstance(data, dict):
         diagnostics.error("a preset is a mapping with `parameters:`", source_map.value(()))
         return []
-    unknown = [k for k in data if k not in ("name", "description", "parameters")]
-    for key in unknown:
-        diagnostics.error(f"unknown key `{key}` in preset", source_map.key((key,)), hint="a preset has `name`, `description` and `parameters`")
+    allowed = ("name", "description", "parameters")
+    for key in (k for k in data if k not in allowed):
+        hint = did_you_mean(str(key), allowed) or "a preset has `name`, `description` and `parameters`"
+        diagnostics.error(f"unknown key `{key}` in preset", source_map.key((key,)), hint=hint)
     parameters = data.get("parameters", {})
     if not isinstance(parameters, dict):
         diagnostics.error("`parameters` must be a mapping of parameter paths to values", source_map.value(("parameters",)))

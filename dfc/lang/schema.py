@@ -9,6 +9,8 @@ Each element's docstring states the equation it implements; ``docs/language.md``
 
 from __future__ import annotations
 
+import math
+from dataclasses import dataclass
 from typing import Annotated, Any, Literal, Optional, Union
 
 from pydantic import (
@@ -18,11 +20,15 @@ from pydantic import (
     ConfigDict,
     Discriminator,
     Field,
+    GetJsonSchemaHandler,
     PlainSerializer,
     Tag,
+    ValidationInfo,
     WithJsonSchema,
+    field_validator,
     model_validator,
 )
+from pydantic_core import CoreSchema
 
 from dfc.units import format_duration, format_rate, parse_duration_ms, parse_rate_per_ms
 
@@ -84,6 +90,18 @@ def _as_list(value: Any) -> Any:
     return value if isinstance(value, (list, tuple)) else [value]
 
 
+@dataclass(frozen=True)
+class _Shorthand:
+    """Adds a shorthand that a BeforeValidator expands to a type's JSON Schema: ``schema``, or (when not
+    given) one item of a list written alone, as ``_as_list`` accepts it."""
+
+    schema: Optional[dict[str, Any]] = None
+
+    def __get_pydantic_json_schema__(self, core_schema: CoreSchema, handler: GetJsonSchemaHandler) -> dict[str, Any]:
+        full = handler(core_schema)
+        return {"anyOf": [self.schema if self.schema is not None else full["items"], full]}
+
+
 def _per_dim_schema(item: dict[str, Any]) -> WithJsonSchema:
     return WithJsonSchema({"anyOf": [item, {"type": "array", "items": item, "minItems": 1, "maxItems": MAX_DIMENSIONS}]})
 
@@ -123,7 +141,7 @@ Reference = Annotated[str, Field(pattern=PATH_PATTERN, description="an element, 
 class ExpSigmoid(Strict):
     """Logistic sigmoid f(u) = 1 / (1 + exp(-beta (u - threshold))) (Cedar ExpSigmoid, COSIVINA sigmoid)."""
 
-    kind: Literal["exp"]
+    kind: Literal["exp"] = Field(description="logistic sigmoid 1 / (1 + exp(-beta (u - threshold)))")
     beta: float = Field(100.0, description="steepness")
     threshold: float = Field(0.0, description="the activation at which f = 0.5")
 
@@ -131,7 +149,7 @@ class ExpSigmoid(Strict):
 class AbsSigmoid(Strict):
     """f(u) = (1 + beta (u - threshold) / (1 + beta |u - threshold|)) / 2 (Cedar AbsSigmoid, its default)."""
 
-    kind: Literal["abs"]
+    kind: Literal["abs"] = Field(description="Cedar's AbsSigmoid (1 + beta (u - threshold) / (1 + beta |u - threshold|)) / 2")
     beta: float = Field(100.0, description="steepness")
     threshold: float = Field(0.0, description="the activation at which f = 0.5")
 
@@ -139,14 +157,14 @@ class AbsSigmoid(Strict):
 class HeavisideSigmoid(Strict):
     """f(u) = 1 if u > threshold else 0. Strict: f(threshold) = 0, as Cedar's HeavisideSigmoid."""
 
-    kind: Literal["heaviside"]
+    kind: Literal["heaviside"] = Field(description="step: 1 above the threshold, else 0")
     threshold: float = Field(0.0, description="f is 1 above this activation, 0 at or below it")
 
 
 class ReluSigmoid(Strict):
     """Semi-linear (ReLU) f(u) = beta * max(0, u - threshold); not bounded by 1 (Cedar SemiLinear, threshold 0)."""
 
-    kind: Literal["relu", "semilinear"]
+    kind: Literal["relu", "semilinear"] = Field(description="semi-linear: beta * max(0, u - threshold)")
     beta: float = Field(1.0, description="slope above the threshold")
     threshold: float = Field(0.0, description="f is 0 at or below this activation")
 
@@ -154,7 +172,7 @@ class ReluSigmoid(Strict):
 class LinearSigmoid(Strict):
     """f(u) = factor * u + offset (Cedar LinearTransferFunction)."""
 
-    kind: Literal["linear"]
+    kind: Literal["linear"] = Field(description="linear: factor * u + offset")
     factor: float = Field(1.0, description="slope")
     offset: float = Field(0.0, description="value at u = 0")
 
@@ -193,7 +211,7 @@ class GaussKernel(Strict):
     ``normalize`` each g_d is divided by its own (truncated, discrete) sum, so the kernel sums to A.
     """
 
-    kind: Literal["gauss"]
+    kind: Literal["gauss"] = Field(description="a (separable) Gaussian kernel")
     amplitude: float = Field(1.0, description="A: the kernel's sum (normalize) or its peak (no normalize)")
     sigma: PerDimPositive = Field(description="standard deviation in cells, one value or one per dimension")
     normalize: bool = Field(True, description="divide each dimension by its discrete sum (Cedar's default)")
@@ -212,7 +230,7 @@ class DogKernel(Strict):
     The paper's action convolution is excitatory A = 3.5, sigma = 2 and inhibitory A = -4, sigma = 9.
     """
 
-    kind: Literal["dog", "mexican_hat"]
+    kind: Literal["dog", "mexican_hat"] = Field(description="a difference of Gaussians (Mexican hat)")
     excitatory: GaussPart = Field(description="the narrow part (positive amplitude)")
     inhibitory: GaussPart = Field(description="the wide part (negative amplitude)")
 
@@ -220,16 +238,44 @@ class DogKernel(Strict):
 class BoxKernel(Strict):
     """k = amplitude on a box of ``width`` cells per dimension (centred), 0 elsewhere; not normalised (Cedar Box)."""
 
-    kind: Literal["box"]
+    kind: Literal["box"] = Field(description="a box of equal values")
     amplitude: float = Field(1.0, description="value inside the box")
     width: PerDimCount = Field(description="box width in cells, one value or one per dimension")
+
+
+def _array_shape(values: Any) -> tuple[int, ...]:
+    """The shape of nested lists of finite numbers; ValueError if they are not rectangular."""
+    if isinstance(values, (int, float)) and not isinstance(values, bool):
+        if not math.isfinite(values):
+            raise ValueError(f"{values} is not a finite number")
+        return ()
+    if not isinstance(values, list) or not values:
+        raise ValueError(f"{values!r} is neither a number nor a non-empty list")
+    shapes = {_array_shape(item) for item in values}
+    if len(shapes) > 1:
+        raise ValueError("its rows differ in length or depth")
+    return (len(values),) + shapes.pop()
+
+
+def _kernel_values(values: Any) -> Any:
+    try:
+        shape = _array_shape(values)
+    except ValueError as exc:
+        raise ValueError(f"must be nested lists of numbers, one level per dimension (e.g. [0.25, 0.5, 0.25]): {exc}") from None
+    if not 1 <= len(shape) <= MAX_DIMENSIONS:
+        raise ValueError(f"must be a list of numbers, or lists of such lists: 1 to {MAX_DIMENSIONS} dimensions, not {len(shape)}")
+    return values
 
 
 class ArrayKernel(Strict):
     """A literal kernel: nested lists of numbers, one nesting level per dimension, centred at size // 2."""
 
-    kind: Literal["array"]
-    values: Any = Field(description="kernel values, e.g. [0.25, 0.5, 0.25] or [[...], [...]]")
+    kind: Literal["array"] = Field(description="a kernel given by its values")
+    values: Annotated[
+        Any,
+        AfterValidator(_kernel_values),
+        WithJsonSchema({"type": "array", "minItems": 1, "items": {"type": ["number", "array"]}}),
+    ] = Field(description="kernel values, e.g. [0.25, 0.5, 0.25] or [[...], [...]]")
 
 
 KernelSpec = Annotated[
@@ -238,14 +284,15 @@ KernelSpec = Annotated[
 ]
 
 
-def _kernel_tag(value: Any) -> str:
+def _kernel_tag(value: Any) -> Optional[str]:
+    """The union branch of a kernel: ``ref`` for a name, else its kind (None: not a kernel at all)."""
     if isinstance(value, str):
         return "ref"
     if isinstance(value, dict):
         return str(value.get("kind", "missing-kind"))
     if isinstance(value, BaseModel):
         return str(getattr(value, "kind", "missing-kind"))
-    return "ref"
+    return None
 
 
 KernelUse = Annotated[
@@ -259,7 +306,7 @@ KernelUse = Annotated[
     ],
     Discriminator(_kernel_tag, custom_error_type="kernel", custom_error_message="a kernel is a name from `kernels:` or a mapping with `kind: gauss|dog|box|array`"),
 ]
-KernelList = Annotated[list[KernelUse], BeforeValidator(_as_list)]
+KernelList = Annotated[list[KernelUse], BeforeValidator(_as_list), _Shorthand()]
 
 
 class NoiseSpec(Strict):
@@ -285,7 +332,7 @@ class ElementBase(Strict):
 
 class _InitialState(Strict):
     initial: Optional[float] = Field(None, description="initial value of every cell (default given per kind)")
-    initial_file: Optional[str] = Field(None, description="a .npy file (relative to this YAML file) with the initial state")
+    initial_file: Optional[Annotated[str, Field(min_length=1)]] = Field(None, description="a .npy file (relative to this YAML file) with the initial state")
 
     @model_validator(mode="after")
     def _one_initial(self) -> "_InitialState":
@@ -301,7 +348,7 @@ class FieldElement(ElementBase, _InitialState):
     from the state before the step. Starts at u = h unless ``initial`` says otherwise.
     """
 
-    kind: Literal["field"]
+    kind: Literal["field"] = Field(description="a dynamic neural field (0-D: a node)")
     shape: Shape = Field(default_factory=list)
     tau: PositiveDuration = Field(description="time constant, e.g. `100 ms`")
     resting_level: float = Field(description="h, the activation without input (negative)")
@@ -309,7 +356,7 @@ class FieldElement(ElementBase, _InitialState):
     lateral: KernelList = Field(default_factory=list, description="lateral interaction kernel(s), summed; a 0-D node keeps the kernel's centre value")
     border: Border = Field("zero", description="how the lateral convolution treats the field's borders")
     global_inhibition: float = Field(0.0, description="g: added to every cell times the sum of the output over all cells (negative inhibits)")
-    noise: Annotated[NoiseSpec, BeforeValidator(_noise_shorthand)] = Field(
+    noise: Annotated[NoiseSpec, BeforeValidator(_noise_shorthand), _Shorthand({"type": "number", "minimum": 0})] = Field(
         default_factory=NoiseSpec, description="noise strength q (a number) or {strength, kernel}"
     )
 
@@ -322,7 +369,7 @@ class MemoryTraceElement(ElementBase, _InitialState):
     ``build_target: sigmoid`` builds towards f(s) instead of s (the paper's written form).
     """
 
-    kind: Literal["memory_trace"]
+    kind: Literal["memory_trace"] = Field(description="a memory trace (Cedar Preshape)")
     shape: Shape = Field(default_factory=list)
     tau_build: PositiveDuration = Field(description="tau+: build-up time constant")
     tau_decay: PositiveDuration = Field(description="tau-: decay time constant")
@@ -339,7 +386,7 @@ class SlowBoostElement(ElementBase, _InitialState):
     holds while both are off, decays while only `threshold` is on.
     """
 
-    kind: Literal["slow_boost"]
+    kind: Literal["slow_boost"] = Field(description="the paper's slow boost: a two-input memory trace")
     shape: Shape = Field(default_factory=list)
     tau_build: PositiveDuration = Field(description="tau+: build-up time constant")
     tau_decay: PositiveDuration = Field(description="tau-: decay time constant")
@@ -351,7 +398,7 @@ class IterativeBoostElement(ElementBase, _InitialState):
     b = 0 if ready <= ready_threshold; else b = min(b + rate * dt, limit) unless stop > stop_threshold (hold).
     """
 
-    kind: Literal["iterative_boost"]
+    kind: Literal["iterative_boost"] = Field(description="a boost ramp that grows while `ready` is on")
     shape: Shape = Field(default_factory=list)
     rate: Rate = Field(description="ramp speed, e.g. `0.35 /s` (Cedar's Boost Step per 20 ms tick / 20 ms)")
     limit: float = Field(description="the largest value the ramp reaches")
@@ -362,7 +409,7 @@ class IterativeBoostElement(ElementBase, _InitialState):
 class BoostElement(ElementBase):
     """A constant source: out = amplitude while active. With a `switch` input: out = amplitude * [switch > switch_threshold]."""
 
-    kind: Literal["boost"]
+    kind: Literal["boost"] = Field(description="a constant source, optionally switched")
     shape: Shape = Field(default_factory=list)
     amplitude: float = Field(description="value of every cell while on")
     active: bool = Field(True, description="whether the boost is on (ignored when the `switch` slot is connected)")
@@ -372,13 +419,21 @@ class BoostElement(ElementBase):
 class GaussInputElement(ElementBase):
     """A static Gaussian stimulus: out(x) = A prod_d exp(-(x_d - c_d)^2 / (2 sigma_d^2)), not normalised (Cedar GaussInput)."""
 
-    kind: Literal["gauss_input"]
+    kind: Literal["gauss_input"] = Field(description="a static Gaussian stimulus")
     shape: Annotated[Shape, Field(min_length=1)]
     center: PerDimFloat = Field(description="centre in cell indices (0-based), one per dimension")
     sigma: PerDimPositive = Field(description="width in cells, one value or one per dimension")
     amplitude: float = Field(1.0, description="peak value")
     cyclic: PerDimBool = Field(default_factory=lambda: [False], description="wrap distances around the field (per dimension)")
     normalize: bool = Field(False, description="scale to unit sum before multiplying by the amplitude")
+
+    @field_validator("center", "sigma", "cyclic")
+    @classmethod
+    def _one_per_dimension(cls, values: list, info: ValidationInfo) -> list:
+        shape = info.data.get("shape")  # absent when the shape itself is invalid
+        if shape is not None and len(values) not in (1, len(shape)):
+            raise ValueError(f"has {len(values)} values for the {len(shape)} dimension(s) of `shape`; give one value, or one per dimension")
+        return values
 
 
 class HebbianElement(ElementBase):
@@ -388,7 +443,7 @@ class HebbianElement(ElementBase):
     Outputs: ``to_pre`` (default) = sum_x W[i, x] post[x]; ``to_post`` = sum_i pre[i] W[i, x]. W starts at 0.
     """
 
-    kind: Literal["hebbian"]
+    kind: Literal["hebbian"] = Field(description="reward-gated Hebbian weights between two populations")
     pre_shape: Shape = Field(description="shape of the presynaptic population (e.g. [20] DMP neurons)")
     post_shape: Shape = Field(description="shape of the postsynaptic field (e.g. [100, 100] goal focus)")
     learning_rate: Rate = Field(description="eta, e.g. `2 /s`")
@@ -397,7 +452,7 @@ class HebbianElement(ElementBase):
 class InputPortElement(ElementBase):
     """A value set from outside: by a world adapter, an input schedule or (in a module) the including file."""
 
-    kind: Literal["input_port"]
+    kind: Literal["input_port"] = Field(description="a value set from outside the architecture or module")
     shape: Shape = Field(default_factory=list)
     default: float = Field(0.0, description="value while nothing sets the port")
 
@@ -405,7 +460,7 @@ class InputPortElement(ElementBase):
 class OutputPortElement(ElementBase):
     """A value read from outside (by a world adapter, a probe, or the including file): the sum of its inputs."""
 
-    kind: Literal["output_port"]
+    kind: Literal["output_port"] = Field(description="a value read from outside the architecture or module")
     shape: Shape = Field(default_factory=list)
 
 
@@ -420,7 +475,7 @@ class _Processing(ElementBase):
 class GainElement(_Processing):
     """out = factor * in (Cedar StaticGain)."""
 
-    kind: Literal["gain"]
+    kind: Literal["gain"] = Field(description="multiply the input by a factor")
     factor: float = Field(description="multiplier; negative values inhibit")
 
 
@@ -434,7 +489,7 @@ class ProjectionElement(_Processing):
     """Change dimensionality: compress dropped input dimensions (sum|mean|max|min), then place the kept ones
     at their output dimensions, copying along new output dimensions (Cedar Projection)."""
 
-    kind: Literal["projection"]
+    kind: Literal["projection"] = Field(description="change the input's dimensionality")
     mapping: Mapping
     compression: Literal["sum", "mean", "max", "min"] = Field("sum", description="how dropped dimensions are reduced")
 
@@ -442,7 +497,7 @@ class ProjectionElement(_Processing):
 class ConvolutionElement(_Processing):
     """out = sum_k (w_k * in), a true (flipped) convolution with 'same' output size (Cedar Convolution)."""
 
-    kind: Literal["convolution"]
+    kind: Literal["convolution"] = Field(description="convolve the input with kernel(s)")
     kernel: KernelList = Field(description="kernel(s), summed")
     border: Border = Field("zero", description="border treatment")
 
@@ -450,21 +505,28 @@ class ConvolutionElement(_Processing):
 class SumElement(_Processing):
     """out = sum of all inputs (0-D inputs broadcast)."""
 
-    kind: Literal["sum"]
+    kind: Literal["sum"] = Field(description="the sum of all inputs")
 
 
 class ProductElement(_Processing):
     """out = pointwise product of all inputs (0-D inputs broadcast): gating."""
 
-    kind: Literal["product"]
+    kind: Literal["product"] = Field(description="the pointwise product of all inputs")
 
 
 class ResizeElement(_Processing):
     """Resample the input to ``shape`` (linear or nearest interpolation, cell centres aligned)."""
 
-    kind: Literal["resize"]
+    kind: Literal["resize"] = Field(description="resample the input to another number of cells")
     shape: Shape  # type: ignore[assignment]
     method: Literal["linear", "nearest"] = Field("linear", description="interpolation")
+
+    @field_validator("shape")
+    @classmethod
+    def _one_or_two_dimensions(cls, shape: list[int]) -> list[int]:
+        if not 1 <= len(shape) <= 2:
+            raise ValueError(f"a resize resamples 1 or 2 dimensions, not {len(shape)}; give 1 or 2 sizes")
+        return shape
 
 
 ElementSpec = Annotated[
@@ -508,10 +570,10 @@ class ProjectionOp(Strict):
 class PipelineStep(Strict):
     """One step of an explicit coupling pipeline: exactly one of `gain`, `kernel`, `projection`."""
 
-    gain: Optional[float] = None
-    kernel: Optional[KernelList] = None
+    gain: Optional[float] = Field(None, description="multiply by this; negative values inhibit")
+    kernel: Optional[KernelList] = Field(None, description="convolve with these kernel(s)")
     border: Optional[Border] = Field(None, description="border treatment of `kernel` (default zero)")
-    projection: Optional[ProjectionOp] = None
+    projection: Optional[ProjectionOp] = Field(None, description="change the dimensionality (see the `projection` element)")
 
     @model_validator(mode="after")
     def _exactly_one(self) -> "PipelineStep":
@@ -536,11 +598,11 @@ class Coupling(Strict):
     output: Optional[Name] = Field(None, description="which output of the source: a field's `sigmoid` (default) or `activation`")
     kernel: Optional[KernelList] = Field(None, description="convolve with these kernel(s), in the source's space")
     border: Optional[Border] = Field(None, description="border treatment of `kernel` (default zero)")
-    projection: Optional[ProjectionOp] = None
+    projection: Optional[ProjectionOp] = Field(None, description="change the dimensionality, after `kernel` (see the `projection` element)")
     gain: Optional[float] = Field(None, description="multiply by this; negative values inhibit")
     pipeline: Optional[list[PipelineStep]] = Field(None, description="explicit ordered steps instead of the shorthands")
     starts_silent: bool = Field(False, description="deliver 0 on the first step (COSIVINA import)")
-    description: str = ""
+    description: str = Field("", description="what this coupling stands for")
 
     @model_validator(mode="after")
     def _pipeline_or_shorthands(self) -> "Coupling":
@@ -626,3 +688,52 @@ OUTPUTS: dict[str, tuple[str, ...]] = {
     **{kind: ("output",) for kind in ("boost", "gauss_input", "input_port", "output_port", "gain", "projection", "convolution", "sum", "product", "resize")},
 }
 """Outputs per kind; the first is the default output of a coupling. ``weights`` is readable by probes only."""
+
+
+# ----------------------------------------------------------------------------------------------
+# JSON Schema
+
+REFERENCE_SCHEMA: dict[str, Any] = {
+    "type": "string",
+    "pattern": r"\$\{[^}]*\}",
+    "description": "a text with a ${...} parameter reference; the loader substitutes it before validation",
+}
+_REFERENCE = {"$ref": "#/$defs/Reference"}
+_SCHEMA_MAPS = ("properties", "patternProperties", "$defs")
+_SCHEMA_LISTS = ("anyOf", "oneOf", "allOf", "prefixItems")
+_SCHEMA_ITEMS = ("items", "additionalProperties")
+_HOVER_KEYS = ("title", "description", "default", "examples")
+
+
+def _takes_reference(schema: dict[str, Any]) -> bool:
+    """A ${...} text can stand for a number, boolean or list, and for a constrained text (a duration,
+    a name, one of a set of words). Free texts accept it anyway; mappings and `kind` cannot be one."""
+    return schema.get("type") in ("number", "integer", "boolean", "array") or "enum" in schema or "const" in schema or "pattern" in schema
+
+
+def _with_references(schema: dict[str, Any], name: str = "") -> dict[str, Any]:
+    """``schema`` with every value that a parameter reference can give also accepting a ${...} text."""
+    out = dict(schema)
+    for key in _SCHEMA_MAPS:
+        if key in out:
+            out[key] = {n: _with_references(sub, n) for n, sub in out[key].items()}
+    for key in _SCHEMA_LISTS:
+        if key in out:
+            out[key] = [_with_references(sub) for sub in out[key]]
+    if "anyOf" in out:  # one reference alternative for the whole union
+        members = [m for sub in out["anyOf"] for m in (sub["anyOf"] if set(sub) == {"anyOf"} and _REFERENCE in sub["anyOf"] else [sub])]
+        out["anyOf"] = [m for m in members if m != _REFERENCE] + ([_REFERENCE] if _REFERENCE in members else [])
+    for key in _SCHEMA_ITEMS:
+        if isinstance(out.get(key), dict):
+            out[key] = _with_references(out[key])
+    if name == "kind" or not _takes_reference(out):
+        return out
+    hover = {k: out.pop(k) for k in _HOVER_KEYS if k in out}
+    return {**hover, "anyOf": [out, _REFERENCE]}
+
+
+def json_schema() -> dict[str, Any]:
+    """The JSON Schema of an architecture file (for YAML language servers), shorthands and ${...} included."""
+    schema = _with_references(ArchitectureFile.model_json_schema())
+    schema["$defs"]["Reference"] = REFERENCE_SCHEMA
+    return schema

@@ -2,9 +2,10 @@
 
 ``read_yaml`` returns plain Python data (dicts, lists, scalars) and a ``SourceMap`` from data paths
 (tuples of keys and list indices) to 1-based line/column positions, so later stages can report
-``file:line:col`` for any value. Scalars resolve as in YAML 1.2: ``1e-3`` is a float, and only
-``true``/``false`` are booleans (``no``, ``on`` stay strings). Duplicate keys are reported, not silently
-overwritten as PyYAML does.
+``file:line:col`` for any value. Scalars resolve as in the YAML 1.2 core schema: ``1e-3`` and ``-.5`` are
+floats, ``017`` is 17 and ``0o17`` 15, only ``true``/``false`` are booleans (``no``, ``on`` stay strings),
+and ``1:30`` or ``2020-01-01`` stay strings. Duplicate keys are reported, not silently overwritten as
+PyYAML does.
 """
 
 from __future__ import annotations
@@ -22,26 +23,57 @@ DataPath = tuple[Any, ...]
 
 
 class _Loader(yaml.SafeLoader):
-    """SafeLoader with YAML 1.2 core-schema booleans and floats."""
+    """SafeLoader resolving plain scalars by the YAML 1.2 core schema: null, bool, int, float, else str."""
 
+
+_CORE_INT = re.compile(r"[-+]?[0-9]+|0o[0-7]+|0x[0-9a-fA-F]+")
+_CORE_FLOAT = re.compile(r"[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN)")
+_CORE_BOOL = re.compile(r"true|True|TRUE|false|False|FALSE")
+_KEPT_RESOLVERS = ("tag:yaml.org,2002:null", "tag:yaml.org,2002:merge")  # YAML 1.1's bool, int, float, timestamp, `=` ... go
 
 _Loader.yaml_implicit_resolvers = {
-    first: [(tag, regexp) for tag, regexp in resolvers if tag not in ("tag:yaml.org,2002:bool", "tag:yaml.org,2002:float")]
+    first: [(tag, regexp) for tag, regexp in resolvers if tag in _KEPT_RESOLVERS]
     for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()
 }
-_Loader.add_implicit_resolver("tag:yaml.org,2002:bool", re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"), list("tTfF"))
-_Loader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(
-        r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
-        |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
-        |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
-        |[-+]?\.(?:inf|Inf|INF)
-        |\.(?:nan|NaN|NAN))$""",
-        re.X,
-    ),
-    list("-+0123456789."),
-)
+_Loader.add_implicit_resolver("tag:yaml.org,2002:bool", re.compile(f"^(?:{_CORE_BOOL.pattern})$"), list("tTfF"))
+_Loader.add_implicit_resolver("tag:yaml.org,2002:int", re.compile(f"^(?:{_CORE_INT.pattern})$"), list("-+0123456789"))
+_Loader.add_implicit_resolver("tag:yaml.org,2002:float", re.compile(f"^(?:{_CORE_FLOAT.pattern})$"), list("-+0123456789."))
+
+
+def _scalar_text(loader: yaml.SafeLoader, node: yaml.Node, pattern: re.Pattern[str], what: str) -> str:
+    text = loader.construct_scalar(node)
+    if not pattern.fullmatch(text):
+        raise yaml.constructor.ConstructorError(None, None, f"cannot read {text!r} as {what}", node.start_mark)
+    return text
+
+
+def _construct_bool(loader: yaml.SafeLoader, node: yaml.Node) -> bool:
+    return _scalar_text(loader, node, _CORE_BOOL, "a boolean").lower() == "true"
+
+
+def _construct_int(loader: yaml.SafeLoader, node: yaml.Node) -> int:
+    text = _scalar_text(loader, node, _CORE_INT, "an integer")
+    if text.startswith(("0o", "0x")):
+        return int(text[2:], 8 if text[1] == "o" else 16)
+    return int(text)
+
+
+def _construct_float(loader: yaml.SafeLoader, node: yaml.Node) -> float:
+    text = _scalar_text(loader, node, _CORE_FLOAT, "a number").lower()
+    if text.endswith((".inf", ".nan")):
+        return float(text.replace(".", ""))
+    return float(text)
+
+
+# Only the core schema's scalar types: an explicit tag such as !!timestamp or !!binary is an error.
+_Loader.yaml_constructors = {
+    tag: constructor
+    for tag, constructor in yaml.SafeLoader.yaml_constructors.items()
+    if tag in ("tag:yaml.org,2002:null", "tag:yaml.org,2002:str", None)
+}
+_Loader.add_constructor("tag:yaml.org,2002:bool", _construct_bool)
+_Loader.add_constructor("tag:yaml.org,2002:int", _construct_int)
+_Loader.add_constructor("tag:yaml.org,2002:float", _construct_float)
 
 
 @dataclass
@@ -79,10 +111,28 @@ def _location(file: str, node: yaml.Node) -> Location:
     return Location(file, node.start_mark.line + 1, node.start_mark.column + 1)
 
 
+_LINE_BREAK = re.compile("\r\n|[\r\n\x85\u2028\u2029]")  # the line breaks PyYAML counts
+
+
+def _text_location(file: str, text: str, position: int) -> Location:
+    """The 1-based line and column of the character at ``position`` of ``text``, counted as PyYAML does."""
+    breaks = list(_LINE_BREAK.finditer(text, 0, position))
+    line_start = breaks[-1].end() if breaks else 0
+    return Location(file, len(breaks) + 1, position - line_start + 1)
+
+
 def read_yaml(text: str, file: str, diagnostics: Diagnostics) -> tuple[Any, SourceMap]:
     """Parse ``text``; syntax errors and duplicate keys go to ``diagnostics``. Returns (data, map)."""
     source = SourceMap(file)
-    loader = _Loader(text)
+    try:
+        loader = _Loader(text)
+    except yaml.reader.ReaderError as exc:  # a character YAML does not allow, anywhere in the text
+        diagnostics.error(
+            f"the character U+{exc.character:04X} is not allowed in YAML",
+            _text_location(file, text, exc.position),
+            hint="remove it; inside double quotes it can be written as an escape such as \\x07",
+        )
+        return None, source
     try:
         root = loader.get_single_node()
     except yaml.MarkedYAMLError as exc:

@@ -69,11 +69,11 @@ couplings:
   - {from: atn_colour_space, to: atn_colour, projection: {mapping: [0, drop], compression: sum}, gain: 0.2}
   - {from: atn_shape_space, to: atn_shape, projection: {mapping: [0, drop], compression: sum}, gain: 0.2}
   # 1-D -> 2-D: the space fields and cues ridge back into the 2-D fields
-  - {from: atn_space, to: atn_colour_space, projection: {mapping: [1], shape: [100, 100]}, kernel: smooth, gain: 0.5}
-  - {from: atn_space, to: atn_shape_space, projection: {mapping: [1], shape: [100, 100]}, kernel: smooth, gain: 0.5}
-  - {from: wm_space, to: wm_colour_space, projection: {mapping: [1], shape: [100, 100]}, gain: 0.5}
-  - {from: wm_space, to: wm_shape_space, projection: {mapping: [1], shape: [100, 100]}, gain: 0.5}
-  - {from: cue_colour, to: atn_colour_space, projection: {mapping: [0], shape: [100, 100]}, gain: 1.5}
-  - {from: cue_shape, to: atn_shape_space, projection: {mapping: [0], shape: [100, 100]}, gain: 1.5}
+  - {from: atn_space, to: atn_colour_space, projection: {mapping: [1]}, kernel: smooth, gain: 0.5}
+  - {from: atn_space, to: atn_shape_space, projection: {mapping: [1]}, kernel: smooth, gain: 0.5}
+  - {from: wm_space, to: wm_colour_space, projection: {mapping: [1]}, gain: 0.5}
+  - {from: wm_space, to: wm_shape_space, projection: {mapping: [1]}, gain: 0.5}
+  - {from: cue_colour, to: atn_colour_space, projection: {mapping: [0]}, gain: 1.5}
+  - {from: cue_shape, to: atn_shape_space, projection: {mapping: [0]}, gain: 1.5}
   - {from: atn_colour, to: cue_colour, kernel: smooth, gain: 0.5}
   - {from: atn_shape, to: cue_shape, kernel: smooth, gain: 0.5}

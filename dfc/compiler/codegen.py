@@ -527,12 +527,14 @@ class Codegen:
         acc = accumulate
         for term in terms:
             key = self._share_key(src, term, shape, border) if shareable else None
-            if key is None or key not in self.shared_terms:
-                plain.append(term)
+            known = self.shared_done.get(key) if key is not None else None
+            if key is None or key not in self.shared_terms or (known is not None and not 1e-6 <= abs(term.amplitude / known[1]) <= 1e6):
+                plain.append(term)  # not shared, or scaling the shared result would cost precision
                 continue
             if key not in self.shared_done:
-                buf = self.buffer(f"sh{len(self.shared_done)}_{name}", shape, "scratch", f"convolution shared by every use of {src}", zeroed=False)
-                code = self._convolution(f"{name}_sh", [term], shape, border, where, label)
+                n = len(self.shared_done)
+                buf = self.buffer(f"sh{n}_{name}", shape, "scratch", f"convolution shared by every use of {src}", zeroed=False)
+                code = self._convolution(f"{name}_sh{n}", [term], shape, border, where, label)
                 emitted = code.emit(src, buf, accumulate=False)
                 self._take(emitted)
                 lines.extend(emitted.lines)
@@ -563,6 +565,7 @@ class Codegen:
 
     def _take(self, emitted: Any) -> None:
         for name, value in emitted.constants.items():
+            assert name not in self.constants, f"constant `{name}` emitted twice"  # names must be unique per use
             self.constants[name] = value
         for name, (shape, zeroed) in emitted.scratch.items():
             if name not in self.layout.buffers:

@@ -124,8 +124,10 @@ def build_network(architecture: Architecture, diagnostics: Optional[Diagnostics]
         )
     for conn in architecture.connections:
         upstream = Signal(conn.source, conn.output, conn.location)
-        for i, step in enumerate(conn.steps, start=1):
-            sid = f"{conn.label}#{i}" if len(conn.steps) > 1 else f"{conn.label}#"
+        # a coupling that starts silent needs a node to hold its silence: an identity gain if it has no steps
+        steps = conn.steps if conn.steps or not conn.starts_silent else (Step("gain", 1.0),)
+        for i, step in enumerate(steps, start=1):
+            sid = f"{conn.label}#{i}" if len(steps) > 1 else f"{conn.label}#"
             while sid in nodes:
                 sid += "'"
             nodes[sid] = Node(sid, step.op, step, conn.location, {"input": [upstream]}, label=f"{conn.label} ({step.label()})", starts_silent=conn.starts_silent and i == 1)
@@ -242,10 +244,13 @@ def _check_resize(node: Node, nodes: dict[str, Node], diag: Diagnostics) -> None
 
 
 def _target_shape_of(node: Node, nodes: dict[str, Node]) -> Optional[Shape]:
-    """For the last step of a coupling: the shape its target slot expects."""
+    """For a step of a coupling: the shape its target slot expects, looking through the shape-keeping
+    steps (gains, kernels) that follow it on the same coupling."""
     for other in nodes.values():
         for slot, sigs in other.inputs.items():
             if any(s.node == node.id for s in sigs):
+                if isinstance(other.spec, Step) and other.spec.op in ("gain", "kernel"):
+                    return _target_shape_of(other, nodes)
                 return _slot_shape(other, slot)
     return None
 
@@ -329,7 +334,8 @@ def _projection_hint(given: Shape, expected: Shape) -> str:
     if not expected:
         return f"compress it: projection: {{mapping: {['drop'] * len(given)}, compression: max}}"
     if len(given) < len(expected):
-        return "expand it with a projection, e.g. projection: {mapping: [" + ", ".join(str(i) for i in range(len(given))) + "]}"
+        return ("expand it with a projection placing its dimension(s) in the target's, e.g. projection: {mapping: ["
+                + ", ".join(str(i) for i in range(len(given))) + "]} (the other dimensions are copied)")
     if len(given) > len(expected):
         return "compress it with a projection that drops the extra dimension(s)"
     return "resize it (kind: resize) or fix one of the shapes"

@@ -174,3 +174,26 @@ def test_compiled_equals_reference_on_random_architectures(tmp_path, data, metho
     compiled = dfc.compile(network, batch=2, seeds=[1, 2], convolution=method)
     reference = ReferenceInterpreter(network, batch=2, seeds=[1, 2])
     assert _drive([compiled, reference], network, steps=25, seed=3) <= 1e-12
+
+
+def test_kernel_terms_shared_between_couplings_keep_their_own_taps(tmp_path):
+    """Regression (found by hypothesis): two couplings with the same difference of Gaussians on one source
+    share both terms; each shared term must keep its own taps."""
+    path = tmp_path / "shared.yaml"
+    path.write_text(yaml.safe_dump({
+        "name": "shared", "dt": "20 ms",
+        "elements": {
+            "f0": {"kind": "field", "shape": [7], "tau": "60 ms", "resting_level": 0.0, "sigmoid": {"kind": "relu", "beta": 0.5, "threshold": 0.2}},
+            "f1": {"kind": "field", "shape": [7], "tau": "60 ms", "resting_level": 0.0, "sigmoid": {"kind": "abs", "beta": 10.0}},
+            "port": {"kind": "input_port", "shape": [7]},
+        },
+        "couplings": [
+            {"from": "port", "to": "f0", "gain": 0.5},
+            {"from": "port", "to": "f1", "gain": 0.7},
+        ] + [{"from": "f1", "to": "f0", "gain": g, "border": "cyclic",
+              "kernel": {"kind": "dog", "excitatory": {"amplitude": 2.0, "sigma": 1.0}, "inhibitory": {"amplitude": -1.0, "sigma": 2.0}}} for g in (0.3, 1.0)],
+    }))
+    network = build_network(dfc.load(path))
+    compiled = dfc.compile(network, batch=2, seeds=[1, 2])
+    assert [c.method for c in compiled.convolutions].count("shared") == 2
+    assert _drive([compiled, ReferenceInterpreter(network, batch=2, seeds=[1, 2])], network, steps=25, seed=3) <= 1e-12

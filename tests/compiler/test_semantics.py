@@ -351,6 +351,38 @@ def test_starts_silent_outputs_zero_on_the_first_step_only(tmp_path):
     assert c.read("g")[0] == 6.0 and c.read("n", "activation")[0] == pytest.approx(0.2 * 6)
 
 
+def test_a_coupling_without_steps_can_start_silent(tmp_path):
+    c = build(tmp_path, """
+        name: silent_coupling
+        dt: 20 ms
+        elements:
+          b: {kind: boost, amplitude: 2}
+          n: {kind: field, tau: 100 ms, resting_level: 0, sigmoid: {kind: linear}}
+        couplings:
+          - {from: b, to: n, starts_silent: true}
+    """)
+    c.step()
+    assert c.read("n", "activation")[0] == 0.0
+    c.step()
+    assert c.read("n", "activation")[0] == pytest.approx(0.2 * 2)
+
+
+def test_a_projection_takes_its_output_shape_from_the_target_through_later_steps(tmp_path):
+    c = build(tmp_path, """
+        name: ridge
+        dt: 20 ms
+        elements:
+          cue: {kind: gauss_input, shape: [10], center: [3], sigma: [1], amplitude: 1}
+          u: {kind: field, shape: [10, 6], tau: 100 ms, resting_level: 0, sigmoid: {kind: linear}}
+        couplings:
+          - {from: cue, to: u, projection: {mapping: [0]}, gain: 2}
+    """)
+    c.step()
+    u = c.read("u", "activation")[0]
+    assert u.shape == (10, 6)
+    assert np.allclose(u, 0.2 * 2 * c.read("cue")[0][:, None])
+
+
 def test_hebbian_weights_follow_the_reward_gated_rule(tmp_path):
     c = build(tmp_path, """
         name: hebb

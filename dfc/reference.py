@@ -228,9 +228,14 @@ class ReferenceInterpreter:
             value = np.zeros_like(value)
         self.values[(node.id, "output")] = value
 
+    def refresh_outputs(self) -> None:
+        """Recompute the fields' outputs f(u) after writing a state directly."""
+        self._outputs()
+
     def step(self) -> None:
         first = self.step_index == 0
-        self._outputs()
+        if first:
+            self._outputs()
         for nid in self.network.order:
             self._flow(self.network.nodes[nid], first)
         dt = self.network.dt_ms
@@ -291,6 +296,7 @@ class ReferenceInterpreter:
                 updates[node.id] = W + dt * coef * (W - post_v.reshape((self.batch,) + (1,) * len(pre_shape) + post_shape))
         for nid, value in updates.items():
             self.state[nid] = value.astype(self.dtype)
+        self._outputs()  # f(u) of the new state: after a step, u and f(u) agree
         self.step_index += 1
 
     def run(self, steps: int) -> None:

@@ -81,7 +81,8 @@ class Codegen:
         self.aliases: dict[str, str] = {}
         self.initial: dict[str, Any] = {}
         self.bind_views: list[tuple[str, str]] = []  # derived views built at bind time: (name, expression)
-        self.phase1: list[str] = []
+        self.outputs: list[str] = []  # f(u) of every field: after each update (and after a reset or load)
+        self.phase1: list[str] = []  # zero flags of the outputs, at the start of a step
         self.phase2: list[str] = []
         self.phase3: list[str] = []
         self.flags: dict[tuple[str, str], Optional[str]] = {}
@@ -186,6 +187,10 @@ class Codegen:
                 if buf and buf != "alias" and self._slot_shape(consumer, slot) == node.shape:
                     mode = self.slot_mode[(consumer.id, slot)]
                     self.fused[node.id] = (buf, "add" if mode == "group" else mode)
+
+    def _field_output(self, sig: Signal) -> bool:
+        """A field's f(u): valid during the step, recomputed at its end (so never aliased by an output)."""
+        return self.net.nodes[sig.node].kind == "field" and sig.output in ("sigmoid", "output")
 
     def _is_state(self, sig: Signal) -> bool:
         """True for outputs that *are* state buffers, updated in place in phase 3: an input must copy them
@@ -300,8 +305,8 @@ class Codegen:
                 if kind == "exp":
                     params["half_beta"] = self._group_params(group, start, stop, "half_beta", [s.beta / 2 for s in specs])
                 names = ", ".join(f"`{m.id}`" for m in members)
-                out.append(f"# {kind} sigmoid of {names}")
-                out.extend(self._sigmoid(specs[0], src, dst, tmp, params))
+                self.outputs.append(f"# {kind} sigmoid of {names}")
+                self.outputs.extend(self._sigmoid(specs[0], src, dst, tmp, params))
                 if kind in ("heaviside", "relu", "semilinear") and group.shape:
                     for m in members:
                         flag = f"nz_{self.ident(m)}"
@@ -628,7 +633,7 @@ class Codegen:
                 body = body + self._write(buf, dst, mode, node.shape, False)
             else:
                 body = self._projection(node, src, dst, mode, proj.mapping, proj.compression)
-        elif op == "sum" and node.id not in self.fused and "[" not in src and not node.starts_silent:
+        elif op == "sum" and node.id not in self.fused and "[" not in src and not node.starts_silent and not (len(node.inputs["input"]) == 1 and self._field_output(node.inputs["input"][0])):
             self.aliases[dst] = src  # a sum element is its input sum
             self.flags[(node.id, "output")] = flag
             return
@@ -719,7 +724,13 @@ class Codegen:
             self.flags[(node.id, "output")] = None if getattr(node.spec, "default", 0.0) else "False"
             return
         buf = self.slot_buffer.get((node.id, "input"))
-        if buf == "alias":
+        if buf == "alias" and self._field_output(sigs[0]):
+            # f(u) is recomputed after the update: a port holds the value of the step (copied here)
+            self.buffer(name, node.shape, "output", f"port {node.id}")
+            self.phase2.append(f"# port {node.id}")
+            self.phase2.append(f"np.copyto({name}, {self.out(sigs[0].node, sigs[0].output)})")
+            self.flags[(node.id, "output")] = self.flags.get((sigs[0].node, sigs[0].output))
+        elif buf == "alias":
             self.aliases[name] = self.out(sigs[0].node, sigs[0].output)
             self.flags[(node.id, "output")] = self.flags.get((sigs[0].node, sigs[0].output))
         else:
@@ -903,7 +914,7 @@ class Codegen:
             "",
             f"dt = {arch.dt_ms:g} ms, dtype = {self.dtype.name}, batch = {self.batch}. Do not edit: regenerate with `dfc compile`.",
             "Every array has a leading batch axis. `bind(ns)` takes the buffers from `dfc.compile(...)` and",
-            "returns `step(first)`; `first` is True on the first step after a reset.",
+            "returns `step(first)` and `outputs()`; `first` is True on the first step after a reset.",
             '"""',
             "",
             "import numpy as np",
@@ -915,19 +926,25 @@ class Codegen:
         body = [f"    {name} = ns[{name!r}]" for name in names]
         body += [f"    {name} = {expr}" for name, expr in self.bind_views]
         body.append("")
+        body.append("    def outputs():")
+        body.append("        # the fields' outputs f(u) of the current state")
+        body.extend(f"        {line}" for line in self.outputs or ["pass"])
+        body.append("")
         body.append("    def step(first):")
+        body.append("        if first:  # a state written before the first step (reset, load, a test) is current")
+        body.append("            outputs()")
         sections = [
-            ("1. outputs of the fields, from the state before this step", self.phase1),
+            ("1. which outputs are zero (f(u) is of the state before this step: computed after the last one)", self.phase1),
             ("2. couplings and processing steps, in topological order", self.phase2),
             ("3. Euler update of every dynamic element", self.phase3),
         ]
         for title, lines in sections:
             body.append(f"        # ---- {title}")
             body.extend(f"        {line}" if line else "" for line in lines)
-            if not lines:
-                body.append("        pass")
+        body.append("        # ---- 4. the outputs of the new state, so that after a step u and f(u) agree")
+        body.append("        outputs()")
         body.append("")
-        body.append("    return step")
+        body.append("    return step, outputs")
         return "\n".join(header + body) + "\n"
 
 

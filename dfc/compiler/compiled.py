@@ -75,7 +75,7 @@ class CompiledArchitecture:
                 self.ns[request.name] = self.noise.adder(request.path, request.shape, request.scale)
         module: dict[str, Any] = {"__name__": f"dfc_generated_{network.architecture.name}"}
         exec(compile(generated.source, f"<dfc step of {network.architecture.name}>", "exec"), module)  # noqa: S102
-        self._step = module["bind"](self.ns)
+        self._step, self._outputs = module["bind"](self.ns)
         self._ports = {n.id: n for n in network.nodes.values() if n.kind == "input_port" and n.element is not None and not n.element.module}
         self.reset(seeds)
 
@@ -109,6 +109,11 @@ class CompiledArchitecture:
         else:
             self.noise.reseed(self.noise.seeds)
         self.step_index = 0
+        self._outputs()
+
+    def refresh_outputs(self) -> None:
+        """Recompute the fields' outputs f(u) after writing a state buffer directly (``read(x, "activation")``)."""
+        self._outputs()
 
     def step(self) -> None:
         self._step(self.step_index == 0)
@@ -167,6 +172,7 @@ class CompiledArchitecture:
         self.noise.reseed(state["seeds"])
         self.noise.set_state(state["noise"])
         self.step_index = int(state["step_index"])
+        self._outputs()
 
 
 def compile_network(network: Network, dtype: Any = None, batch: int = 1, seed: Optional[int] = None, seeds: Optional[Sequence[int]] = None, noise: str = "numpy", convolution: Optional[str] = None) -> CompiledArchitecture:

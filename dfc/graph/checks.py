@@ -33,7 +33,15 @@ ERROR_RATIO = 2.0
 
 def _time_constants(spec: Any) -> list[tuple[str, float]]:
     names = ("tau", "tau_build", "tau_decay")
-    return [(n, getattr(spec, n)) for n in names if isinstance(getattr(spec, n, None), float)]
+    out = [(n, getattr(spec, n)) for n in names if isinstance(getattr(spec, n, None), float)]
+    eta = getattr(spec, "learning_rate", None)
+    if isinstance(eta, float) and eta > 0:  # dW = -eta r pre (W - post) dt with r, pre <= 1: 1/eta acts as a tau
+        out.append(("(1/learning_rate)", 1.0 / eta))
+    return out
+
+
+def _short(ms: float) -> str:
+    return f"{ms:.3g} ms"
 
 
 def check_stability(architecture: Architecture, diag: Diagnostics) -> None:
@@ -45,14 +53,14 @@ def check_stability(architecture: Architecture, diag: Diagnostics) -> None:
                 diag.error(
                     f"`{element.path}`: dt/{name} = {format_duration(dt)}/{format_duration(tau)} = {ratio:.3g}; the Euler step diverges for dt/{name} >= 2",
                     element.location,
-                    hint=f"use dt <= {format_duration(tau / 2)} (dt/{name} <= 0.5 is accurate) or a larger {name}",
+                    hint=f"use dt <= {_short(tau / 2)} (dt/{name} <= 0.5 is accurate) or a {'smaller learning_rate' if name.startswith('(') else 'larger ' + name}",
                     code="unstable",
                 )
             elif ratio > WARN_RATIO:
                 diag.warning(
                     f"`{element.path}`: dt/{name} = {ratio:.3g} > 0.5; the Euler integration is coarse",
                     element.location,
-                    hint=f"dt <= {format_duration(tau / 2)} follows the dynamics closely",
+                    hint=f"dt <= {_short(tau / 2)} follows the dynamics closely",
                     code="coarse",
                 )
 

@@ -50,7 +50,7 @@ def test_sigmoids_match_their_formulas(tmp_path):
     u = np.array([-1.0, 0.0, 0.2, 0.5, 2.0])
     for name in "aehrl":
         c.read(name, "activation")[0] = u
-    c.step()
+    c.refresh_outputs()
     assert np.allclose(c.read("a")[0], 0.5 * (1 + 3 * (u - 0.2) / (1 + 3 * np.abs(u - 0.2))), atol=1e-14)
     assert np.allclose(c.read("e")[0], 1 / (1 + np.exp(-4 * (u + 0.1))), atol=1e-14)
     assert list(c.read("h")[0]) == [0, 0, 1, 1, 1]  # strict: f(0) = 0, as Cedar
@@ -349,6 +349,24 @@ def test_starts_silent_outputs_zero_on_the_first_step_only(tmp_path):
     assert c.read("g")[0] == 0.0 and c.read("n", "activation")[0] == 0.0
     c.step()
     assert c.read("g")[0] == 6.0 and c.read("n", "activation")[0] == pytest.approx(0.2 * 6)
+
+
+def test_after_a_step_activation_and_output_describe_the_same_state(tmp_path):
+    c = build(tmp_path, """
+        name: agree
+        dt: 10 ms
+        elements:
+          u: {kind: field, shape: [4], tau: 50 ms, resting_level: -1, sigmoid: {kind: exp, beta: 2}}
+          g: {kind: gain, factor: 2}
+          s: {kind: gauss_input, shape: [4], center: [1], sigma: [1], amplitude: 3}
+        couplings: [{from: s, to: u}, {from: u, to: g}]
+    """)
+    for _ in range(3):
+        before = c.read("u").copy()
+        c.step()
+        u = c.read("u", "activation")[0]
+        assert np.allclose(c.read("u")[0], 1 / (1 + np.exp(-2 * u)), atol=1e-14)
+        assert np.allclose(c.read("g")[0], 2 * before[0], atol=1e-14)  # a step's flow: from the state before it
 
 
 def test_a_coupling_without_steps_can_start_silent(tmp_path):

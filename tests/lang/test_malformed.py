@@ -462,6 +462,15 @@ elements:
     tau: 10 ms  # <- error
     resting_level: -5
 """, "dt/tau", "diverges"),
+    case("hebbian_learning_rate_too_fast_for_dt", H + """\
+elements:
+  pre: {kind: field, shape: [3], tau: 100 ms, resting_level: 1}
+  post: {kind: field, shape: [4], tau: 100 ms, resting_level: 1}
+  w: {kind: hebbian, pre_shape: [3], post_shape: [4], learning_rate: 200 /s}  # <- error
+couplings:
+  - {from: pre, to: w, slot: pre}
+  - {from: post, to: w, slot: post}
+""", "learning_rate", "diverges"),
     # ---- initial state -------------------------------------------------------------------------
     case("initial_and_initial_file_together", H + """\
 elements:

@@ -1,7 +1,7 @@
 # Reproduction of the learning-progress component (paper, "Learning progress component"): the error and
 # learning-progress modules with a fixed current goal, driven by a schedule of error updates. The rise
 # and low nodes fire only when the updated error differs from the previous one by more than 0.025.
-#   dfc run examples/paper/learning_progress.yaml --inputs examples/paper/schedules/learning_progress.yaml --duration 60s --record lp.h5
+#   dfc run examples/paper/learning_progress.yaml --inputs examples/paper/schedules/learning_progress.yaml --duration 80s --record lp.h5
 name: learning_progress_harness
 description: Error and learning-progress modules with a scheduled current goal and scheduled errors.
 dt: 20 ms

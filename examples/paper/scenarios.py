@@ -2,7 +2,7 @@
 or a replay-world script), presets and overrides, a duration and the probes its figure needs.
 
     python examples/paper/figures.py habituation        # run it and draw its figure
-    python -c "import scenarios; scenarios.run('lc')"    # from examples/paper/
+    python -c "from examples.paper import scenarios; scenarios.run('lc', 'lc.h5')"   # from the repository root
 
 The equivalent `dfc run` command of every scenario is ``command(name)``; examples/paper/README.md lists them.
 """
@@ -75,10 +75,11 @@ SCENARIOS = {
 }
 
 
-def command(name: str, out: str = "run.h5", variant: str = "") -> str:
-    """The `dfc run` command line equivalent to ``run(name)``."""
+def command(name: str, out: str = "run.h5", variant: str = "", seed: int = 1, dtype: str = "float32", noise: str = "pool") -> str:
+    """The `dfc run` command line of ``run(name)`` (the same recording, step for step)."""
     s = SCENARIOS[name]
-    args = ["dfc", "run", str(s.architecture.relative_to(ROOT)), "--duration", s.duration.replace(" ", "")]
+    args = ["dfc", "run", str(s.architecture.relative_to(ROOT)), "--duration", s.duration.replace(" ", ""),
+            "--seed", str(seed), "--dtype", dtype, "--noise", noise]
     if s.schedule:
         args += ["--inputs", str(s.schedule.relative_to(ROOT))]
     if s.script:
@@ -100,7 +101,7 @@ def run(name: str, out: Path, variant: str = "", seed: int = 1, dtype: str = "fl
     ports = {p: (tuple(n.shape), float(n.spec.default)) for p, n in stepper.input_ports.items()}
     sim = Simulator(stepper, schedule=load_schedule(s.schedule, ports) if s.schedule else None, probes=list(s.probes), every=s.every)
     attached = attach_world(sim, "replay", {"script": str(s.script)}, None, arch) if s.script else None
-    recorder = Recorder(out, architecture_attributes(arch, stepper.noise.seeds, stepper.dtype, 1, noise, command(name, str(out), variant)), sim.probe_shapes(), dtype=stepper.dtype)
+    recorder = Recorder(out, architecture_attributes(arch, stepper.noise.seeds, stepper.dtype, 1, noise, command(name, str(out), variant, seed, dtype, noise)), sim.probe_shapes(), dtype=stepper.dtype)
     sim.recorder = recorder
     if attached is not None:
         attached.recorder = recorder

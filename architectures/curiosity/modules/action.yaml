@@ -53,6 +53,7 @@ elements:
     tau: 100 ms
     resting_level: -0.7
     lateral: g3
+    global_inhibition: -0.01    # Neural Field 5
     noise: ${noise}
   ior_wm_nf:
     kind: field

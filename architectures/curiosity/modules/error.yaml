@@ -106,7 +106,7 @@ couplings:
      description: "inhibition of the current goal (mid.json's plugin ignores this input; the paper needs it)"}
   - {from: error, to: compute_error}
   - {from: filter_mt, to: compute_error, gain: "${filter_gain}",
-     description: "mid.json Static Gain 18 is 1.06; with this input summed that inflates the other goals' errors ~4% per update"}
+     description: "mid.json Static Gain 18 is 1.06; with this input summed that raises a stored error by ~1.9 points (4.6 % relative to gain 1) per update"}
   - {from: compute_error, to: goal_error_mt}
   - {from: time_node, to: goal_error_mt, slot: gate}
   - {from: goal_error_mt, to: errors_mt}

@@ -10,13 +10,13 @@ description: Goal focus, DMP neurons and the reward-gated Hebbian weights linkin
 parameters:
   learning_rate: 10 /s      # eta: the weights reach the goal pattern in a few 100 ms (the server was one-shot)
   recall_gain: 0.1          # W . goal focus for a learned goal is ~20-30 (the server's recall threshold was 25)
-  max_dmps: 20              # DMP slots (the server's W had 20)
   noise: 0.1
 elements:
   transient_goal: {kind: input_port, shape: [100, 100], description: the new-goal signal from perception}
   tonic_column: {kind: input_port, shape: [100, 100], description: "the explored colour, along every goal row"}
   phasic_goal: {kind: input_port, shape: [100, 100], description: the LC's selected goal}
   explore: {kind: input_port, description: the LC explore node (the reward of the Hebbian rule)}
+  # 20 DMP slots throughout (the server's W had 20; the world's DMP channels have 20)
   dmp_created: {kind: input_port, shape: [20], description: one-hot pulse on the DMP just created for a new goal}
 
   goal_focus_nf:

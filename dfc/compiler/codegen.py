@@ -14,7 +14,7 @@ closed gates, ports at zero) is skipped with a runtime check, which changes the 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Optional
 
 import numpy as np
@@ -130,8 +130,24 @@ class Codegen:
         return name
 
     # ------------------------------------------------------------------------------------------
+    def _plan_folds(self) -> None:
+        """A coupling's kernel step followed by its gain step becomes one convolution (amplitudes times the
+        gain): one pass less per step, and no buffer for the unscaled result."""
+        self.folds: dict[str, Node] = {}
+        self.folded: set[str] = set()
+        for node in self.net.nodes.values():
+            if not (isinstance(node.spec, Step) and node.spec.op == "gain") or node.starts_silent or len(node.inputs["input"]) != 1:
+                continue
+            sig = node.inputs["input"][0]
+            k = self.net.nodes[sig.node]
+            if (isinstance(k.spec, Step) and k.spec.op == "kernel" and k.shape and k.shape == node.shape and not k.starts_silent
+                    and len(self.consumers[k.id]) == 1 and k.id not in self.fused and self.slot_buffer.get((node.id, "input")) is None):
+                self.folds[node.id] = k
+                self.folded.add(k.id)
+
     def generate(self) -> Generated:
         self._plan_slots()
+        self._plan_folds()
         self._count_shared_terms()
         self._emit_phase1()
         self._emit_phase2()
@@ -595,6 +611,8 @@ class Codegen:
         if kind == "hebbian":
             self._emit_hebbian_outputs(node)
             return
+        if node.id in self.folded:  # emitted by the gain step that follows it (_plan_folds)
+            return
         if not any(node.inputs.get("input", [])):
             dst, mode = self._destination(node)
             out.append(f"# {node.label}: no inputs")
@@ -606,9 +624,22 @@ class Codegen:
         src, flag = self.input_expr(node)
         dst, mode = self._destination(node)
         body: list[str] = []
-        if op == "gain":
+        if op == "gain" and node.id in self.folds:
+            # kernel then gain on one coupling: one convolution with the gain in its amplitudes
+            knode = self.folds[node.id]
+            src, flag = self.input_expr(knode)
+            factor = spec.gain
+            terms = [replace(t, amplitude=t.amplitude * factor) for k in knode.spec.kernels for t in kernel_terms(k, knode.shape, knode.spec.border)]
+            label = " + ".join(kernel_label(k) for k in knode.spec.kernels) + f" ×{factor:g}"
+            body = self._convolve(f"cv_{ident}", src, dst, mode == "add", terms, knode.shape, knode.spec.border, knode.label, label)
+        elif op == "gain":
             factor = spec.gain if isinstance(spec, Step) else spec.factor
-            body = self._write(f"np.multiply({src}, {_lit(factor)}, out={{out}})", dst, mode, node.shape, True)
+            if factor == 1.0:
+                body = self._write(src, dst, mode, node.shape, False)
+            elif factor == -1.0:
+                body = [f"np.negative({src}, out={dst})" if mode == "write" else f"np.subtract({dst}, {src}, out={dst})"]
+            else:
+                body = self._write(f"np.multiply({src}, {_lit(factor)}, out={{out}})", dst, mode, node.shape, True)
         elif op in ("kernel", "convolution"):
             kernels = spec.kernels if isinstance(spec, Step) else spec.kernel
             border = spec.border

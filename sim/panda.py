@@ -282,7 +282,7 @@ class PandaWorld:
         except pybullet.error as exc:
             connected = self.scene is not None and self.scene.client.connected()
             self._failed = (
-                f"PyBullet failed during {operation}() at t = {self._time_ms:.1f} ms "
+                f"the physics simulation (PyBullet) failed during {operation}() at t = {self._time_ms / 1000:g} s "
                 f"(physics server {'still connected' if connected else 'disconnected'}): {exc}"
             )
             self._events.append(WorldEvent(self._time_ms, "failure", detail=self._failed))

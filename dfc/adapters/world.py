@@ -35,10 +35,15 @@ EVENT_KINDS = (
 
 @dataclass(frozen=True)
 class ChannelSpec:
-    """One sensor or actuator: the shape of the array it produces or consumes (field space)."""
+    """One sensor or actuator: the shape of the array it produces or consumes (field space).
+
+    ``dtype`` is the kind of values: a sensor may give booleans, integers or floats (they are cast to the
+    architecture's float type); an actuator receives the architecture's floats, so it must be a float type.
+    """
 
     shape: tuple[int, ...]
     description: str = ""
+    dtype: str = "float64"
 
 
 @dataclass(frozen=True)

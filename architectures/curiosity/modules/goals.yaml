@@ -35,6 +35,9 @@ elements:
     tau: 100 ms
     resting_level: -2
     sigmoid: {kind: heaviside}
+    # self-excitation 2 > |global inhibition| 1.5: the winner stays on (net +0.5) while it suppresses the
+    # others; without it a winner's own inhibition switched it off every other step (chosen here)
+    lateral: {kind: box, amplitude: 2, width: 1}
     global_inhibition: -1.5
     noise: ${noise}
   goal_dmp_weights:

@@ -140,7 +140,8 @@ class ReplayWorld:
         self.time_ms = 0.0
         self.pulses: dict[str, list[_Pulse]] = {name: [] for name in ("goal_perceived", "end_of_action", "error", "error_time", "dmp_created")}
         self.commands: dict[str, np.ndarray] = {name: np.zeros(spec.shape) for name, spec in self.actuators.items()}
-        self.events: list[WorldEvent] = []
+        self.events: list[WorldEvent] = [WorldEvent(0.0, "action_start")]
+        self.scheduled: list[WorldEvent] = []  # events of the future (an error delivered later): released in time order
         self.action_index = 0
         self.explorations = 0
         self.pending = sorted(self.script.introductions, key=lambda i: i.at)
@@ -192,7 +193,7 @@ class ReplayWorld:
     def _deliver_error(self, goal: float, colour: float, value: float, at: float) -> None:
         self.pulses["error"].append(_Pulse(at, at + 1000.0, self._bump(goal, colour, value)))
         self.pulses["error_time"].append(_Pulse(at, at + 1000.0, np.array(1.0)))
-        self.events.append(WorldEvent(at, "error", field_position=goal, value=value, detail=f"colour {colour:g}"))
+        self.scheduled.append(WorldEvent(at, "error", field_position=goal, value=value, detail=f"colour {colour:g}"))
 
     def _discover(self, colour: float, goal: float, error: float, t: float, error_at: float) -> None:
         """A new goal: perceived for 2 s, a DMP created (1 s pulse), its first error delivered."""
@@ -254,6 +255,11 @@ class ReplayWorld:
             self.events.append(WorldEvent(self.time_ms, "action_start"))
         for name in self.pulses:
             self.pulses[name] = [p for p in self.pulses[name] if p.end > self.time_ms]
+        due = [e for e in self.scheduled if e.time_ms <= self.time_ms]
+        if due:
+            self.scheduled = [e for e in self.scheduled if e.time_ms > self.time_ms]
+            self.events.extend(due)
+        self.events.sort(key=lambda e: e.time_ms)  # stable: same-time events keep their order
 
     def drain_events(self) -> Sequence[WorldEvent]:
         events, self.events = self.events, []

@@ -11,18 +11,7 @@ from typing import Any, Optional
 import typer
 
 from dfc.cli.common import OverrideOption, PresetOption, guarded, print_diagnostics
-from dfc.lang.diagnostics import DiagnosticError, Diagnostics
-
-
-def default_probes(network: Any) -> list[str]:
-    """Without --probe: every 0-D and 1-D dynamic element and every top-level port (2-D fields are big)."""
-    names = []
-    for node in network.nodes.values():
-        if node.element is None or len(node.shape) > 1:
-            continue
-        if node.dynamic and node.kind != "hebbian" or (node.kind in ("input_port", "output_port") and not node.element.module):
-            names.append(node.id)
-    return names
+from dfc.lang.diagnostics import DiagnosticError
 
 
 def run_command(
@@ -51,13 +40,7 @@ def run_command(
     quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress bar"),
 ) -> None:
     """Run an architecture headless: progress bar with simulated time, steps/s and real-time factor."""
-    import dfc
-    from dfc.graph.network import build_network
-    from dfc.lang.loader import load
-    from dfc.runtime.recording import Recorder, architecture_attributes
-    from dfc.runtime.schedule import load_schedule
-    from dfc.runtime.simulator import RunInterrupted, SimulationError, Simulator
-    from dfc.units import parse_duration_ms
+    from dfc.runtime.job import Job, execute, prepare, start
 
     if (duration is None) == (steps is None):
         print("error: give exactly one of --duration and --steps", file=sys.stderr)
@@ -69,95 +52,43 @@ def run_command(
         print("error: --object needs --world", file=sys.stderr)
         raise typer.Exit(2)
 
-    def prepare(diag: Diagnostics) -> tuple[Any, Any, Any, Any, int]:
-        arch = load(file, overrides or [], [str(p) for p in presets or []], diag)
-        if dt is not None:
-            arch.dt_ms = parse_duration_ms(dt)
-        net = build_network(arch, diag)
-        stepper = dfc.ReferenceInterpreter(net, dtype=dtype, batch=batch, seed=seed, noise=noise) if reference else dfc.compile(net, dtype=dtype, batch=batch, seed=seed, noise=noise)
-        ports = {p: (tuple(n.shape), float(n.spec.default)) for p, n in stepper.input_ports.items()}
-        schedule = load_schedule(inputs, ports) if inputs else None
-        total = steps if steps is not None else int(round(parse_duration_ms(duration) / arch.dt_ms))  # type: ignore[arg-type]
-        return arch, net, stepper, schedule, total
-
-    arch, net, stepper, schedule, total = guarded(prepare)
-    probe_names = list(probes) if probes else (default_probes(net) if record else [])
-    attached = None
+    options: dict[str, Any] = dict(kv.split("=", 1) for kv in world_options or [] if "=" in kv)
+    if objects:
+        options["objects"] = [name.strip() for name in objects.split(",") if name.strip()]
+    if gui:
+        options["gui"] = "true"
+    job = Job(
+        file, duration=duration, steps=steps, overrides=overrides or [], presets=presets or [], dt=dt, seed=seed, dtype=dtype,
+        batch=batch, noise=noise, reference=reference, inputs=inputs, record=record, probes=probes or [], every=every,
+        world=world, world_options=options, bindings=bindings, load_state=load_state, save_state=save_state,
+        command=shlex.join(["dfc", *sys.argv[1:]]),
+    )
+    prepared = guarded(lambda diag: prepare(job, diag))
     try:
-        sim = Simulator(stepper, schedule=schedule, probes=probe_names, every=every)
-        if world:
-            from dfc.adapters.binding import attach_world
-
-            options = dict(kv.split("=", 1) for kv in world_options or [] if "=" in kv)
-            if objects:
-                options["objects"] = [name.strip() for name in objects.split(",") if name.strip()]
-            if gui:
-                options["gui"] = "true"
-            attached = attach_world(sim, world, options, bindings, arch)
-        if load_state:
-            sim.load_state(load_state)
+        session = start(job, prepared)
     except DiagnosticError as exc:
         print_diagnostics(exc.diagnostics.sorted(), sys.stderr)
         raise typer.Exit(1) from None
     except (KeyError, ValueError) as exc:
         print(f"error: {exc.args[0] if exc.args else exc}", file=sys.stderr)
         raise typer.Exit(1) from None
-    recorder = None
-    if record:
-        attributes = architecture_attributes(arch, stepper.noise.seeds, stepper.dtype, batch, noise, command=shlex.join(["dfc", *sys.argv[1:]]))
-        recorder = Recorder(record, attributes, sim.probe_shapes(), dtype=stepper.dtype)
-        sim.recorder = recorder
-        if attached is not None:
-            attached.recorder = recorder
 
-    dt_ms = arch.dt_ms
-    started = time.perf_counter()
-    progress = _progress(total, dt_ms, attached) if not quiet and sys.stderr.isatty() else None
-    code = 0
-    message = ""
-    try:
-        if progress is not None:
-            progress.start()
-        sim.run(
-            steps=total,
-            callback=(lambda s: progress.update(s, attached)) if progress is not None else None,
-            callback_every=max(1, int(round(200.0 / dt_ms))),
-            before_step=attached.before_step if attached is not None else None,
-            after_step=attached.after_step if attached is not None else None,
-        )
-    except RunInterrupted as exc:
-        code = 130 if exc.signum == 2 else 143
-        message = str(exc)
-    except SimulationError as exc:
-        code = 1
-        message = f"error: {exc}"
-    except Exception as exc:  # noqa: BLE001 - e.g. a world failure: end cleanly, keep the recording
-        from dfc.adapters.world import WorldError
-
-        code = 1
-        message = f"error: {exc}" if isinstance(exc, WorldError) else f"internal error: {type(exc).__name__}: {exc} (a bug in dfc; please report it)"
-    finally:
-        if progress is not None:
-            progress.stop()
-        elapsed = time.perf_counter() - started
-        done = sim.step_index
-        if attached is not None:
-            attached.close()
-        if recorder is not None:
-            recorder.close(summary={"steps": done, "wall_seconds": elapsed, "exit_code": code})
-        if save_state and code == 0:
-            sim.save_state(save_state)
+    attached = session.attached
+    dt_ms = session.dt_ms
+    progress = (lambda: _progress(prepared.total, dt_ms, attached)) if not quiet and sys.stderr.isatty() else None
+    outcome = execute(session, prepared.total, progress)
+    done, elapsed = outcome.steps, outcome.wall_seconds
     simulated = done * dt_ms / 1000.0
     rate = done / elapsed if elapsed > 0 else float("inf")
     line = f"{done} steps ({simulated:g} s simulated) in {elapsed:.2f} s: {rate:,.0f} steps/s, {simulated / elapsed if elapsed else float('inf'):,.1f}x real time"
     if attached is not None:
         line += "; " + attached.summary()
-    if recorder is not None:
-        line += f"; recorded {len(probe_names)} probe(s) to {record}"
-    if message:
-        print(message, file=sys.stderr)
+    if session.recorder is not None:
+        line += f"; recorded {len(session.probes)} probe(s) to {record}"
+    if outcome.message:
+        print(outcome.message, file=sys.stderr)
     print(line, file=sys.stderr)
-    raise typer.Exit(code)
+    raise typer.Exit(outcome.code)
 
 
 class _progress:

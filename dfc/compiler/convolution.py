@@ -237,10 +237,14 @@ class BandedConvolution(Convolution):
                 code.constants[f"{pre}_d"] = Strided(dst, (B, nb1, n0, s1), (s1, n1, 1), writeable=True)  # type: ignore[assignment]
                 product = f"np.matmul({pre}_w1, {pre}_a, out={{out}})"
             if acc:
-                shape = (B, self.shape[0] // sizes[0], sizes[0]) if nd == 1 else (B, self.shape[1] // sizes[1], self.shape[0], sizes[1])
-                res = "br_" + "x".join(str(d) for d in shape[1:])
-                code.scratch[res] = (shape, False)
-                code.lines.append(f"{product.format(out=res)}; np.add({pre}_d, {res}, out={pre}_d)")
+                # the product goes to a scratch field laid out as dst (blocks strided the same way), so the
+                # sum runs over two row-major fields; adding into the strided block view of dst would walk
+                # inner loops of only s1 items (measured 14 us instead of 2 for a 100 x 100 float32 field)
+                res = "br_" + "x".join(str(d) for d in self.shape)
+                code.scratch[res] = ((B,) + self.shape, False)
+                inner = code.constants[f"{pre}_d"]
+                code.constants[f"{pre}_r"] = Strided(res, inner.shape, inner.inner_strides, writeable=True)  # type: ignore[assignment, union-attr]
+                code.lines.append(f"{product.format(out=f'{pre}_r')}; np.add({dst}, {res}, out={dst})")
             else:
                 code.lines.append(product.format(out=f"{pre}_d"))
         return code

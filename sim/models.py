@@ -118,3 +118,10 @@ class GoalModels:
             optimiser.zero_grad()
             nn.functional.mse_loss(model(inputs), target).backward()
             optimiser.step()
+
+
+def warm_up() -> None:
+    """Train a throwaway pair once. The first optimiser step of a process imports about 800 torch modules
+    (0.8 s measured here); a world calls this when it starts, so that cost is not paid inside its first action."""
+    GoalModels().learn(Sample((0.4, 0.0), (0.45, 0.05), 30.0))
+

@@ -51,6 +51,7 @@ from sim.perception import (
     PerceivedGoal,
     Perception,
 )
+from sim.models import warm_up
 from sim.scene import PandaScene
 from sim.skills import LearnedGoal, SkillLibrary
 
@@ -166,6 +167,7 @@ class PandaWorld:
         )
         self._controller = ArmController(cfg.motion, self.scene.home_joints, cfg.error_lead_ms)
         self._skills = SkillLibrary(cfg.learning)
+        warm_up()
         self._decoder = MotorCommandDecoder(cfg.workspace)
         self._detector = GoalDetector(cfg.learning.motion_threshold)
         self._commands = {name: self._zeros[name] for name in self.actuators}

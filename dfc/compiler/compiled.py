@@ -77,6 +77,7 @@ class CompiledArchitecture:
         exec(compile(generated.source, f"<dfc step of {network.architecture.name}>", "exec"), module)  # noqa: S102
         self._step, self._outputs = module["bind"](self.ns)
         self._ports = {n.id: n for n in network.nodes.values() if n.kind == "input_port" and n.element is not None and not n.element.module}
+        self._port_arrays: dict[str, np.ndarray] = {}
         self.reset(seeds)
 
     def _resolve_alias(self, name: str) -> np.ndarray:
@@ -150,10 +151,13 @@ class CompiledArchitecture:
         return self.ns[self.location(element, output)]
 
     def set_input(self, port: str, value: Any) -> None:
-        if port not in self._ports:
-            raise KeyError(f"`{port}` is not a top-level input port; ports: {', '.join(sorted(self._ports)) or 'none'}")
-        target = self.read(port, "output")
-        np.copyto(target, np.broadcast_to(np.asarray(value, dtype=self.dtype), target.shape) if np.ndim(value) < target.ndim else value)
+        """Write a port's value: (B, *shape), or anything broadcasting to it (a scalar, one instance)."""
+        target = self._port_arrays.get(port)
+        if target is None:  # a world sets every port every step: resolve each once
+            if port not in self._ports:
+                raise KeyError(f"`{port}` is not a top-level input port; ports: {', '.join(sorted(self._ports)) or 'none'}")
+            target = self._port_arrays[port] = self.read(port, "output")
+        np.copyto(target, value, casting="unsafe")
 
     @property
     def input_ports(self) -> Mapping[str, Any]:

@@ -70,6 +70,7 @@ class Simulator:
             for port, values in schedule.ports.items():
                 self.set_input(port, values)
         self._stop_signal: Optional[int] = None
+        self._finite_checks: Optional[list[tuple[str, str]]] = None
 
     # ------------------------------------------------------------------------------------------
     @property
@@ -123,17 +124,25 @@ class Simulator:
 
     def _non_finite(self) -> Optional[str]:
         """The first element whose state, output or input is not finite."""
-        for node in self.network.nodes.values():
-            if node.element is None:
-                continue
-            for output in ("activation", "sigmoid", "input", "output", "weights"):
-                try:
-                    value = self.stepper.read(node.id, output)
-                except (KeyError, AttributeError):
-                    continue
-                if not np.all(np.isfinite(value)):
-                    return f"{node.id}" + ("" if output in ("activation", "output") else f" ({output})")
+        for element, output in self._checked():
+            if not np.isfinite(self.stepper.read(element, output)).all():
+                return f"{element}" + ("" if output in ("activation", "output") else f" ({output})")
         return None
+
+    def _checked(self) -> list[tuple[str, str]]:
+        """The (element, output) pairs the stepper has, found once (a failed lookup costs a KeyError)."""
+        if self._finite_checks is None:
+            self._finite_checks = []
+            for node in self.network.nodes.values():
+                if node.element is None:
+                    continue
+                for output in ("activation", "sigmoid", "input", "output", "weights"):
+                    try:
+                        self.stepper.read(node.id, output)
+                    except (KeyError, AttributeError):
+                        continue
+                    self._finite_checks.append((node.id, output))
+        return self._finite_checks
 
     def step(self) -> None:
         self.run(steps=1)

@@ -15,11 +15,12 @@ $(STAMP): pyproject.toml constraints.txt
 
 setup: $(STAMP)
 
-## demo: the paper's architecture closed-loop with the simulated Panda (headless); a recording and a figure
+## demo: the paper's architecture closed-loop with the simulated Panda (headless), 300 s on the cube (the closed-loop
+## test's run: six goals discovered, then exploitation from 249 s); a recording (every 100 ms) and a figure
 demo: setup
 	mkdir -p out
 	$(BIN)/dfc run architectures/curiosity/curiosity.yaml --world panda --object cube \
-		--preset architectures/curiosity/presets/baseline.yaml --duration 240s --seed 1 --record out/demo.h5
+		--preset architectures/curiosity/presets/baseline.yaml --duration 300s --seed 1 --every 5 --record out/demo.h5
 	$(BIN)/dfc plot out/demo.h5 --kind learning -o out/demo.png
 	@echo "wrote out/demo.h5 and out/demo.png"
 

@@ -214,13 +214,17 @@ def _mark_events(ax: Axes, rows: list[dict], lines: bool) -> None:
 
 # ----------------------------------------------------------------------------------------------
 def plot_learning(run: Run, width: float = WIDTH) -> RunFigure:
-    """The forward-model error of every goal over time (``error`` events), discoveries marked."""
+    """The forward-model error of every goal over time (``error`` events), discoveries marked; below it,
+    when the recording has the 0-D probes ``explore`` and ``exploit`` (the curiosity architecture's LC
+    outputs), the exploration and exploitation phases, with the actions marked."""
     rows = events_as_rows(run)
     errors = [r for r in rows if r["kind"] == "error"]
     if not errors:
         raise RecordingError(f"{run.path.name} has no `error` world events: --kind learning plots a world's learning record")
-    figure = Figure(figsize=(width, 3.6), layout="constrained")
-    ax = figure.subplots()
+    phases = [name for name in PHASE_PROBES if run.probes.get(name) == ()]
+    figure = Figure(figsize=(width, 3.6 + (2.0 if phases else 0.0)), layout="constrained")
+    axes = figure.subplots(2 if phases else 1, 1, sharex=True, squeeze=False, height_ratios=[3, 2] if phases else None)[:, 0]
+    ax = axes[0]
     goals: dict[tuple[str, float], list[tuple[float, float]]] = {}
     for r in errors:
         goals.setdefault((r["object"], round(r["field_position"], 1)), []).append((r["time_ms"] / 1000.0, r["value"]))
@@ -229,11 +233,26 @@ def plot_learning(run: Run, width: float = WIDTH) -> RunFigure:
         ax.plot(t, v, marker="o", ms=3, lw=1.2, label=f"{obj or 'goal'} @ {position:g}")
     _mark_events(ax, [r for r in rows if r["kind"] == "goal_discovered"], lines=True)
     ax.set_title(f"{run.name}: forward-model error per goal", loc="left", fontsize=10)
-    ax.set_xlabel("time (s)")
     ax.set_ylabel("error")
     ax.grid(alpha=0.3)
     ax.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=8, frameon=False)
-    return RunFigure(figure, {"learning": [ax]}, {"learning": "learning"})
+    panels, kinds = {"learning": [ax]}, {"learning": "learning"}
+    if phases:
+        below = axes[1]
+        for name in phases:
+            below.plot(run.time_s, run.values(name, instance=0 if run.batch > 1 else None), lw=1.2, label=name, color=PHASE_PROBES[name])
+        _mark_events(below, [r for r in rows if r["kind"] == "action_start"], lines=True)
+        below.set_title("locus coeruleus: explore / exploit", loc="left", fontsize=10)
+        below.set_ylabel("output")
+        below.grid(alpha=0.3)
+        below.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=8, frameon=False)
+        panels["phase"], kinds["phase"] = [below], "timecourse"
+    axes[-1].set_xlabel("time (s)")
+    return RunFigure(figure, panels, kinds)
+
+
+PHASE_PROBES = {"explore": "tab:blue", "exploit": "tab:red"}
+"""0-D probes drawn under the learning record when present (colour of each)."""
 
 
 def events_timeline(run: Run, width: float = WIDTH) -> Optional[RunFigure]:

@@ -140,3 +140,26 @@ def test_plot_command_rejects_what_is_not_a_recording(tmp_path: Path):
     bogus.write_text("not hdf5")
     result = runner.invoke(app, ["plot", str(bogus), "-o", str(tmp_path / "x.png")])
     assert result.exit_code == 1 and "not an HDF5 recording" in result.stderr
+
+
+def test_learning_shows_explore_and_exploit_when_recorded(tmp_path: Path, world_recording: Path):
+    """A recording with the curiosity architecture's `explore` / `exploit` outputs gets a phase panel."""
+    import h5py
+
+    out = tmp_path / "phases.h5"
+    with h5py.File(world_recording, "r") as src, h5py.File(out, "w") as dst:
+        for key in ("time", "world"):
+            src.copy(key, dst)
+        dst.attrs.update(src.attrs)
+        steps = len(src["time"])
+        probes = dst.create_group("probes")
+        probes["explore"] = np.linspace(1.0, 0.0, steps)
+        probes["exploit"] = np.linspace(0.0, 1.0, steps)
+    figure = plot_learning(Run.open(out))
+    assert set(figure.panels) == {"learning", "phase"} and figure.kinds["phase"] == "timecourse"
+    (below,) = figure.panels["phase"]
+    lines = {line.get_label(): line for line in below.get_lines()}
+    assert set(lines) >= {"explore", "exploit"}
+    np.testing.assert_allclose(lines["exploit"].get_ydata(), np.linspace(0.0, 1.0, steps))
+    assert below.get_xlabel() == "time (s)" and figure.panels["learning"][0].get_xlabel() == ""
+    assert set(plot_learning(Run.open(world_recording)).panels) == {"learning"}  # without them: one panel

@@ -130,7 +130,7 @@ class ReferenceInterpreter:
             self.port_values[pid] = self._zeros(node.shape) + node.spec.default
         self.noise.reseed(seeds if seeds is not None else self.noise.seeds)
         self.step_index = 0
-        self.values = {}
+        self.values = {(n.id, "input"): self._zeros(n.shape) for n in self.network.nodes.values() if n.kind == "field"}
         self._outputs()
 
     @property
@@ -254,8 +254,9 @@ class ReferenceInterpreter:
                     self.adders[node.id](noise)
                     if spec.noise.kernel is not None:
                         noise = convolve(noise, [spec.noise.kernel], spec.border)
-                du = -u + spec.resting_level + lateral + global_ + (0.0 if inputs is None else inputs) + noise
-                updates[node.id] = u + dt / spec.tau * du
+                drive = spec.resting_level + lateral + global_ + (0.0 if inputs is None else inputs) + noise
+                self.values[(node.id, "input")] = drive + self._zeros(node.shape)  # the `input` probe: h + every input
+                updates[node.id] = u + dt / spec.tau * (-u + drive)
             elif node.kind == "memory_trace":
                 v = self.state[node.id]
                 s = self._slot(node, "input", node.shape)

@@ -145,6 +145,13 @@ class _Loader:
 
         body = substitute_tree(raw, scope, bad_reference, skip)
         body["parameters"] = resolved_params
+        for name in scope.unused():
+            self.diag.warning(
+                f"parameter `{name}`{f' of module `{module_path}`' if module_path else ''} is not used",
+                source.key(prefix + ("parameters", name)),
+                hint=f"refer to it as `${{{name}}}`, or remove it",
+                code="unused",
+            )
 
         header = {k: body[k] for k in _TOP_KEYS if k in body}
         try:
@@ -326,11 +333,14 @@ class _Loader:
         """Replace kernel names by their definitions, in place. Returns where each kernel is used: per
         element {attribute: locations}, and per coupling step {(coupling index, pipeline index or None): kernels}."""
 
+        referenced: set[str] = set()
+
         def resolve(items: list, path: tuple) -> _Kernels:
             out = []
             for i, item in enumerate(items):
                 where = source.value(prefix + path + (i,))
                 if isinstance(item, str):
+                    referenced.add(item)
                     if item not in kernels:
                         hint = did_you_mean(item, kernels) or (f"defined kernels: {', '.join(kernels)}" if kernels else "define it under `kernels:`")
                         self.diag.error(f"unknown kernel `{item}`", where, hint=hint, code="reference")
@@ -365,6 +375,10 @@ class _Loader:
             for j, step in enumerate(coupling.pipeline or []):
                 if step.kernel is not None:
                     coupling_kernels[(index, j)] = resolve(step.kernel, base + ("pipeline", j, "kernel"))
+        for name in kernels:
+            if name not in referenced:
+                self.diag.warning(f"kernel `{name}` is not used", source.key(prefix + ("kernels", name)),
+                                  hint="name it in a field's `lateral`, a convolution's or a coupling's `kernel`, or remove it", code="unused")
         return element_kernels, coupling_kernels
 
     def _initial_array(self, spec: Any, file: Path, source: SourceMap, path: tuple) -> Optional[np.ndarray]:

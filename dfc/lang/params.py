@@ -127,6 +127,8 @@ class Scope:
         self._resolving: list[str] = []
         self.module = module
         self.used: set[str] = set()
+        self._depends: dict[str, set[str]] = {}
+        """Parameter -> the parameters its value refers to."""
 
     @property
     def names(self) -> list[str]:
@@ -143,6 +145,8 @@ class Scope:
                 f"unknown parameter `{name}`{where}" + (f"; {hint}" if hint else f"; declare it under `parameters:`")
             )
         self.used.add(name)
+        if self._resolving:
+            self._depends.setdefault(self._resolving[-1], set()).add(name)
         if name in self._resolved:
             return self._resolved[name]
         if name in self._resolving:
@@ -164,14 +168,25 @@ class Scope:
         return value
 
     def resolved(self, diagnostics: Diagnostics, fallback: Location) -> dict[str, Any]:
-        """Every parameter's final value; errors go to ``diagnostics``."""
+        """Every parameter's final value; errors go to ``diagnostics``. Marks none as used."""
         out: dict[str, Any] = {}
         for name in self._raw:
             try:
                 out[name] = self.lookup(name)
             except ParameterError as exc:
                 diagnostics.error(str(exc), self._locations.get(name, fallback), code="parameter")
+        self.used = set()
         return out
+
+    def unused(self) -> list[str]:
+        """Parameters that nothing refers to since ``resolved``, directly or through another parameter."""
+        reached, todo = set(), list(self.used)
+        while todo:
+            name = todo.pop()
+            if name not in reached:
+                reached.add(name)
+                todo.extend(self._depends.get(name, ()))
+        return [name for name in self._raw if name not in reached]
 
 
 def substitute_tree(

@@ -24,6 +24,8 @@ def _outputs(network):
             continue
         for output in node.element.outputs:
             yield node.id, output
+        if node.kind == "field":
+            yield node.id, "input"  # the drive h + every input, a probe of both steppers
 
 
 def _max_difference(compiled, reference, network) -> float:

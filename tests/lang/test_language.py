@@ -631,3 +631,42 @@ def test_warnings_stay_in_the_diagnostics_of_a_valid_architecture(tmp_path: Path
     build_network(dfc.load(tmp_path / "main.yaml", diagnostics=diag), diag)
     assert [d.code for d in diag.items] == ["coarse"]
     assert diag.items[0].location.line == 4
+
+
+def test_unused_parameters_and_kernels_are_warnings_at_their_line(tmp_path: Path) -> None:
+    write_tree(tmp_path, {
+        "main.yaml": """\
+            name: unused
+            dt: 20 ms
+            parameters:
+              h: -5
+              sigma: 2
+              width: ${sigma}
+              spare: 7
+              chain_a: ${chain_b}
+              chain_b: 1
+            kernels:
+              g: {kind: gauss, sigma: "${width}"}
+              spare_kernel: {kind: gauss, sigma: 3}
+            elements:
+              u: {kind: field, shape: [20], tau: 100 ms, resting_level: "${h}", lateral: g}
+            modules:
+              m: {template: leaf, parameters: {tau: 50 ms}}
+            templates:
+              leaf:
+                parameters: {tau: 10 ms, unused_inner: 1}
+                elements:
+                  v: {kind: field, tau: "${tau}", resting_level: -1}
+        """,
+    })
+    result = invoke(["validate", "main.yaml"], cwd=tmp_path)
+    reported = [d for d in parse_diagnostics(result.output) if "not used" in d.message]
+    assert {(d.line, d.message) for d in reported} == {
+        (7, "parameter `spare` is not used"),
+        (8, "parameter `chain_a` is not used"),
+        (9, "parameter `chain_b` is not used"),  # used only by an unused parameter
+        (12, "kernel `spare_kernel` is not used"),
+        (19, "parameter `unused_inner` of module `m` is not used"),
+    }, result.output
+    assert all(d.severity == "warning" and d.hint for d in reported)
+    assert_clean_exit(result, 0)

@@ -281,14 +281,31 @@ class _Loader:
             if keys == ["kind"] and ov.value != spec.kind:
                 self.diag.error(f"element `{path}`: `-p {ov.key}` cannot change the kind of an element", ov.location, hint="an element's kind decides its attributes; change it in the file", code="override")
                 return None
-            target = data
-            for part in keys[:-1]:
-                if not isinstance(target.get(part), dict):
-                    target[part] = {}
-                target = target[part]
-            if keys[-1] == "kind" and ov.value != target.get("kind"):
-                target.clear()  # e.g. a new sigmoid kind starts from its own defaults
-            target[keys[-1]] = ov.value
+            target: Any = data
+            for depth, part in enumerate(keys):
+                last = depth == len(keys) - 1
+                if isinstance(target, list):  # e.g. -p u.lateral.1.sigma=5: an item by its index
+                    where = ".".join(keys[:depth])
+                    if not (part.isdigit() and int(part) < len(target)):
+                        self.diag.error(f"element `{path}`: `{where}` is a list of {len(target)} item(s); `{part}` is not one of its indices",
+                                        ov.location, hint=f"name an item by its index, e.g. -p {path}.{where}.0{''.join('.' + k for k in keys[depth:] if not k.isdigit())}=...", code="override")
+                        return None
+                    if last:
+                        target[int(part)] = ov.value
+                        break
+                    if not isinstance(target[int(part)], dict):
+                        self.diag.error(f"element `{path}`: item {part} of `{where}` is `{target[int(part)]}`, not a mapping",
+                                        ov.location, hint=f"a named kernel changes under `kernels:` in its file; or replace the item: -p {path}.{where}.{part}={{kind: gauss, sigma: 3}}", code="override")
+                        return None
+                    target = target[int(part)]
+                elif last:
+                    if part == "kind" and ov.value != target.get("kind"):
+                        target.clear()  # e.g. a new sigmoid kind starts from its own defaults
+                    target[part] = ov.value
+                else:
+                    if not isinstance(target.get(part), (dict, list)):
+                        target[part] = {}
+                    target = target[part]
             located.values[base + tuple(keys)] = ov.location
         try:
             return _ELEMENT.validate_python(data)
@@ -375,7 +392,8 @@ class _Loader:
             for j, step in enumerate(coupling.pipeline or []):
                 if step.kernel is not None:
                     coupling_kernels[(index, j)] = resolve(step.kernel, base + ("pipeline", j, "kernel"))
-        for name in kernels:
+        complete = all(spec is not None for spec in elements.values()) and all(c is not None for c in couplings.values())
+        for name in kernels if complete else ():  # an invalid element or coupling may have named any of them
             if name not in referenced:
                 self.diag.warning(f"kernel `{name}` is not used", source.key(prefix + ("kernels", name)),
                                   hint="name it in a field's `lateral`, a convolution's or a coupling's `kernel`, or remove it", code="unused")

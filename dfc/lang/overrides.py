@@ -15,7 +15,8 @@ from typing import Any
 from dfc.lang.diagnostics import Diagnostics, Location, did_you_mean
 from dfc.lang.yamlsource import read_yaml, read_yaml_file
 
-_KEY = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*$")
+_KEY = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.([A-Za-z_][A-Za-z0-9_]*|[0-9]+))*$")
+"""Dotted names; a part after the first may be a list index (`u.lateral.1.sigma`)."""
 COMMAND_LINE = "<command line>"
 
 
@@ -51,7 +52,7 @@ def parse_assignment(text: str, diagnostics: Diagnostics) -> Override | None:
 
 def _flatten(data: Any, prefix: str, source_map: Any, path: tuple, out: list[Override], diagnostics: Diagnostics) -> None:
     for key, value in data.items():
-        if not isinstance(key, str) or not all(_KEY.match(p) for p in key.split(".")):
+        if not isinstance(key, str) or not _KEY.match(key if not prefix or not key.split(".")[0].isdigit() else "x." + key):
             diagnostics.error(f"`{key}` is not a parameter path", source_map.key(path + (key,)))
             continue
         full = f"{prefix}.{key}" if prefix else key

@@ -670,3 +670,31 @@ def test_unused_parameters_and_kernels_are_warnings_at_their_line(tmp_path: Path
     }, result.output
     assert all(d.severity == "warning" and d.hint for d in reported)
     assert_clean_exit(result, 0)
+
+
+def test_overrides_reach_list_items_by_index(tmp_path: Path) -> None:
+    write_tree(tmp_path, {
+        "main.yaml": """\
+            name: lists
+            dt: 20 ms
+            kernels:
+              g: {kind: gauss, sigma: 2}
+            elements:
+              u: {kind: field, shape: [20], tau: 100 ms, resting_level: -5, lateral: [g, {kind: gauss, sigma: 4, amplitude: -1}]}
+        """,
+    })
+    arch = dfc.load(tmp_path / "main.yaml", ["u.lateral.1.sigma=5"])
+    lateral = arch.elements["u"].spec.lateral
+    assert lateral[1].sigma == [5.0] and lateral[1].amplitude == -1.0 and lateral[0].sigma == [2.0]
+    arch = dfc.load(tmp_path / "main.yaml", ["u.lateral.0={kind: box, width: 3}"])
+    assert arch.elements["u"].spec.lateral[0].kind == "box"
+    for override, message, hint in (
+        ("u.lateral.sigma=5", "`lateral` is a list of 2 item(s); `sigma` is not one of its indices", "-p u.lateral.0.sigma=..."),
+        ("u.lateral.7.sigma=5", "`7` is not one of its indices", "-p u.lateral.0.sigma=..."),
+        ("u.lateral.0.sigma=5", "item 0 of `lateral` is `g`, not a mapping", "kernels:"),
+    ):
+        result = invoke(["validate", "main.yaml", "-p", override], cwd=tmp_path)
+        assert_clean_exit(result, 1)
+        (reported,) = [d for d in parse_diagnostics(result.output) if d.severity == "error"]
+        assert message in reported.message and hint in reported.hint, result.output
+        assert "not used" not in result.output  # an invalid element does not make its kernels look unused

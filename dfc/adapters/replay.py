@@ -28,8 +28,7 @@ The script is YAML (``--world-option script=FILE``)::
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping, Optional, Sequence
 

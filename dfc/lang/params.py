@@ -142,7 +142,7 @@ class Scope:
             where = f" of module `{self.module}`" if self.module else ""
             hint = did_you_mean(name, self._raw)
             raise ParameterError(
-                f"unknown parameter `{name}`{where}" + (f"; {hint}" if hint else f"; declare it under `parameters:`")
+                f"unknown parameter `{name}`{where}" + (f"; {hint}" if hint else "; declare it under `parameters:`")
             )
         self.used.add(name)
         if self._resolving:

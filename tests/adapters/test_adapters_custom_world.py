@@ -4,7 +4,6 @@ world that breaks mid-run gives (``error:``, exit code 1, the recording and the 
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest

@@ -24,6 +24,7 @@ def sweep_command(
 ) -> None:
     """Run every point of a sweep's grid with every seed; completed runs are skipped, interrupted ones redone."""
     from dfc.sweep import StaleRuns, load_sweep, plan, run_sweep
+    from dfc.sweep.runner import DaskUnavailable
 
     sweep = guarded(lambda diag: load_sweep(spec))
     directory = out if out is not None else Path("out") / "sweeps" / sweep.name
@@ -35,16 +36,17 @@ def sweep_command(
     progress = _Progress(quiet)
     try:
         result = run_sweep(sweep, directory, workers or os.cpu_count() or 1, dask, force, only or [], report=progress.report, started=progress.start)
-    except StaleRuns as exc:
+    except (StaleRuns, DaskUnavailable) as exc:
         raise fail(str(exc)) from None
-    except ImportError as exc:
-        raise fail(f"--dask needs dask[distributed] ({exc}); install it with pip install 'dfc[sweep]'") from None
-    except OSError as exc:  # includes timeouts reaching a scheduler
-        raise fail(f"cannot reach the Dask scheduler at {dask}: {exc}") from None
+    except OSError as exc:
+        raise fail(f"cannot write the sweep's outputs in {directory}: {exc}") from None
     finally:
         progress.stop()
     for row in result.failed:
         print(f"{row['run']} failed:\n{_indent(row['message'])}", file=sys.stderr)
+    for row in result.rows:
+        if row["status"] == "done" and row.get("message"):  # e.g. a new metric whose probe the run did not record
+            print(f"{row['run']}: {row['message']}", file=sys.stderr)
     counts = {s: sum(r["status"] == s for r in result.rows) for s in ("done", "failed", "pending")}
     line = f"{sweep.name}: {_runs(len(result.rows))}, {counts['done']} done ({result.skipped} already complete), {counts['failed']} failed"
     if counts["pending"]:

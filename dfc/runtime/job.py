@@ -186,7 +186,11 @@ def execute(session: Session, total: int, progress: Optional[Callable[[], Progre
         elapsed = time.perf_counter() - started
         done = sim.step_index
         if attached is not None:
-            attached.close()
+            try:
+                attached.close()
+            except Exception as exc:  # noqa: BLE001 - the recording must still be closed with its summary
+                if not code:
+                    code, message = 1, f"error: closing the world failed: {type(exc).__name__}: {exc}"
         if recorder is not None:
             recorder.close(summary={"steps": done, "wall_seconds": elapsed, "exit_code": code})
         if session.save_state and code == 0:

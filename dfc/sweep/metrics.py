@@ -27,6 +27,9 @@ def compute_metrics(recording: Path, metrics: Mapping[str, Metric]) -> dict[str,
                 if m.probe not in f["probes"]:
                     raise KeyError(f"metric `{name}`: probe `{m.probe}` is not in the recording")
                 data = f["probes"][m.probe][:]
+                if not len(data):  # nothing recorded (a run shorter than `every`)
+                    out[name] = None
+                    continue
                 values = getattr(np, m.cells)(data.reshape(len(data), -1), axis=1) if data.ndim > 1 else data
                 out[name] = _probe_value(values, time_s, m)
             else:

@@ -40,7 +40,7 @@ def run_state(directory: Path, settings: Mapping[str, Any]) -> tuple[State, Opti
     failed) or ``todo`` (never run, interrupted or damaged); with the record found, if any."""
     record = _read_json(directory / "done.json")
     if record is not None and record.get("status") == "done":
-        if record.get("settings") != settings:
+        if not same_settings(record.get("settings"), settings):
             return "stale", record
         h5 = directory / "run.h5"
         expected = record.get("files", {}).get("run.h5", {}).get("bytes")
@@ -48,7 +48,12 @@ def run_state(directory: Path, settings: Mapping[str, Any]) -> tuple[State, Opti
             return "done", record
         return "todo", None
     failed = _read_json(directory / "failed.json")
-    return ("failed", failed) if failed is not None and failed.get("settings") == settings else ("todo", None)
+    return ("failed", failed) if failed is not None and same_settings(failed.get("settings"), settings) else ("todo", None)
+
+
+def same_settings(a: Any, b: Any) -> bool:
+    """Equal as JSON texts: `1` and `true`, or `2` and `2.0`, are different settings (Python finds them equal)."""
+    return json.dumps(a, sort_keys=True) == json.dumps(b, sort_keys=True)
 
 
 def _read_json(path: Path) -> Optional[dict[str, Any]]:
@@ -80,13 +85,19 @@ def summary_rows(sweep: Sweep, out: Path) -> list[dict[str, Any]]:
         row: dict[str, Any] = {"run": run.id, "status": state if state in ("done", "failed") else "pending", **run.values, "seed": run.seed}
         if record is not None and state in ("done", "failed"):
             row.update(steps=record.get("steps", 0), wall_s=round(float(record.get("wall_seconds", 0.0)), 3))
-            values = record.get("metrics", {})
-            row["message"] = record.get("message", "")
-            if state == "done" and record.get("metric_specs") != metrics:  # metrics changed since: recompute, the run stays
-                try:
-                    values = compute_metrics(out / run.id / "run.h5", sweep.metrics)
-                except (KeyError, OSError) as exc:
-                    values, row["message"] = {}, f"metrics: {exc.args[0] if exc.args else exc}"
+            values = dict(record.get("metrics", {}))
+            problems = [record.get("message", "")] if record.get("message") else []
+            if state == "done":  # a metric added or changed since the run: computed now from its recording
+                stored = record.get("metric_specs") or {}
+                for name, m in sweep.metrics.items():
+                    if stored.get(name) == metrics[name]:
+                        continue
+                    try:
+                        values.update(compute_metrics(out / run.id / "run.h5", {name: m}))
+                    except (KeyError, OSError) as exc:
+                        values.update(dict.fromkeys(m.columns(name)))
+                        problems.append(f"metrics: {exc.args[0] if exc.args else exc} (record it: --force redoes the runs)")
+            row["message"] = "; ".join(problems)
             row.update(values)
         rows.append(row)
     return rows

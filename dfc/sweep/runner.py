@@ -178,14 +178,29 @@ def _on_processes(tasks: list[Task], workers: int, report: Optional[Report]) -> 
         pool.shutdown(wait=True, cancel_futures=True)
 
 
-def _on_dask(tasks: list[Task], address: str, workers: int, report: Optional[Report]) -> bool:
-    from dask.distributed import Client, LocalCluster, as_completed
+class DaskUnavailable(RuntimeError):
+    """Dask is not installed, or its scheduler cannot be reached or started."""
 
-    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None) if address == "local" else None
-    client = Client(cluster if cluster is not None else address)
+
+def _on_dask(tasks: list[Task], address: str, workers: int, report: Optional[Report]) -> bool:
+    """One ``Client.submit`` per run. On an interrupt every run not finished is cancelled; a run already
+    executing on a remote worker cannot be stopped from here and may still write its ``done.json``."""
+    try:
+        from dask.distributed import Client, LocalCluster, as_completed
+    except ImportError as exc:
+        raise DaskUnavailable(f"--dask needs dask[distributed] ({exc}); install it with pip install 'dfc[sweep]'") from None
+    try:
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None) if address == "local" else None
+        client = Client(cluster if cluster is not None else address)
+    except OSError as exc:  # includes timeouts reaching a scheduler
+        raise DaskUnavailable(f"cannot reach the Dask scheduler at {address}: {exc}") from None
+    futures: dict[Any, Task] = {}
     try:
         futures = {client.submit(run_task, task, pure=False): task for task in tasks}
         return any([_outcome(future, futures[future], report) for future in as_completed(futures)])
+    except KeyboardInterrupt:
+        client.cancel([f for f in futures if not f.done()], force=True)
+        raise
     finally:
         client.close()
         if cluster is not None:

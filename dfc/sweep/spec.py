@@ -6,7 +6,7 @@ import itertools
 import json
 import os
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Any, Literal, Mapping, Optional
 
@@ -19,6 +19,8 @@ from dfc.lang.schema import NAME_PATTERN, PATH_PATTERN, PositiveDuration, Strict
 from dfc.lang.yamlsource import SourceMap, read_yaml_file
 from dfc.units import format_duration, parse_duration_ms
 
+RESERVED_COLUMNS = ("run", "status", "seed", "steps", "wall_s", "message")
+"""Summary columns dfc writes for every run: no metric may take these names."""
 PRESET_AXIS = "preset"
 WORLD_AXIS = "world."
 FILE_SUFFIXES = (".yaml", ".yml", ".json", ".csv", ".h5")
@@ -134,6 +136,8 @@ class Run:
     point: int
     values: Mapping[str, Any]
     seed: int
+    positions: Mapping[str, int] = field(default_factory=dict)
+    """Axis -> the index of this run's value in the spec's list (values such as 1 and true compare equal)."""
 
 
 @dataclass
@@ -159,11 +163,12 @@ class Sweep:
         return dict(DEFAULT_WORLD_METRICS) if self.spec.world else {}
 
     def runs(self) -> list[Run]:
-        points = list(itertools.product(*self.spec.grid.values())) or [()]
+        axes = list(self.spec.grid)
+        points = list(itertools.product(*(range(len(v)) for v in self.spec.grid.values()))) or [()]
         width = max(3, len(str(len(points) - 1)))
         return [
-            Run(f"p{i:0{width}d}-seed{seed}", i, dict(zip(self.spec.grid, values)), seed)
-            for i, values in enumerate(points)
+            Run(f"p{i:0{width}d}-seed{seed}", i, {a: self.spec.grid[a][k] for a, k in zip(axes, index)}, seed, dict(zip(axes, index)))
+            for i, index in enumerate(points)
             for seed in self.spec.seeds
         ]
 
@@ -189,6 +194,10 @@ def load_sweep(path: str | Path) -> Sweep:
     architecture = _existing(base / spec.architecture, source.value(("architecture",)), diag, "the architecture")
     presets = [_preset(p, base, architecture, source.value(("presets", i)), diag) for i, p in enumerate(spec.presets)]
     axes = _check_grid(spec, base, architecture, source, diag)
+    for name in spec.metrics or {}:
+        if name in RESERVED_COLUMNS or name in spec.grid:
+            diag.error(f"metric `{name}` has the name of a summary column ({'a grid axis' if name in spec.grid else 'one dfc writes'})",
+                       source.key(("metrics", name)), hint="give the metric another name, e.g. `" + name + "_value`")
     if len(set(spec.seeds)) != len(spec.seeds):
         diag.error("a seed is listed twice", source.value(("seeds",)), hint="each seed once")
     for key in ("objects", "options", "bindings"):

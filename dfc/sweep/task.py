@@ -49,7 +49,7 @@ def task_for(sweep: Sweep, run: Run, out: Path) -> Task:
     for key, value in spec.parameters.items():
         override(key, value, sweep.where("parameters", key))
     for key, value in run.values.items():
-        index = spec.grid[key].index(value)
+        index = run.positions[key]
         if key == PRESET_AXIS:
             presets.extend(sweep.axes[key][index])
         elif key.startswith(WORLD_AXIS):
@@ -93,7 +93,7 @@ def run_task(task: Task) -> dict[str, Any]:
     try:
         try:
             prepared = prepare(task.job, Diagnostics())
-            _check_probes(task, prepared.network)
+            _check_probes(task, prepared)
             probes = list(task.job.probes) or default_probes(prepared.network)
             job = replace(task.job, probes=list(dict.fromkeys(probes + task.extra_probes)))
             session = start(job, prepared)
@@ -118,14 +118,20 @@ def run_task(task: Task) -> dict[str, Any]:
         return _failed(task, record, f"internal error: {type(exc).__name__}: {exc} (a bug in dfc; please report it)", began)
 
 
-def _check_probes(task: Task, network: Any) -> None:
-    """Every probe of the spec names an element of the architecture (DiagnosticError at its place)."""
+def _check_probes(task: Task, prepared: Any) -> None:
+    """Every probe of the spec names an element of the architecture and one of its outputs
+    (DiagnosticError at the probe's place in the spec)."""
     diag = Diagnostics()
     for probe, place in task.probe_places.items():
-        element = probe.partition(":")[0]
-        if element not in network.nodes:
-            hint = did_you_mean(element, network.nodes) or "probes are element paths such as `habituation.visual_memory`"
+        element, _, output = probe.partition(":")
+        if element not in prepared.network.nodes:
+            hint = did_you_mean(element, prepared.network.nodes) or "probes are element paths such as `habituation.visual_memory`"
             diag.error(f"probe `{probe}`: the architecture has no element `{element}`", Location(place), hint=hint)
+            continue
+        try:
+            prepared.stepper.read(element, output or None)
+        except KeyError as exc:
+            diag.error(f"probe `{probe}`: {exc.args[0] if exc.args else exc}", Location(place), hint="write `element` or `element:output`")
     diag.raise_if_errors()
 
 

@@ -165,9 +165,8 @@ class Sweep:
     def runs(self) -> list[Run]:
         axes = list(self.spec.grid)
         points = list(itertools.product(*(range(len(v)) for v in self.spec.grid.values()))) or [()]
-        width = max(3, len(str(len(points) - 1)))
-        return [
-            Run(f"p{i:0{width}d}-seed{seed}", i, {a: self.spec.grid[a][k] for a, k in zip(axes, index)}, seed, dict(zip(axes, index)))
+        return [  # three digits at least, never more for a given point: a grid that grows keeps its ids
+            Run(f"p{i:03d}-seed{seed}", i, {a: self.spec.grid[a][k] for a, k in zip(axes, index)}, seed, dict(zip(axes, index)))
             for i, index in enumerate(points)
             for seed in self.spec.seeds
         ]

@@ -265,8 +265,14 @@ def test_a_worker_process_that_dies_fails_its_run_and_the_sweep_goes_on(tmp_path
     result = run_sweep(load_sweep(spec), tmp_path / "out", workers=2)
     status = {row["run"]: row["status"] for row in result.rows}
     assert status["p000-seed2"] == "failed" and "the worker running it died" in result.rows[1]["message"]
-    assert status["p000-seed4"] == "done"  # started in a new pool after the crash
     assert all(s in ("done", "failed") for s in status.values())
+    # a run in progress (or just handed to the pool) when the worker died is recorded failed too; the others
+    # go on, in a new pool: which ones depends on timing, so only what must hold is checked
+    bystanders = [row for row in result.rows if row["run"] != "p000-seed2" and row["status"] == "failed"]
+    assert all("the worker running it died" in row["message"] for row in bystanders)
+    assert sum(s == "done" for s in status.values()) >= 1
+    again = run_sweep(load_sweep(spec), tmp_path / "out", workers=2, only=["p000-seed[134]"])  # seed 2 would crash again
+    assert again.ran == len(bystanders) and {row["run"]: row["status"] for row in again.rows if row["run"] != "p000-seed2"} == dict.fromkeys(["p000-seed1", "p000-seed3", "p000-seed4"], "done")
 
 
 def test_a_probe_the_architecture_lacks_fails_the_run_at_its_line(tmp_path):

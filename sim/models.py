@@ -124,4 +124,3 @@ def warm_up() -> None:
     """Train a throwaway pair once. The first optimiser step of a process imports about 800 torch modules
     (0.8 s measured here); a world calls this when it starts, so that cost is not paid inside its first action."""
     GoalModels().learn(Sample((0.4, 0.0), (0.45, 0.05), 30.0))
-

@@ -23,7 +23,7 @@ from dfc.compiler.convolution import Strided, choose_method, make_convolution
 from dfc.compiler.kernels import centre_value, kernel_terms
 from dfc.compiler.layout import FieldGroup, Layout, build_layout, read_locations
 from dfc.compiler.literals import _bcast, _lit
-from dfc.compiler.updates import EulerUpdates
+from dfc.compiler.updates import EulerUpdates, hebbian_sizes
 from dfc.graph.network import Network, Node, Signal
 from dfc.lang.model import Step, kernel_label
 
@@ -780,8 +780,7 @@ class Codegen(EulerUpdates):
 
     def _emit_hebbian_outputs(self, node: Node) -> None:
         ident = self.ident(node)
-        pre, post = tuple(node.spec.pre_shape), tuple(node.spec.post_shape)
-        n, p = int(np.prod(pre)) if pre else 1, int(np.prod(post)) if post else 1
+        pre, post, n, p = hebbian_sizes(node)
         W = self.buffer(f"W_{ident}", pre + post, "state", f"Hebbian weights {node.id}")
         to_pre = self.buffer(f"o_{ident}_to_pre", pre, "output")
         to_post = self.buffer(f"o_{ident}_to_post", post, "output")

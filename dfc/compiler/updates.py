@@ -28,6 +28,12 @@ else:
     _Base = object
 
 
+def hebbian_sizes(node: Node) -> tuple[tuple[int, ...], tuple[int, ...], int, int]:
+    """A Hebbian element's pre and post shapes and their cell counts (W is stored as n x p)."""
+    pre, post = tuple(node.spec.pre_shape), tuple(node.spec.post_shape)
+    return pre, post, int(np.prod(pre)) if pre else 1, int(np.prod(post)) if post else 1
+
+
 class EulerUpdates(_Base):
     """The phase-3 half of ``Codegen``: its methods append to ``self.phase3``."""
 
@@ -135,8 +141,7 @@ class EulerUpdates(_Base):
 
     def _emit_hebbian_update(self, node: Node) -> None:
         ident = self.ident(node)
-        pre, post = tuple(node.spec.pre_shape), tuple(node.spec.post_shape)
-        n, p = int(np.prod(pre)) if pre else 1, int(np.prod(post)) if post else 1
+        _, _, n, p = hebbian_sizes(node)
         pre_in, post_in, gate = self.slot_value(node, "pre"), self.slot_value(node, "post"), self.slot_value(node, "gate")
         if pre_in is None:
             return

@@ -136,17 +136,19 @@ def section_curiosity(bench: Bench) -> None:
     network = dfc.network(str(CURIOSITY))
     rows: list = []
     for dtype, gen in (("float32", "pool"), ("float32", "torch"), ("float32", "numpy"), ("float64", "pool"), ("float64", "numpy")):
-        start = time.perf_counter()
-        compiled = dfc.compile(network, dtype=dtype, noise=gen)
-        compile_s = time.perf_counter() - start
-        rate = bench.rate(compiled, 1000)
-        rows.append([dtype, gen, rate, rate * network.dt_ms / 1000.0, compile_s])
-        bench.record("curiosity", {"dtype": dtype, "noise": gen, "steps_per_s": rate, "compile_s": compile_s})
+        for native in (True, False):
+            start = time.perf_counter()
+            compiled = dfc.compile(network, dtype=dtype, noise=gen, native=native)
+            compile_s = time.perf_counter() - start
+            rate = bench.rate(compiled, 1000)
+            kind = "native kernels" if compiled.native else "NumPy only"
+            rows.append([dtype, gen, kind, rate, rate * network.dt_ms / 1000.0, compile_s])
+            bench.record("curiosity", {"dtype": dtype, "noise": gen, "native": bool(compiled.native), "steps_per_s": rate, "compile_s": compile_s})
     ref = bench.rate(dfc.ReferenceInterpreter(network, dtype="float64", noise="numpy"), 60)
-    rows.append(["float64", "numpy (reference interpreter)", ref, ref * network.dt_ms / 1000.0, 0.0])
+    rows.append(["float64", "numpy", "reference interpreter", ref, ref * network.dt_ms / 1000.0, 0.0])
     bench.record("curiosity", {"dtype": "float64", "noise": "numpy", "reference_steps_per_s": ref})
-    table(f"curiosity architecture ({len(network.nodes)} graph nodes; target: >= 1000 steps/s float32 with noise)",
-          ["dtype", "noise", "steps/s", "x real time", "compile s"], rows)
+    table(f"curiosity architecture ({len(network.nodes)} graph nodes; target: >= 1000 steps/s float32 with noise; compile s with the C library cached)",
+          ["dtype", "noise", "step", "steps/s", "x real time", "compile s"], rows)
     compiled = dfc.compile(network, dtype="float32", noise="pool")
     methods: dict[str, int] = {}
     for choice in compiled.convolutions:
@@ -198,11 +200,13 @@ def section_scene(bench: Bench) -> None:
     rows: list = []
     cosivina_numba = 380.0  # cosivina_python with numba on its scene representation, measured on this machine (issue 3)
     for dtype, gen in (("float32", "pool"), ("float32", "numpy"), ("float64", "pool"), ("float64", "numpy")):
-        rate = bench.rate(dfc.compile(network, dtype=dtype, noise=gen), 1000)
-        rows.append([dtype, gen, rate, rate / cosivina_numba])
-        bench.record("scene", {"dtype": dtype, "noise": gen, "steps_per_s": rate, "vs_cosivina_numba": rate / cosivina_numba})
+        for native in (True, False):
+            compiled = dfc.compile(network, dtype=dtype, noise=gen, native=native)
+            rate = bench.rate(compiled, 1000)
+            rows.append([dtype, gen, "native kernels" if compiled.native else "NumPy only", rate, rate / cosivina_numba])
+            bench.record("scene", {"dtype": dtype, "noise": gen, "native": bool(compiled.native), "steps_per_s": rate, "vs_cosivina_numba": rate / cosivina_numba})
     table("scene-representation-sized workload (targets: >= 4x cosivina_python-numba's ~380 steps/s in float32, >= 2x in float64)",
-          ["dtype", "noise", "steps/s", "x cosivina-numba"], rows)
+          ["dtype", "noise", "step", "steps/s", "x cosivina-numba"], rows)
 
 
 def section_world(bench: Bench) -> None:

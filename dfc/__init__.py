@@ -37,13 +37,18 @@ def compile(  # noqa: A001 - the natural name for a compiler entry point
     seeds: Optional[Sequence[int]] = None,
     noise: str = "numpy",
     convolution: Optional[str] = None,
+    native: Optional[bool] = None,
 ):
-    """Compile an architecture (path, ``Architecture`` or network) into a ``CompiledArchitecture``."""
+    """Compile an architecture (path, ``Architecture`` or network) into a ``CompiledArchitecture``.
+
+    ``native``: run the element-wise statements as C kernels (dfc/compiler/native.py; bit-identical to
+    the NumPy step). None (default) uses them when a C compiler works and ``$DFC_NATIVE`` is not 0;
+    True requires them; False runs the NumPy step alone."""
     from dfc.compiler.compiled import compile_network
     from dfc.graph.network import Network
 
     net = architecture if isinstance(architecture, Network) else network(architecture)
-    return compile_network(net, dtype=dtype, batch=batch, seed=seed, seeds=seeds, noise=noise, convolution=convolution)
+    return compile_network(net, dtype=dtype, batch=batch, seed=seed, seeds=seeds, noise=noise, convolution=convolution, native=native)
 
 
 def __getattr__(name: str) -> Any:

@@ -81,6 +81,7 @@ class Codegen(EulerUpdates):
         self.phase1: list[str] = []  # zero flags of the outputs, at the start of a step
         self.phase2: list[str] = []
         self.phase3: list[str] = []
+        self.phase4: list[str] = []  # the fields' Euler updates, each range followed by its new f(u)
         self.flags: dict[tuple[str, str], Optional[str]] = {}
         self.reads = read_locations(self.layout)
         self.consumers: dict[str, list[tuple[Node, str]]] = {nid: [] for nid in network.nodes}
@@ -317,8 +318,12 @@ class Codegen(EulerUpdates):
                 if kind == "exp":
                     params["half_beta"] = self._group_params(group, start, stop, "half_beta", [s.beta / 2 for s in specs])
                 names = ", ".join(f"`{m.id}`" for m in members)
+                sigmoid = self._sigmoid(specs[0], src, dst, tmp, params)
                 self.outputs.append(f"# {kind} sigmoid of {names}")
-                self.outputs.extend(self._sigmoid(specs[0], src, dst, tmp, params))
+                self.outputs.extend(sigmoid)
+                self.phase4.append(f"# fields {names}: u += dt/tau (-u + S), S = h + every input; then f(u)")
+                self.phase4.append(self._euler(group, start, stop))
+                self.phase4.extend(sigmoid)
                 if kind in ("heaviside", "relu", "semilinear") and group.shape:
                     for m in members:
                         flag = f"nz_{self.ident(m)}"
@@ -836,8 +841,8 @@ class Codegen(EulerUpdates):
         for title, lines in sections:
             body.append(f"        # ---- {title}")
             body.extend(f"        {line}" if line else "" for line in lines)
-        body.append("        # ---- 4. the outputs of the new state, so that after a step u and f(u) agree")
-        body.append("        outputs()")
+        body.append("        # ---- 4. Euler update of every field and its new output f(u) (so that after a step u and f(u) agree)")
+        body.extend(f"        {line}" for line in self.phase4)
         body.append("")
         body.append("    return step, outputs")
         return "\n".join(header + body) + "\n"

@@ -9,13 +9,17 @@ so the simulator, the tests and the benchmarks drive either one.
 
 from __future__ import annotations
 
+import os
 import time
+import warnings
 from typing import Any, Mapping, Optional, Sequence
 
 import numpy as np
 
 from dfc.compiler.codegen import ConvChoice, Generated, generate
+from dfc.compiler.cbuild import NativeUnavailable
 from dfc.compiler.convolution import Strided
+from dfc.compiler.native import NativeStep, accelerate, closure_env
 from dfc.graph.network import Network
 from dfc.runtime.noise import NoiseSource
 
@@ -44,7 +48,7 @@ def initial_value(node: Any) -> Any:
 class CompiledArchitecture:
     """The generated step function of a network, with its buffers."""
 
-    def __init__(self, network: Network, generated: Generated, batch: int, dtype: np.dtype, noise: str, seeds: Sequence[int], compile_seconds: float):
+    def __init__(self, network: Network, generated: Generated, batch: int, dtype: np.dtype, noise: str, seeds: Sequence[int], compile_seconds: float, native: Optional[bool] = None):
         self.network = network
         self.generated = generated
         self.batch = batch
@@ -73,12 +77,32 @@ class CompiledArchitecture:
                 self.ns[request.name] = self.noise.scalar_group([p for p, _ in request.members], [q for _, q in request.members])
             else:
                 self.ns[request.name] = self.noise.adder(request.path, request.shape, request.scale)
-        module: dict[str, Any] = {"__name__": f"dfc_generated_{network.architecture.name}"}
-        exec(compile(generated.source, f"<dfc step of {network.architecture.name}>", "exec"), module)  # noqa: S102
-        self._step, self._outputs = module["bind"](self.ns)
+        self._step, self._outputs = self._bind(generated.source, "")
+        self.native: Optional[NativeStep] = None
+        if native or (native is None and os.environ.get("DFC_NATIVE", "1") != "0"):
+            self._accelerate(required=bool(native))
         self._ports = {n.id: n for n in network.nodes.values() if n.kind == "input_port" and n.element is not None and not n.element.module}
         self._port_arrays: dict[str, np.ndarray] = {}
         self.reset(seeds)
+
+    def _bind(self, source: str, kind: str) -> tuple[Any, Any]:
+        name = self.network.architecture.name
+        module: dict[str, Any] = {"__name__": f"dfc_generated_{name}"}
+        exec(compile(source, f"<dfc {kind}step of {name}>", "exec"), module)  # noqa: S102
+        return module["bind"](self.ns)
+
+    def _accelerate(self, required: bool) -> None:
+        try:
+            names = set(self.generated.reads.values()) | set(self.state_names())
+            keep = tuple(self.ns[n] for n in sorted(names) if isinstance(self.ns.get(n), np.ndarray))
+            self.native = accelerate(self.generated.source, closure_env(self._step, self._outputs), self.network.architecture.name, keep)
+        except NativeUnavailable as exc:
+            if required:
+                raise
+            warnings.warn(f"dfc: the native kernels are off ({exc}); running the NumPy step", RuntimeWarning, stacklevel=4)
+            return
+        self.ns.update(self.native.namespace)
+        self._step, self._outputs = self._bind(self.native.python_source, "native ")
 
     def _resolve_alias(self, name: str) -> np.ndarray:
         seen = set()
@@ -179,11 +203,11 @@ class CompiledArchitecture:
         self._outputs()
 
 
-def compile_network(network: Network, dtype: Any = None, batch: int = 1, seed: Optional[int] = None, seeds: Optional[Sequence[int]] = None, noise: str = "numpy", convolution: Optional[str] = None) -> CompiledArchitecture:
+def compile_network(network: Network, dtype: Any = None, batch: int = 1, seed: Optional[int] = None, seeds: Optional[Sequence[int]] = None, noise: str = "numpy", convolution: Optional[str] = None, native: Optional[bool] = None) -> CompiledArchitecture:
     start = time.perf_counter()
     dtype_ = np.dtype(dtype or network.architecture.dtype)
     generated = generate(network, batch=batch, dtype=dtype_, convolution=convolution)
     run_seeds = seeds_for(network.architecture.seed if seed is None else seed, batch, seeds)
-    compiled = CompiledArchitecture(network, generated, batch, dtype_, noise, run_seeds, 0.0)
+    compiled = CompiledArchitecture(network, generated, batch, dtype_, noise, run_seeds, 0.0, native)
     compiled.compile_seconds = time.perf_counter() - start
     return compiled

@@ -1,6 +1,7 @@
 """Phase 3 of the step: the explicit Euler update of every state, written as NumPy source (docs/semantics.md).
 
-* fields, one statement per stack:      u += dt/tau (-u + S),  S = h + every input (built in phase 2);
+* fields, one statement per stack range (emitted in phase 4, each range just before its new f(u)):
+      u += dt/tau (-u + S),  S = h + every input (built in phase 2);
 * memory trace (gate a, sigmoid f of its input s):
       v += a dt [(s - v) f(s) / tau_build - v (1 - f(s)) / tau_decay]  (the paper's Eq. of the memory trace);
 * slow boost (inputs active a, threshold thr):
@@ -17,6 +18,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from dfc.compiler.layout import FieldGroup
 from dfc.compiler.literals import _bcast, _lit
 from dfc.graph.network import Node
 
@@ -37,15 +39,16 @@ def hebbian_sizes(node: Node) -> tuple[tuple[int, ...], tuple[int, ...], int, in
 class EulerUpdates(_Base):
     """The phase-3 half of ``Codegen``: its methods append to ``self.phase3``."""
 
+    def _euler(self, group: FieldGroup, start: int, stop: int) -> str:
+        """u += dt/tau (-u + S) for fields start:stop of a stack (phase 4, just before their f(u))."""
+        g = group.name
+        sl = f"[:, {start}:{stop}]" if (start, stop) != (0, group.k) else ""
+        c = self._group_params(group, start, stop, "dt_tau", [self.net.dt_ms / m.spec.tau for m in group.members[start:stop]])
+        # the sigmoid scratch T is free here: reusing it keeps the step's memory footprint small
+        S, U, T = f"S_{g}{sl}", f"U_{g}{sl}", f"T_{g}{sl}"
+        return f"np.subtract({S}, {U}, out={T}); np.multiply({T}, {c}, out={T}); np.add({U}, {T}, out={U})"
+
     def _emit_phase3(self) -> None:
-        out = self.phase3
-        dt = self.net.dt_ms
-        for group in self.layout.groups:
-            g = group.name
-            c = self._group_params(group, 0, group.k, "dt_tau", [dt / m.spec.tau for m in group.members])
-            out.append(f"# fields {', '.join(m.id for m in group.members)}: u += dt/tau * (-u + S), S = h + every input")
-            # the sigmoid scratch T is free again here: reusing it keeps the step's memory footprint small
-            out.append(f"np.subtract(S_{g}, U_{g}, out=T_{g}); np.multiply(T_{g}, {c}, out=T_{g}); np.add(U_{g}, T_{g}, out=U_{g})")
         for node in self.net.nodes.values():
             if node.kind == "memory_trace":
                 self._emit_trace(node)

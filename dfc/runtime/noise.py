@@ -299,6 +299,7 @@ class NoiseSource:
                 start = stream.start()
                 np.add(dst, pool[start : start + size].reshape(full), out=dst)
 
+            add_one.pool_windows = (streams, pools, shape)  # type: ignore[attr-defined] # for dfc/compiler/native.py
             return add_one
 
         def add(dst: np.ndarray) -> None:
@@ -306,6 +307,7 @@ class NoiseSource:
                 start = stream.start()
                 np.add(dst[b], pools[b][start : start + size].reshape(shape), out=dst[b])
 
+        add.pool_windows = (streams, pools, shape)  # type: ignore[attr-defined] # for dfc/compiler/native.py
         return add
 
     def state(self) -> dict[str, list[dict]]:

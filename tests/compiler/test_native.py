@@ -1,0 +1,192 @@
+"""The native kernels (dfc/compiler/native.py): the step with them is bit-identical to the NumPy step, they
+replace what they can and leave the rest, and without a C compiler the NumPy step runs (with a warning)."""
+
+from __future__ import annotations
+
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from hypothesis import HealthCheck, given, settings
+from test_equivalence import architectures
+
+import dfc
+from dfc.compiler.cbuild import NativeUnavailable
+from dfc.graph.network import build_network
+
+ARCHITECTURES = sorted(str(p) for p in Path("examples").glob("*.yaml")) + [
+    "examples/paper/habituation.yaml",
+    "examples/paper/learning_progress.yaml",
+    "architectures/curiosity/curiosity.yaml",
+    "benchmarks/architectures/scene_like.yaml",
+]
+
+
+def _state(stepper) -> dict[str, np.ndarray]:
+    return {name: stepper.ns[name].copy() for name in stepper.state_names()}
+
+
+def _drive_both(network, steps: int, seed: int = 0, **options) -> tuple:
+    native = dfc.compile(network, native=True, **options)
+    plain = dfc.compile(network, native=False, **options)
+    assert native.native is not None and plain.native is None
+    rng = np.random.default_rng(seed)
+    for i in range(steps):
+        for port in native.input_ports:
+            shape = native.read(port, "output").shape
+            # inputs that are zero on some steps exercise the zero guards both ways
+            value = rng.random(shape) * 2.0 if i % 3 else np.zeros(shape)
+            native.set_input(port, value)
+            plain.set_input(port, value)
+        native.step()
+        plain.step()
+    return native, plain
+
+
+def _assert_identical(native, plain) -> None:
+    a, b = _state(native), _state(plain)
+    assert a.keys() == b.keys()
+    for name in a:
+        assert np.array_equal(a[name], b[name], equal_nan=True), f"{name} differs by {np.nanmax(np.abs(a[name].astype(float) - b[name].astype(float)))}"
+    for (element, output), location in native.generated.reads.items():
+        if location in native.ns:
+            assert np.array_equal(native.ns[location], plain.ns[location], equal_nan=True), f"{element}.{output}"
+
+
+@pytest.mark.parametrize("path", ARCHITECTURES)
+@pytest.mark.parametrize("dtype,noise", [("float64", "numpy"), ("float32", "pool")])
+def test_native_step_is_bit_identical_to_the_numpy_step(path, dtype, noise):
+    network = dfc.network(path)
+    native, plain = _drive_both(network, steps=40, dtype=dtype, noise=noise, batch=2, seeds=[3, 4])
+    _assert_identical(native, plain)
+    assert native.native.kernels > 0 and native.native.statements > 0
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+@given(data=architectures())
+def test_native_step_is_bit_identical_on_random_architectures(tmp_path, data):
+    path = tmp_path / "random.yaml"
+    path.write_text(yaml.safe_dump(data))
+    network = build_network(dfc.load(path))
+    native, plain = _drive_both(network, steps=25, seed=5, batch=2, seeds=[1, 2], noise="pool")
+    _assert_identical(native, plain)
+
+
+def test_the_native_step_keeps_numpy_for_what_it_does_not_translate():
+    compiled = dfc.compile("architectures/curiosity/curiosity.yaml", dtype="float32", native=True)
+    source = compiled.native.python_source
+    assert "np.matmul(" in source  # products stay BLAS calls
+    assert "np.tanh(" in source  # tanh stays NumPy's (its float32 rounding is NumPy's own)
+    assert "np.multiply(" not in source and "np.add(" not in source  # every element-wise call went to C
+    assert compiled.native.statements > 400  # of ~600 calls
+    assert "int k0(void **P)" in compiled.native.c_source
+
+
+def test_a_resumed_native_run_is_bit_identical(tmp_path):
+    network = dfc.network("examples/working_memory.yaml")
+    whole = dfc.compile(network, native=True, noise="pool", seed=2)
+    whole.run(30)
+    first = dfc.compile(network, native=True, noise="pool", seed=2)
+    first.run(12)
+    state = first.state_dict()
+    second = dfc.compile(network, native=True, noise="pool", seed=9)
+    second.load_state_dict(state)
+    second.run(18)
+    _assert_identical(whole, second)
+
+
+def test_without_a_c_compiler_the_numpy_step_runs_with_a_warning(tmp_path, monkeypatch):
+    monkeypatch.setenv("DFC_CACHE_DIR", str(tmp_path))  # nothing cached: the compiler is needed
+    monkeypatch.setenv("CC", "no-such-compiler")
+    monkeypatch.setenv("PATH", str(tmp_path))
+    with pytest.warns(RuntimeWarning, match="native kernels are off"):
+        compiled = dfc.compile("examples/detection.yaml")
+    assert compiled.native is None
+    compiled.run(5)  # and it runs
+    with pytest.raises(NativeUnavailable, match="no C compiler"):
+        dfc.compile("examples/detection.yaml", native=True)
+
+
+def test_a_compiler_error_is_reported_and_falls_back(tmp_path, monkeypatch):
+    fake = tmp_path / "cc"
+    fake.write_text("#!/bin/sh\necho 'cc: internal error' >&2\nexit 3\n")
+    fake.chmod(0o755)
+    monkeypatch.setenv("DFC_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.setenv("CC", str(fake))
+    with pytest.raises(NativeUnavailable, match="internal error"):
+        dfc.compile("examples/detection.yaml", native=True)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        assert dfc.compile("examples/detection.yaml").native is None
+    assert any("failed (3)" in str(w.message) for w in caught)
+
+
+def test_dfc_native_0_turns_the_kernels_off(monkeypatch):
+    monkeypatch.setenv("DFC_NATIVE", "0")
+    assert dfc.compile("examples/detection.yaml").native is None
+    assert dfc.compile("examples/detection.yaml", native=True).native is not None  # asked for explicitly
+
+
+def test_the_library_is_built_once_and_cached(tmp_path, monkeypatch):
+    monkeypatch.setenv("DFC_CACHE_DIR", str(tmp_path))
+    dfc.compile("examples/selection.yaml", native=True)
+    libraries = list((tmp_path / "native").glob("step_*.so"))
+    assert len(libraries) == 1
+    stamp = libraries[0].stat().st_mtime_ns
+    dfc.compile("examples/selection.yaml", native=True)
+    assert [p.stat().st_mtime_ns for p in (tmp_path / "native").glob("step_*.so")] == [stamp]
+    assert not list((tmp_path / "native").glob("*.c"))  # the sources are removed after the build
+
+
+def test_a_kernel_reports_floating_point_errors_as_numpy_does(tmp_path):
+    path = tmp_path / "boom.yaml"
+    path.write_text(
+        "name: boom\ndt: 20 ms\nelements:\n"
+        "  u: {kind: field, shape: [4], tau: 100 ms, resting_level: 1, sigmoid: {kind: linear, factor: 1.0e200}}\n"
+        "couplings: [{from: u, to: u, gain: 1.0e200}]\n"
+    )
+    compiled = dfc.compile(str(path), native=True)
+    with np.errstate(over="raise"), pytest.raises(FloatingPointError, match="overflow encountered in native kernel"):
+        compiled.run(3)
+    again = dfc.compile(str(path), native=True)
+    with np.errstate(over="warn", invalid="ignore"), pytest.warns(RuntimeWarning, match="overflow"):
+        again.run(3)
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("error")
+        dfc.compile(str(path), native=True).run(3)  # ignored: nothing raised, nothing warned
+
+
+def test_masked_copies_and_held_boosts_match(tmp_path):
+    """A boost held while stopped is a masked copy (copyto where=) of a mask kept in a register: regression."""
+    path = tmp_path / "ramp.yaml"
+    path.write_text(
+        "name: ramp\ndt: 20 ms\nelements:\n  ready: {kind: input_port}\n  stop: {kind: input_port}\n"
+        "  b: {kind: iterative_boost, rate: 0.35 /s, limit: 0.1}\n"
+        "couplings:\n  - {from: ready, to: b, slot: ready}\n  - {from: stop, to: b, slot: stop}\n"
+    )
+    network = dfc.network(str(path))
+    steppers = [dfc.compile(network, native=True), dfc.compile(network, native=False)]
+    for ready, stop in [(1, 0)] * 10 + [(1, 1)] * 3 + [(1, 0)] * 10 + [(0, 0)]:
+        for c in steppers:
+            c.set_input("ready", ready)
+            c.set_input("stop", stop)
+            c.step()
+        assert steppers[0].read("b")[0] == steppers[1].read("b")[0]
+    _assert_identical(*steppers)
+
+
+def test_reductions_over_axes_of_length_one(tmp_path):
+    path = tmp_path / "r.yaml"
+    path.write_text(
+        "name: r\ndt: 20 ms\nelements:\n"
+        "  a: {kind: field, shape: [1, 6], tau: 100 ms, resting_level: 1}\n"
+        "  b: {kind: field, shape: [6], tau: 100 ms, resting_level: -1}\n"
+        "  c: {kind: field, tau: 100 ms, resting_level: -1}\n"
+        "couplings:\n"
+        "  - {from: a, to: b, projection: {mapping: [drop, 0], compression: max}}\n"
+        "  - {from: a, to: c, projection: {mapping: [drop, drop], compression: min}}\n"
+    )
+    native, plain = _drive_both(dfc.network(str(path)), steps=10)
+    _assert_identical(native, plain)

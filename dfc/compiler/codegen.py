@@ -65,8 +65,9 @@ class Generated:
 class Codegen(EulerUpdates):
     """The plan of one network, as source: phase 1 and 2 here, phase 3 in ``EulerUpdates``."""
 
-    def __init__(self, network: Network, batch: int, dtype: np.dtype, convolution: Optional[str] = None):
+    def __init__(self, network: Network, batch: int, dtype: np.dtype, convolution: Optional[str] = None, native: bool = False):
         self.net = network
+        self.native = native  # the step will run native kernels: the `taps` convolution is on offer
         self.batch = batch
         self.dtype = np.dtype(dtype)
         self.force_method = convolution
@@ -580,8 +581,8 @@ class Codegen(EulerUpdates):
     def _convolution(self, name: str, terms: list, shape: tuple[int, ...], border: str, where: str, label: str):
         from dfc.compiler.convolution import available_methods, estimated_cost_us
 
-        options = available_methods(terms, shape, border)
-        method = self.force_method if self.force_method in options else choose_method(terms, shape, border, self.batch, self.dtype)
+        options = available_methods(terms, shape, border, self.native or self.force_method == "taps")
+        method = self.force_method if self.force_method in options else choose_method(terms, shape, border, self.batch, self.dtype, self.native)
         self.convolutions.append(ConvChoice(where, label, shape, border, method, estimated_cost_us(method, terms, shape, self.batch, self.dtype)))
         return make_convolution(method, name, terms, shape, border, self.batch, self.dtype)
 
@@ -886,8 +887,8 @@ def _resize_matrix(n_in: int, n_out: int, method: str) -> np.ndarray:
     return m
 
 
-def generate(network: Network, batch: int = 1, dtype: Any = np.float64, convolution: Optional[str] = None) -> Generated:
-    return Codegen(network, batch, np.dtype(dtype), convolution).generate()
+def generate(network: Network, batch: int = 1, dtype: Any = np.float64, convolution: Optional[str] = None, native: bool = False) -> Generated:
+    return Codegen(network, batch, np.dtype(dtype), convolution, native).generate()
 
 
 __all__ = ["Generated", "NoiseRequest", "ConvChoice", "generate", "gauss_input_value", "Strided"]

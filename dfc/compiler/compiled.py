@@ -17,7 +17,7 @@ from typing import Any, Mapping, Optional, Sequence
 import numpy as np
 
 from dfc.compiler.codegen import ConvChoice, Generated, generate
-from dfc.compiler.cbuild import NativeUnavailable
+from dfc.compiler.cbuild import NativeUnavailable, compiler
 from dfc.compiler.convolution import Strided
 from dfc.compiler.native import NativeStep, accelerate, closure_env
 from dfc.graph.network import Network
@@ -206,8 +206,14 @@ class CompiledArchitecture:
 def compile_network(network: Network, dtype: Any = None, batch: int = 1, seed: Optional[int] = None, seeds: Optional[Sequence[int]] = None, noise: str = "numpy", convolution: Optional[str] = None, native: Optional[bool] = None) -> CompiledArchitecture:
     start = time.perf_counter()
     dtype_ = np.dtype(dtype or network.architecture.dtype)
-    generated = generate(network, batch=batch, dtype=dtype_, convolution=convolution)
+    # a step that will run native kernels may use the `taps` convolution (slow as NumPy, fast as C)
+    wanted = bool(native) or (native is None and os.environ.get("DFC_NATIVE", "1") != "0")
+    taps = wanted and compiler() is not None
+    generated = generate(network, batch=batch, dtype=dtype_, convolution=convolution, native=taps)
     run_seeds = seeds_for(network.architecture.seed if seed is None else seed, batch, seeds)
     compiled = CompiledArchitecture(network, generated, batch, dtype_, noise, run_seeds, 0.0, native)
+    if taps and compiled.native is None:  # the C build failed (and warned): plan again for NumPy alone
+        generated = generate(network, batch=batch, dtype=dtype_, convolution=convolution, native=False)
+        compiled = CompiledArchitecture(network, generated, batch, dtype_, noise, run_seeds, 0.0, False)
     compiled.compile_seconds = time.perf_counter() - start
     return compiled

@@ -9,6 +9,9 @@ each ``M_a`` along its axis. Methods:
 ``banded``  zero border only: the input is copied into a zero-padded buffer; each block of ``s`` output
             rows is one small matmul with the same (s x (s+K-1)) Toeplitz block over a strided window
             (no copies); cost ~ s + K - 1 per output and axis.
+``taps``    zero border, separable: one statement per tap and axis over the zero-padded input; slow as
+            NumPy (two calls per tap), fast as native kernels, which fuse an axis's taps into one loop:
+            offered only to a step that runs them; cost ~ K per output and axis.
 ``fft``     any kernel (separable or dense): cyclic borders by circular FFT convolution, other borders
             by padding; cost ~ log n per output, independent of the kernel's size.
 
@@ -26,6 +29,7 @@ import numpy as np
 import scipy.fft
 
 from dfc.compiler.kernels import Term, dense_kernel
+from dfc.compiler.literals import _lit
 
 
 def _map_index(p: int, n: int, border: str) -> int | None:
@@ -250,6 +254,55 @@ class BandedConvolution(Convolution):
         return code
 
 
+class TapsConvolution(Convolution):
+    """Zero border, separable terms, 1-D or 2-D: one statement per tap and axis, out += w_j * (window
+    shifted by the tap's offset) over the zero-padded input. As NumPy statements it is slow (two calls per
+    tap); it exists for the native kernels (native.py), which fuse each axis's taps into one loop."""
+
+    method = "taps"
+
+    def emit(self, src: str, dst: str, accumulate: bool) -> Emitted:
+        code = Emitted()
+        nd = len(self.shape)
+        assert self.border == "zero" and nd in (1, 2) and all(t.separable for t in self.terms)
+        B = self.batch
+        tmp = f"{self.name}_t"
+        code.scratch[tmp] = ((B,) + self.shape, False)
+        res = "tr_" + "x".join(str(d) for d in self.shape)
+        code.scratch[res] = ((B,) + self.shape, False)
+        for k, term in enumerate(self.terms):
+            acc = accumulate or k > 0
+            Ks = [len(t) for t in term.taps]
+            his = [term.lows[a] + Ks[a] - 1 for a in range(nd)]
+            assert all(lo <= 0 <= hi for lo, hi in zip(term.lows, his)), "kernel windows contain offset 0"
+            if nd == 1:
+                (n,), (K,), (hi,) = self.shape, Ks, his
+                pad = f"bp_{n}_{K}_{hi}"
+                code.scratch[pad] = ((B, n + K - 1), True)
+                code.lines.append(f"np.copyto({pad}[:, {hi}:{hi + n}], {src})")
+                windows = [f"{pad}[:, {K - 1 - j}:{K - 1 - j + n}]" for j in range(K)]
+                self._taps(code, windows, [w * term.amplitude for w in term.taps[0]], res, tmp)
+            else:
+                (n0, n1), (K0, K1), (h0, h1) = self.shape, Ks, his
+                p0, p1 = f"bp0_{n0}x{n1}_{K0}_{h0}", f"bp1_{n0}x{n1}_{K1}_{h1}"
+                code.scratch[p0] = ((B, n0 + K0 - 1, n1), True)
+                code.scratch[p1] = ((B, n0, n1 + K1 - 1), True)
+                code.lines.append(f"np.copyto({p0}[:, {h0}:{h0 + n0}, :], {src})")
+                rows = [f"{p0}[:, {K0 - 1 - j}:{K0 - 1 - j + n0}, :]" for j in range(K0)]
+                self._taps(code, rows, list(term.taps[0]), f"{p1}[:, :, {h1}:{h1 + n1}]", tmp)
+                cols = [f"{p1}[:, :, {K1 - 1 - j}:{K1 - 1 - j + n1}]" for j in range(K1)]
+                self._taps(code, cols, [w * term.amplitude for w in term.taps[1]], res, tmp)
+            code.lines.append(f"np.add({dst}, {res}, out={dst})" if acc else f"np.copyto({dst}, {res})")
+        return code
+
+    @staticmethod
+    def _taps(code: Emitted, windows: list[str], weights: list[float], out: str, tmp: str) -> None:
+        """out = sum_j weights[j] * windows[j], in tap order (the native kernel keeps the order)."""
+        code.lines.append(f"np.multiply({windows[0]}, {_lit(weights[0])}, out={out})")
+        for window, w in zip(windows[1:], weights[1:]):
+            code.lines.append(f"np.multiply({window}, {_lit(w)}, out={tmp}); np.add({out}, {tmp}, out={out})")
+
+
 class FFTConvolution(Convolution):
     method = "fft"
 
@@ -306,16 +359,18 @@ class FFTConvolution(Convolution):
         return code
 
 
-METHODS = {"matrix": MatrixConvolution, "banded": BandedConvolution, "fft": FFTConvolution}
+METHODS = {"matrix": MatrixConvolution, "banded": BandedConvolution, "taps": TapsConvolution, "fft": FFTConvolution}
 
 
-def available_methods(terms: Sequence[Term], shape: Sequence[int], border: str) -> list[str]:
-    """Methods that can compute this convolution."""
+def available_methods(terms: Sequence[Term], shape: Sequence[int], border: str, native: bool = False) -> list[str]:
+    """Methods that can compute this convolution (``taps`` only for a step that runs native kernels)."""
     out = []
     if all(t.separable for t in terms):
         out.append("matrix")
         if border == "zero" and len(shape) in (1, 2):
             out.append("banded")
+            if native:
+                out.append("taps")
     out.append("fft")
     return out
 
@@ -337,6 +392,9 @@ def estimated_cost_us(method: str, terms: Sequence[Term], shape: Sequence[int], 
                 s = BandedConvolution.block_size(n, K, last_axis=(a == len(shape) - 1 and len(shape) > 1))
                 total += 2.0 * cells * (s + K - 1) / flop_rate + 2 * call + cells * 0.0002
         return total
+    if method == "taps":  # fused C loops: one pass per axis, a multiply and an add per tap and cell
+        per_tap = 0.053e-3 if np.dtype(dtype) == np.float32 else 0.11e-3  # us per tap and cell, measured here
+        return sum(cells * len(t.taps[a]) * per_tap + 0.5 for t in terms for a in range(len(shape)))
     # fft: forward + multiply + inverse, padded size
     padded = 1
     for a, n in enumerate(shape):
@@ -345,8 +403,8 @@ def estimated_cost_us(method: str, terms: Sequence[Term], shape: Sequence[int], 
     return batch * padded * math.log2(max(padded, 2)) * 6e-4 + 4 * call
 
 
-def choose_method(terms: Sequence[Term], shape: Sequence[int], border: str, batch: int, dtype: np.dtype) -> str:
-    options = available_methods(terms, shape, border)
+def choose_method(terms: Sequence[Term], shape: Sequence[int], border: str, batch: int, dtype: np.dtype, native: bool = False) -> str:
+    options = available_methods(terms, shape, border, native)
     return min(options, key=lambda m: estimated_cost_us(m, terms, shape, batch, dtype))
 
 

@@ -54,7 +54,7 @@ def _drive(steppers, network, steps: int, seed: int) -> float:
 
 
 @pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: p.stem)
-@pytest.mark.parametrize("method", [None, "matrix", "fft"])
+@pytest.mark.parametrize("method", [None, "matrix", "banded", "taps", "fft"])
 def test_compiled_equals_reference_on_every_example(path, method):
     network = dfc.network(str(path))
     compiled = dfc.compile(network, batch=2, seeds=[11, 12], convolution=method)
@@ -168,7 +168,7 @@ def architectures(draw):
 
 
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
-@given(data=architectures(), method=st.sampled_from([None, "matrix", "fft"]))
+@given(data=architectures(), method=st.sampled_from([None, "matrix", "banded", "taps", "fft"]))
 def test_compiled_equals_reference_on_random_architectures(tmp_path, data, method):
     path = tmp_path / "random.yaml"
     path.write_text(yaml.safe_dump(data))

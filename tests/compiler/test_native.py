@@ -14,6 +14,7 @@ from test_equivalence import architectures
 
 import dfc
 from dfc.compiler.cbuild import NativeUnavailable
+from dfc.compiler.compiled import CompiledArchitecture
 from dfc.graph.network import build_network
 
 ARCHITECTURES = sorted(str(p) for p in Path("examples").glob("*.yaml")) + [
@@ -30,7 +31,8 @@ def _state(stepper) -> dict[str, np.ndarray]:
 
 def _drive_both(network, steps: int, seed: int = 0, **options) -> tuple:
     native = dfc.compile(network, native=True, **options)
-    plain = dfc.compile(network, native=False, **options)
+    # the NumPy step of the same plan (a native plan may pick the `taps` convolution)
+    plain = CompiledArchitecture(network, native.generated, native.batch, native.dtype, native.noise_method, native.noise.seeds, 0.0, native=False)
     assert native.native is not None and plain.native is None
     rng = np.random.default_rng(seed)
     for i in range(steps):
@@ -105,6 +107,8 @@ def test_without_a_c_compiler_the_numpy_step_runs_with_a_warning(tmp_path, monke
         compiled = dfc.compile("examples/detection.yaml")
     assert compiled.native is None
     compiled.run(5)  # and it runs
+    field = dfc.compile("benchmarks/architectures/scene_like.yaml", native=False)
+    assert "taps" not in {c.method for c in field.convolutions}  # a NumPy plan never picks the C-only method
     with pytest.raises(NativeUnavailable, match="no C compiler"):
         dfc.compile("examples/detection.yaml", native=True)
 
@@ -119,8 +123,15 @@ def test_a_compiler_error_is_reported_and_falls_back(tmp_path, monkeypatch):
         dfc.compile("examples/detection.yaml", native=True)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        assert dfc.compile("examples/detection.yaml").native is None
+        fallback = dfc.compile("architectures/curiosity/curiosity.yaml")
+    assert fallback.native is None and "taps" not in {c.method for c in fallback.convolutions}  # planned again
     assert any("failed (3)" in str(w.message) for w in caught)
+
+
+def test_a_native_plan_convolves_small_kernels_tap_by_tap():
+    compiled = dfc.compile("architectures/curiosity/curiosity.yaml", dtype="float32", native=True)
+    methods = [c.method for c in compiled.convolutions if len(c.shape) == 2]
+    assert "taps" in methods and "banded" in methods  # wide kernels stay banded matrix products
 
 
 def test_dfc_native_0_turns_the_kernels_off(monkeypatch):
@@ -166,8 +177,7 @@ def test_masked_copies_and_held_boosts_match(tmp_path):
         "  b: {kind: iterative_boost, rate: 0.35 /s, limit: 0.1}\n"
         "couplings:\n  - {from: ready, to: b, slot: ready}\n  - {from: stop, to: b, slot: stop}\n"
     )
-    network = dfc.network(str(path))
-    steppers = [dfc.compile(network, native=True), dfc.compile(network, native=False)]
+    steppers = list(_drive_both(dfc.network(str(path)), steps=0))
     for ready, stop in [(1, 0)] * 10 + [(1, 1)] * 3 + [(1, 0)] * 10 + [(0, 0)]:
         for c in steppers:
             c.set_input("ready", ready)

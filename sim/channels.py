@@ -14,6 +14,7 @@ These replace the paper's Cedar/ROS plugins (``/work/shared/reference/cedar-sema
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Iterable
@@ -126,13 +127,21 @@ def object_position_field(
     selection midpoint wins. All zeros when none is selected.
     """
     midpoint = selection_midpoint(object_decision)
-    output = np.zeros((mapping.rows, mapping.cols))
+    selected = None
     for colour, x, y in visible:
         if abs(colour - midpoint) > OBJECT_SELECTION_RADIUS:
             continue
         cell = workspace_cell(mapping, x, y)
         if cell is not None:
-            output = gauss2d(output.shape, cell[0], cell[1])
+            selected = cell
+    return _position_bump(mapping.rows, mapping.cols, selected)
+
+
+@functools.lru_cache(maxsize=256)
+def _position_bump(rows: int, cols: int, cell: tuple[int, int] | None) -> np.ndarray:
+    """The (read-only) field of one selected cell: the world senses it every tick, it changes rarely."""
+    output = np.zeros((rows, cols)) if cell is None else gauss2d((rows, cols), cell[0], cell[1])
+    output.setflags(write=False)
     return output
 
 

@@ -275,6 +275,14 @@ class WorldConfig:
     error_lead_ms: float = 250.0
     """The error is computed when the arm is back home, this long before end-of-action is signalled."""
     gui: bool = False
+    sleep_at_rest: bool = True
+    """Skip the physics steps while the world is at rest: no action running or requested, every object's speed
+    below ``rest_speed`` (m/s) and spin below ``rest_spin`` (rad/s), the arm's joints below ``rest_spin``, for
+    ``rest_ms`` in a row. Bullet deactivates resting bodies the same way; an action, an introduction or a respawn
+    wakes the world. Off: every physics step runs (slower; objects keep settling by micrometres)."""
+    rest_speed: float = 0.002
+    rest_spin: float = 0.02
+    rest_ms: float = 1000.0
 
     def __post_init__(self) -> None:
         names = [spec.name for spec in self.objects]

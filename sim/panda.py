@@ -174,6 +174,7 @@ class PandaWorld:
         self._counters = dict.fromkeys(COUNTERS, 0)
         self._time_ms = 0.0
         self._step = 0
+        self._wake()
         self._events: list[WorldEvent] = []
         self._first_pose: MotorPose | None = None
         self._request: _Request | None = None
@@ -199,9 +200,7 @@ class PandaWorld:
         visible = [(p.colour_code, p.x, p.y) for p in self._percepts.values() if p.visible]
         return {
             "visible_objects": self._visible_objects(),
-            "object_position": _frozen(
-                object_position_field(self.config.workspace, self._commands["object_decision"], visible)
-            ),
+            "object_position": object_position_field(self.config.workspace, self._commands["object_decision"], visible),
             "goal_perceived": self._goal_pulse.read(now),
             "ee_moving": _frozen(1.0 if self._action is not None else 0.0),
             "end_of_action": self._end_of_action.read(now),
@@ -243,9 +242,29 @@ class PandaWorld:
             while self._step < last_step:
                 if self._step % self._control_every == 0:
                     self._control_update()
-                self.scene.step()
+                    self._asleep = self._resting()
+                if not self._asleep:
+                    self.scene.step()
                 self._step += 1
         self._time_ms = target_ms
+
+    def _wake(self) -> None:
+        self._rest_since, self._asleep = self._step, False
+
+    def _resting(self) -> bool:
+        """At rest for ``rest_ms`` in a row (checked at the control rate; see ``WorldConfig.sleep_at_rest``)."""
+        cfg = self.config
+        if not cfg.sleep_at_rest:
+            return False
+        if self._action is not None or self._request is not None:
+            self._wake()
+            return False
+        if self._asleep:  # nothing moves while the physics sleeps
+            return True
+        if not self.scene.at_rest(cfg.rest_speed, cfg.rest_spin):
+            self._wake()
+            return False
+        return (self._step - self._rest_since) * self._physics_ms >= cfg.rest_ms
 
     def drain_events(self) -> list[WorldEvent]:
         events, self._events = self._events, []
@@ -361,6 +380,7 @@ class PandaWorld:
             self._event("object_introduced", now, object=name)
             changed = True
         if changed:
+            self._wake()
             self._refresh_percepts()
 
     def _respawn_out_of_reach(self, now: float) -> None:
@@ -376,6 +396,7 @@ class PandaWorld:
             self.scene.place(name, rule.respawn_xy)
             self._counters["respawns"] += 1
             self._event("respawn", now, object=name, detail=f"from ({x:.3f}, {y:.3f}, {z:.3f})")
+            self._wake()
             respawned = True
         if respawned:
             self._refresh_percepts()

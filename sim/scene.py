@@ -191,6 +191,14 @@ class PandaScene:
         state = self.client.getLinkState(self.robot, EE_LINK, computeForwardKinematics=True)
         return np.array(state[4])
 
+    def at_rest(self, speed: float, spin: float) -> bool:
+        """Every present object slower than ``speed`` (m/s) and ``spin`` (rad/s), every arm joint below ``spin``."""
+        for name in self.present:
+            linear, angular = self.client.getBaseVelocity(self._bodies[name])
+            if max(abs(v) for v in linear) > speed or max(abs(w) for w in angular) > spin:
+                return False
+        return all(abs(state[1]) <= spin for state in self.client.getJointStates(self.robot, ARM_JOINTS))
+
     def joint_positions(self) -> np.ndarray:
         return np.array([s[0] for s in self.client.getJointStates(self.robot, ARM_JOINTS)])
 

@@ -241,3 +241,47 @@ def test_camera_perception_gives_the_same_goal_as_ground_truth(open_world):
     (perceived,) = driver.of_kind("goal_perceived")
     assert perceived.field_position == pytest.approx(37.5, abs=2.0)
     assert math.isclose(driver.world.status().counters["goals_discovered"], 1.0)
+
+
+def _counting_steps(world) -> list[int]:
+    count = [0]
+    step = world.scene.step
+
+    def counted() -> None:
+        count[0] += 1
+        step()
+
+    world.scene.step = counted
+    return count
+
+
+def test_a_world_at_rest_sleeps_and_an_introduction_wakes_it(open_world):
+    driver = open_world(objects=["cube", "ball"], introductions=[(3000.0, "ball")])
+    steps = _counting_steps(driver.world)
+    driver.idle(2000)
+    awake = steps[0]
+    assert awake < 0.75 * 2.0 * driver.world.config.physics_hz  # asleep after rest_ms (1 s) at rest
+    cube = driver.world.object_poses()["cube"].copy()
+    driver.idle(900)
+    assert steps[0] == awake  # asleep: no physics step, nothing moves
+    assert np.array_equal(driver.world.object_poses()["cube"], cube)
+    driver.idle(600)  # the ball arrives at 3 s: the world wakes and the ball settles on the table
+    assert steps[0] > awake
+    assert driver.world.object_poses()["ball"][2] == pytest.approx(paper_object("ball").dimensions[0], abs=0.005)  # on the table
+
+
+def test_an_action_wakes_a_sleeping_world_and_pushes_as_an_awake_one(open_world):
+    results = []
+    for sleep in (True, False):
+        driver = open_world(objects=["cube"], sleep_at_rest=sleep)
+        steps = _counting_steps(driver.world)
+        driver.idle(3000)  # long enough to fall asleep
+        before = steps[0]
+        for pose in push_through(paper_object("cube").spawn_xy, (1.0, 0.0)):
+            driver.tick(motor_command=driver.motor_bump(*pose), explore=np.array(1.0), exploit=np.array(0.0))
+        driver.until(lambda s: float(s["ee_moving"]) == 0.0 and driver.world._action is None)
+        results.append((driver.world.object_poses()["cube"][:2].copy(), steps[0] - before, before))
+    (slept_xy, slept_pushing, slept_idle), (awake_xy, awake_pushing, awake_idle) = results
+    assert slept_idle < awake_idle == round(3000 * 240 / 1000)  # the sleeping world skipped idle physics
+    assert slept_pushing > 0  # and woke to push
+    assert slept_xy == pytest.approx(awake_xy, abs=0.01)  # to the same place (the cube had settled either way)

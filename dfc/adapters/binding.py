@@ -247,6 +247,7 @@ class AttachedWorld:
             raise ValueError("a world drives one instance; run it with --batch 1")
         self.events: list[Any] = []
         self.world_time_ms = 0.0
+        self._outputs: Any = None  # (stepper, actuator -> its live output array)
         world.reset(seed)
 
     def _call(self, method: str, *args: Any) -> Any:
@@ -291,7 +292,10 @@ class AttachedWorld:
         return value
 
     def after_step(self, sim: Any) -> None:
-        commands = {actuator: np.array(sim.stepper.read(port, "output")[0]) for actuator, port in self.bindings.actuators.items()}
+        if self._outputs is None or self._outputs[0] is not sim.stepper:
+            # the live (B, *shape) output arrays, looked up once per stepper
+            self._outputs = (sim.stepper, {actuator: sim.stepper.read(port, "output") for actuator, port in self.bindings.actuators.items()})
+        commands = {actuator: np.array(live[0]) for actuator, live in self._outputs[1].items()}
         try:
             self._call("actuate", commands)
             self._call("advance", self.dt_ms)

@@ -17,7 +17,9 @@ def compile_command(
     output: Optional[Path] = typer.Option(None, "-o", "--output", help="write the generated module here (default: stdout)"),
     dtype: Optional[str] = typer.Option(None, "--dtype", help="float64 (default) or float32"),
     batch: int = typer.Option(1, "--batch", min=1, help="instances stepped together (leading batch axis)"),
-    convolution: Optional[str] = typer.Option(None, "--convolution", help="force a convolution method: matrix, banded or fft"),
+    convolution: Optional[str] = typer.Option(None, "--convolution", help="force a convolution method: matrix, banded, taps or fft"),
+    native: bool = typer.Option(True, "--native/--no-native", help="plan for the native (C) kernels when a C compiler works"),
+    c_output: Optional[Path] = typer.Option(None, "--c", help="also write the native kernels' C source here"),
     overrides: Optional[list[str]] = OverrideOption,
     presets: Optional[list[Path]] = PresetOption,
 ) -> None:
@@ -32,9 +34,15 @@ def compile_command(
 
     def action(diag: Diagnostics):
         net = build_network(load(file, overrides or [], [str(p) for p in presets or []], diag), diag)
-        return dfc.compile(net, dtype=dtype, batch=batch, convolution=convolution)
+        return dfc.compile(net, dtype=dtype, batch=batch, convolution=convolution, native=None if native else False)
 
     compiled = guarded(action)
+    if c_output:
+        if compiled.native is None:
+            print("error: no native kernels (no C compiler, or --no-native): nothing to write for --c", file=sys.stderr)
+            raise typer.Exit(1)
+        c_output.write_text(compiled.native.c_source, encoding="utf-8")
+        print(f"wrote {c_output}: {compiled.native.kernels} kernels replacing {compiled.native.statements} NumPy statements", file=sys.stderr)
     if output:
         output.write_text(compiled.source, encoding="utf-8")
         print(f"wrote {output}: {compiled.source.count(chr(10))} lines, compiled in {compiled.compile_seconds * 1000:.0f} ms", file=sys.stderr)

@@ -799,12 +799,13 @@ class Codegen(EulerUpdates):
         post_in, pre_in = self.slot_value(node, "post"), self.slot_value(node, "pre")
         out = self.phase2
         out.append(f"# Hebbian `{node.id}`: to_pre = W . post, to_post = pre . W")
+        # a side that is exactly zero (a Heaviside field below threshold) gives a zero product: skipped
         if post_in:
             self.bind_views.append((f"hp_{ident}", f"{post_in}.reshape({B}, {p}, 1)"))
-            out.append(f"np.matmul(Wf_{ident}, hp_{ident}, out=tp_{ident})")
+            self._guard(f"{post_in}.any()", [f"np.matmul(Wf_{ident}, hp_{ident}, out=tp_{ident})"], [f"{to_pre}.fill(0.0)"], out)
         if pre_in:
             self.bind_views.append((f"hq_{ident}", f"{pre_in}.reshape({B}, 1, {n})"))
-            out.append(f"np.matmul(hq_{ident}, Wf_{ident}, out=tq_{ident})")
+            self._guard(f"{pre_in}.any()", [f"np.matmul(hq_{ident}, Wf_{ident}, out=tq_{ident})"], [f"{to_post}.fill(0.0)"], out)
 
     # ------------------------------------------------------------------------------------------
     def _source(self) -> str:

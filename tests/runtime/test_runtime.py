@@ -185,6 +185,14 @@ def test_dfc_compile_writes_a_readable_module(tmp_path):
     compile(source, str(out), "exec")
 
 
+def test_dfc_compile_writes_the_native_kernels_c_source(tmp_path):
+    out, c_file = tmp_path / "step.py", tmp_path / "step.c"
+    result = run_cli("compile", "examples/field_2d.yaml", "-o", str(out), "--c", str(c_file))
+    assert "int k0(void **P)" in c_file.read_text() and "kernels replacing" in result.stderr
+    refused = run_cli("compile", "examples/field_2d.yaml", "--no-native", "--c", str(c_file), check=False)
+    assert refused.returncode == 1 and "no native kernels" in refused.stderr
+
+
 def test_run_reports_unknown_probes_and_ports_clearly(tmp_path):
     result = run_cli("run", "examples/detection.yaml", "--steps", "2", "--probe", "v", check=False)
     assert result.returncode == 1 and "no element `v`" in result.stderr

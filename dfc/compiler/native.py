@@ -3,22 +3,21 @@
 The generated step (codegen.py) is NumPy source, one call per operation: ~600 calls for the paper's
 architecture, most of them on small arrays where NumPy's 1-3 us per call is the whole cost, and the rest
 memory-bound passes over the 100x100 stacks. This pass reads that source back (``ast``) together with the
-arrays it binds, finds every maximal run of statements it can translate, and writes each run as one C
-function ``void kN(void **P)`` over the same buffers (``P``: their base pointers):
+arrays it binds, finds every maximal run of statements it can translate (native_ir.py), and has each run
+written as one C function ``int kN(void **P)`` over the same buffers (native_c.py; ``P``: their base pointers):
 
 * element-wise ufunc calls with ``out=`` (add, subtract, multiply, divide, maximum, minimum, abs,
   negative, the comparisons), ``np.copyto`` (also with ``where=``), ``x.fill(v)``;
 * ``np.maximum.reduce`` / ``np.minimum.reduce`` over axes;
-* the zero flags ``nz = x.any()`` and the ``if`` guards built from ``.any()``, flags, ``and/or/not``.
+* the zero flags ``nz = x.any()`` and the ``if`` guards built from ``.any()``, flags, ``and/or/not``;
+* the pool-noise windows (noise.py; their offsets are still drawn by each element's own stream, just before
+  the kernel runs).
 
-Consecutive element-wise statements over the same cells become one loop (Euler update, sigmoid, a memory
-trace: one pass instead of five to ten), unless a buffer written there is also read through another view.
-Matrix products, FFTs, noise, ``np.add.reduce`` (NumPy sums pairwise) and ``tanh`` stay NumPy calls.
-
-The arithmetic is NumPy's: the same IEEE operations in the same order and the same types (a float32 step
-computes in float32; a Python literal takes the array's type, as NumPy's weak scalars do), compiled without
-contraction into fused multiply-adds, so the native step is bit-identical to the NumPy step
-(tests/compiler/test_native.py holds them equal on every example).
+The step then calls the kernels where the runs were; matrix products, FFTs, ``np.add.reduce`` (NumPy sums
+pairwise), ``tanh`` and the 0-D noise groups stay NumPy calls. The arithmetic is NumPy's: the same IEEE
+operations in the same order and the same types (a float32 step computes in float32; a Python literal takes
+the array's type, as NumPy's weak scalars do), compiled without contraction into fused multiply-adds, so the
+native step is bit-identical to the NumPy step (tests/compiler/test_native.py).
 """
 
 from __future__ import annotations
@@ -26,7 +25,6 @@ from __future__ import annotations
 import ast
 import ctypes
 import functools
-import math
 import warnings
 from dataclasses import dataclass, field
 from typing import Any, Optional, Union
@@ -34,116 +32,9 @@ from typing import Any, Optional, Union
 import numpy as np
 
 from dfc.compiler.cbuild import load
-
-_BINARY = {"add": "+", "subtract": "-", "multiply": "*", "divide": "/"}
-_COMPARE = {"greater": ">", "less": "<", "greater_equal": ">=", "less_equal": "<=", "equal": "==", "not_equal": "!="}
-_MINMAX = {"maximum": "max", "minimum": "min"}
-_UNARY = {"abs", "negative"}
-_CTYPE = {np.dtype(np.float32): "float", np.dtype(np.float64): "double", np.dtype(np.bool_): "unsigned char", np.dtype(np.uint8): "unsigned char"}
-
-_PRELUDE = """\
-#include <fenv.h>
-#include <math.h>
-/* a kernel returns the floating-point errors it raised (1 overflow, 2 invalid, 4 divide by zero), which
-   the step reports as NumPy does for its own calls (np.errstate: raise, warn or ignore) */
-static inline void dfc_clear(void) { feclearexcept(FE_OVERFLOW | FE_INVALID | FE_DIVBYZERO); }
-static inline int dfc_errors(void) {
-    int e = fetestexcept(FE_OVERFLOW | FE_INVALID | FE_DIVBYZERO);
-    return (e & FE_OVERFLOW ? 1 : 0) | (e & FE_INVALID ? 2 : 0) | (e & FE_DIVBYZERO ? 4 : 0);
-}
-/* NumPy's maximum/minimum: a NaN in either argument gives NaN */
-static inline float dfc_maxf(float a, float b) { return (a >= b || a != a) ? a : b; }
-static inline float dfc_minf(float a, float b) { return (a <= b || a != a) ? a : b; }
-static inline double dfc_maxd(double a, double b) { return (a >= b || a != a) ? a : b; }
-static inline double dfc_mind(double a, double b) { return (a <= b || a != a) ? a : b; }
-"""
-
-
-class Untranslatable(Exception):
-    pass
-
-
-@dataclass(frozen=True)
-class Access:
-    """An array as the C code sees it: base pointer P[base], an offset and strides (in elements) over the
-    iteration shape of its statement (0 where it broadcasts)."""
-
-    base: int
-    dtype: np.dtype
-    offset: int
-    strides: tuple[int, ...]
-    dynamic: str = ""  # a C expression added to the offset (a noise window's start, drawn each step)
-
-
-Operand = Union[Access, float]
-
-
-@dataclass
-class Elementwise:
-    shape: tuple[int, ...]
-    out: Access
-    op: str  # a ufunc name, "copy" or "fill"
-    args: list[Operand]
-    where: Optional[Access] = None
-
-
-@dataclass
-class Reduce:
-    kind: str  # max | min
-    out: Access  # over the kept axes
-    src: Access  # over the source's shape
-    src_shape: tuple[int, ...]
-    axes: tuple[int, ...]
-
-
-@dataclass
-class Flag:
-    name: str
-    slot: int
-    src: Access
-    shape: tuple[int, ...]
-
-
-@dataclass
-class Any_:
-    src: Access
-    shape: tuple[int, ...]
-
-
-Cond = Union[Any_, "FlagRef", "BoolOp", "Not", bool]
-
-
-@dataclass
-class FlagRef:
-    slot: int
-
-
-@dataclass
-class BoolOp:
-    op: str  # and | or
-    values: list
-
-
-@dataclass
-class Not:
-    value: Any
-
-
-@dataclass
-class If:
-    cond: Any
-    body: list
-    orelse: list
-
-
-Item = Union[Elementwise, Reduce, Flag, If]
-
-
-def _owner(arr: np.ndarray) -> np.ndarray:
-    while isinstance(arr.base, np.ndarray):
-        arr = arr.base
-    return arr
-
+from dfc.compiler.native_c import CRenderer
+from dfc.compiler.native_ir import _BINARY, _COMPARE, _CTYPE, _MINMAX, _UNARY, Access, Any_, BoolOp, Elementwise, Flag, FlagRef, If, Item, Not, Operand, Reduce, Untranslatable
+from dfc.compiler.native_ir import owner as _owner
 
 @dataclass
 class NativeStep:
@@ -156,7 +47,9 @@ class NativeStep:
     namespace: dict[str, Any] = field(default_factory=dict)
 
 
-class Translator:
+class Translator(CRenderer):
+    """Reads a generated step (``translate``) into kernels and rewrites it to call them."""
+
     def __init__(self, env: dict[str, Any], keep: tuple = ()):
         self.env = env
         self.keep = keep  # arrays read from outside the step (probes, outputs): never kept in registers
@@ -398,203 +291,6 @@ class Translator:
         flush()
         return new
 
-    def _emit_kernel(self, items: list[Item]) -> str:
-        self.kernels.append(list(items))
-        return f"_k{len(self.kernels) - 1}"
-
-    def _render(self, k: int, items: list[Item]) -> str:
-        self._used: dict[int, str] = {}
-        body = self._items(items, "    ")
-        lines = [f"int k{k}(void **P) {{"]
-        lines += [f"    {ct} *restrict b{base} = ({ct} *)P[{base}];" for base, ct in sorted(self._used.items())]
-        lines += ["    dfc_clear();"] + body + ["    return dfc_errors();", "}"]
-        return "\n".join(lines)
-
-    def _items(self, items: list[Item], ind: str) -> list[str]:
-        out: list[str] = []
-        group: list[Elementwise] = []
-
-        def flush() -> None:
-            if group:
-                out.extend(self._loop(group, ind))
-                group.clear()
-
-        for it in items:
-            if isinstance(it, Elementwise):
-                if group and not _fusable(group, it):
-                    flush()
-                group.append(it)
-                continue
-            flush()
-            if isinstance(it, Reduce):
-                out.extend(self._reduce_c(it, ind))
-            elif isinstance(it, Flag):
-                out.extend(self._any_c(it.src, it.shape, self._nz(it.slot), ind))
-            else:
-                var = self._var()
-                out.append(f"{ind}int {var} = 0;")
-                out.extend(self._cond_c(it.cond, var, ind))
-                out.append(f"{ind}if ({var}) {{")
-                out.extend(self._items(it.body, ind + "    "))
-                if it.orelse:
-                    out.append(f"{ind}}} else {{")
-                    out.extend(self._items(it.orelse, ind + "    "))
-                out.append(f"{ind}}}")
-        flush()
-        return out
-
-    def _var(self) -> str:
-        self._label += 1
-        return f"c{self._label}"
-
-    # ---------------------------------------------------------------- C rendering
-    def _ptr(self, a: Access) -> str:
-        self._used[a.base] = _CTYPE[a.dtype]
-        return f"b{a.base}"
-
-    def _nz(self, slot: int) -> str:
-        self._used[self._nz_base] = "unsigned char"
-        return f"b{self._nz_base}[{slot}]"
-
-    def _loop(self, group: list[Elementwise], ind: str) -> list[str]:
-        self._loops += 1
-        loop = self._loops
-        shape = group[0].shape
-        accesses = [a for st in group for a in [st.out, *st.args, st.where] if isinstance(a, Access)]
-        dims, strides = _collapse(shape, [a.strides for a in accesses])
-        index = {id(a): s for a, s in zip(accesses, strides)}
-        first: dict[int, bool] = {}
-        for st in group:
-            for a in [*st.args, st.where]:
-                if isinstance(a, Access):
-                    first.setdefault(a.base, False)
-            first.setdefault(st.out.base, st.where is None)
-        for base, written in first.items():
-            seen = self._seen.setdefault(base, [])
-            if seen is not None:
-                seen.append((loop, written))
-        lines, inner = _open_loops(dims, ind)
-        temps = sorted(b for b in first if (loop, b) in self._locals)
-        lines += [f"{inner}{_CTYPE[self.owners[b].dtype]} t{b};" for b in temps]
-        for st in group:
-            lines.append(inner + self._statement(st, index, loop) + ";")
-        lines += _close_loops(dims, ind)
-        return lines
-
-    def _outside_loops(self, a: Access) -> None:
-        self._seen[a.base] = None
-
-    def _idx(self, a: Access, strides: tuple[int, ...]) -> str:
-        terms = [str(a.offset)] if a.offset else []
-        if a.dynamic:
-            self._used[self._starts_base] = "long long"
-            terms.append(a.dynamic)
-        terms += [f"i{d}" if s == 1 else f"i{d} * {s}" for d, s in enumerate(strides) if s]
-        return f"{self._ptr(a)}[{' + '.join(terms) or '0'}]"
-
-    def _statement(self, st: Elementwise, index: dict, loop: int) -> str:
-        ct = self._compute_dtype(st)
-        c = _CTYPE[ct] if ct.kind == "f" else "int"
-
-        def load(a: Operand) -> str:
-            if isinstance(a, float):
-                return _literal(a, c)
-            text = f"t{a.base}" if (loop, a.base) in self._locals else self._idx(a, index[id(a)])
-            return text if a.dtype == ct else f"(({c}){text})"
-
-        args = [load(a) for a in st.args]
-        op = st.op
-        if op in ("copy", "fill"):
-            expr = args[0]
-        elif op in _BINARY:
-            expr = f"({args[0]} {_BINARY[op]} {args[1]})"
-        elif op in _COMPARE:
-            expr = f"({args[0]} {_COMPARE[op]} {args[1]})"
-        elif op in _MINMAX:
-            expr = f"dfc_{_MINMAX[op]}{'f' if ct == np.float32 else 'd'}({args[0]}, {args[1]})"
-        elif op == "abs":
-            expr = f"{'fabsf' if ct == np.float32 else 'fabs'}({args[0]})"
-        else:
-            expr = f"(-{args[0]})"
-        target = f"t{st.out.base}" if (loop, st.out.base) in self._locals else self._idx(st.out, index[id(st.out)])
-        if st.out.dtype.kind == "b":
-            value = f"(unsigned char)(({expr}) != 0)"
-        else:
-            value = expr if st.out.dtype == ct and op not in _COMPARE else f"({_CTYPE[st.out.dtype]})({expr})"
-        if st.where is not None:
-            mask = f"t{st.where.base}" if (loop, st.where.base) in self._locals else self._idx(st.where, index[id(st.where)])
-            return f"if ({mask}) {target} = {value}"
-        return f"{target} = {value}"
-
-    def _reduce_c(self, r: Reduce, ind: str) -> list[str]:
-        """max/min over the reduced axes: a SIMD reduction (max and min are exact in any order) and a NaN
-        test beside it, since NumPy's maximum/minimum propagate NaN."""
-        kept = [d for d in range(len(r.src_shape)) if d not in r.axes]
-        kdims, (ks, ko) = _collapse(tuple(r.src_shape[d] for d in kept), [tuple(r.src.strides[d] for d in kept), r.out.strides])
-        rdims, (rs,) = _collapse(tuple(r.src_shape[d] for d in r.axes), [tuple(r.src.strides[d] for d in r.axes)])
-        self._outside_loops(r.src)
-        self._outside_loops(r.out)
-        c = _CTYPE[r.src.dtype]
-        if not rdims:  # reduced axes of length 1
-            rdims, rs = [1], (0,)
-        x = self._ptr(r.src)
-        lines, inner = _open_loops(kdims, ind, "k")
-        first = " + ".join([str(r.src.offset)] + [f"k{d} * {s}" for d, s in enumerate(ks) if s])
-        cmp = ">" if r.kind == "max" else "<"
-        lines.append(f"{inner}{c} m = {x}[{first}];")
-        lines.append(f"{inner}int nan = 0;")
-        outer, last = rdims[:-1], rdims[-1]
-        body, deep = _open_loops(outer, inner, "j")
-        lines += body
-        row = " + ".join([first] + [f"j{d} * {s}" for d, s in enumerate(rs[:-1]) if s])
-        lines.append(f"{deep}#pragma omp simd reduction({r.kind}:m) reduction(|:nan)")
-        lines.append(f"{deep}for (long r = 0; r < {last}; r++) {{ {c} v = {x}[{row} + r * {rs[-1]}]; m = v {cmp} m ? v : m; nan |= v != v; }}")
-        lines += _close_loops(outer, inner)
-        lines.append(f"{inner}if (nan) m = NAN;")
-        out_terms = [str(r.out.offset)] + [f"k{d} * {s}" for d, s in enumerate(ko) if s]
-        lines.append(f"{inner}{self._ptr(r.out)}[{' + '.join(out_terms)}] = m;")
-        lines += _close_loops(kdims, ind)
-        return [f"{ind}{{"] + ["    " + line for line in lines] + [f"{ind}}}"]
-
-    def _any_c(self, a: Access, shape: tuple[int, ...], target: str, ind: str) -> list[str]:
-        """target = any cell not zero, tested in blocks of 256 cells (a block's test vectorises)."""
-        self._outside_loops(a)
-        dims, (strides,) = _collapse(shape, [a.strides])
-        label = f"done{self._var()}"
-        lines = [f"{ind}{target} = 0;"]
-        if not dims:
-            return lines + [f"{ind}{target} = {self._idx(a, strides)} != 0;"]
-        d = len(dims) - 1
-        loops, inner = _open_loops(dims[:-1], ind)
-        lines += loops + [
-            f"{inner}for (long s = 0; s < {dims[-1]}; s += 256) {{",
-            f"{inner}    long e = s + 256 < {dims[-1]} ? s + 256 : {dims[-1]};",
-            f"{inner}    int any = 0;",
-            f"{inner}    for (long i{d} = s; i{d} < e; i{d}++) any |= {self._idx(a, strides)} != 0;",
-            f"{inner}    if (any) {{ {target} = 1; goto {label}; }}",
-            f"{inner}}}",
-        ]
-        lines += _close_loops(dims[:-1], ind)
-        lines.append(f"{ind}{label}:;")
-        return lines
-
-    def _cond_c(self, cond: Any, var: str, ind: str) -> list[str]:
-        if isinstance(cond, bool):
-            return [f"{ind}{var} = {int(cond)};"]
-        if isinstance(cond, FlagRef):
-            return [f"{ind}{var} = {self._nz(cond.slot)};"]
-        if isinstance(cond, Any_):
-            return self._any_c(cond.src, cond.shape, var, ind)
-        if isinstance(cond, Not):
-            return self._cond_c(cond.value, var, ind) + [f"{ind}{var} = !{var};"]
-        lines = self._cond_c(cond.values[0], var, ind)
-        for value in cond.values[1:]:
-            lines.append(f"{ind}if ({'' if cond.op == 'and' else '!'}{var}) {{")
-            lines += self._cond_c(value, var, ind + "    ")
-        lines += [f"{ind}}}"] * (len(cond.values) - 1)
-        return lines
-
-    # ---------------------------------------------------------------- whole functions
     def translate(self, tree: ast.Module, functions: tuple[str, ...]) -> None:
         bind = next(n for n in tree.body if isinstance(n, ast.FunctionDef) and n.name == "bind")
         self.nz = np.zeros(1024, np.uint8)  # flag slots
@@ -615,32 +311,6 @@ class Translator:
         bind.body[:0] = [ast.parse(f"{n} = ns[{n!r}]").body[0] for n in names]
         ast.fix_missing_locations(tree)
 
-    def c_source(self, title: str, tree: ast.Module) -> str:
-        """Render every kernel twice: the first pass finds the scratch buffers that every loop touching them
-        writes before it reads them, that no Python statement reads and that no probe reads (``keep``), such
-        as ``tmpN_t = x * c; s += tmpN_t`` or the sigmoid's ``T``: the second pass keeps them in registers."""
-        bind = next(n for n in tree.body if isinstance(n, ast.FunctionDef) and n.name == "bind")
-        loads = {n.id for fn in bind.body if isinstance(fn, ast.FunctionDef) for n in ast.walk(fn) if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Load)}
-        # memory that Python statements or outside readers touch, under any name (views, strided windows)
-        outside = [_bounds(v) for n, v in self.env.items() if isinstance(v, np.ndarray) and n in loads]
-        outside += [_bounds(v) for v in self.keep]
-        candidates = set()
-        for base, owner in enumerate(self.owners):
-            lo, hi = _bounds(owner)
-            if not any(a < hi and lo < b for a, b in outside):
-                candidates.add(base)
-        self._loops, self._label = 0, 0
-        for k, items in enumerate(self.kernels):
-            self._render(k, items)
-        for base, seen in self._seen.items():
-            # every loop touching it writes it first: no value of it ever passes from one loop to another
-            if base in candidates and seen and all(written for _, written in seen):
-                self._locals.update((loop, base) for loop, _ in seen)
-        self._loops, self._label = 0, 0
-        kernels = [self._render(k, items) for k, items in enumerate(self.kernels)]
-        return f"/* {title}: kernels of the native step, generated by dfc (dfc/compiler/native.py) */\n{_PRELUDE}\n" + "\n\n".join(kernels) + "\n"
-
-
 def _fp_errors(bits: int, number: int) -> None:
     """Report the floating-point errors a kernel raised as NumPy reports its own (``np.seterr``)."""
     settings = np.geterr()
@@ -650,10 +320,6 @@ def _fp_errors(bits: int, number: int) -> None:
             if settings[kind] == "raise":
                 raise FloatingPointError(message)
             warnings.warn(message, RuntimeWarning, stacklevel=3)
-
-
-def _bounds(arr: np.ndarray) -> tuple[int, int]:
-    return np.lib.array_utils.byte_bounds(arr)
 
 
 def _starts_filler(slots: list[tuple[int, Any]], starts: np.ndarray) -> Any:
@@ -666,59 +332,6 @@ def _starts_filler(slots: list[tuple[int, Any]], starts: np.ndarray) -> Any:
 
 def _count(st: ast.stmt) -> int:
     return sum(isinstance(n, ast.Call) for n in ast.walk(st))
-
-
-def _literal(value: float, ctype: str) -> str:
-    if math.isnan(value):
-        text = "NAN"
-    elif math.isinf(value):
-        text = "INFINITY" if value > 0 else "(-INFINITY)"
-    else:
-        text = repr(float(value))
-    return f"(({ctype}){text})" if ctype == "float" else f"({text})"
-
-
-def _fusable(group: list[Elementwise], st: Elementwise) -> bool:
-    """One loop may run the statement with the group: same cells, and every buffer written in the group
-    read and written through one and the same view."""
-    if st.shape != group[0].shape:
-        return False
-    views: dict[int, tuple] = {}
-    written: set[int] = set()
-    for s in group + [st]:
-        for a in [s.out, *s.args, s.where]:
-            if isinstance(a, Access):
-                views.setdefault(a.base, set()).add((a.offset, a.strides))
-        written.add(s.out.base)
-    return all(len(views[b]) == 1 for b in written)
-
-
-def _collapse(shape: tuple[int, ...], strides: list[tuple[int, ...]]) -> tuple[list[int], list[tuple[int, ...]]]:
-    """Drop axes of length 1 and merge neighbouring axes every access walks contiguously."""
-    keep = [d for d, n in enumerate(shape) if n != 1]
-    dims = [shape[d] for d in keep]
-    cols = [[s[d] for d in keep] for s in strides]
-    d = len(dims) - 2
-    while d >= 0:
-        if all(c[d] == c[d + 1] * dims[d + 1] for c in cols):
-            dims[d] *= dims[d + 1]
-            del dims[d + 1]
-            for c in cols:
-                c[d] = c[d + 1]
-                del c[d + 1]
-        d -= 1
-    return dims, [tuple(c) for c in cols]
-
-
-def _open_loops(dims: list[int], ind: str, var: str = "i") -> tuple[list[str], str]:
-    lines = []
-    for d, n in enumerate(dims):
-        lines.append(f"{ind}{'    ' * d}for (long {var}{d} = 0; {var}{d} < {n}; {var}{d}++) {{")
-    return lines, ind + "    " * len(dims)
-
-
-def _close_loops(dims: list[int], ind: str) -> list[str]:
-    return [f"{ind}{'    ' * d}}}" for d in reversed(range(len(dims)))]
 
 
 def closure_env(*functions: Any) -> dict[str, Any]:

@@ -1,0 +1,110 @@
+"""The native kernels' intermediate form: what native.py reads out of a NumPy step, and native_c.py writes as C.
+
+An ``Access`` is an array as C sees it (a base pointer, an offset and strides in elements over the iteration
+shape of its statement); a statement is an ``Elementwise`` ufunc/copy/fill, a ``Reduce`` (max or min over axes),
+a ``Flag`` (``nz = x.any()``) or an ``If`` whose condition is built from ``Any_``, ``FlagRef``, ``BoolOp`` and ``Not``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Optional, Union
+
+import numpy as np
+
+_BINARY = {"add": "+", "subtract": "-", "multiply": "*", "divide": "/"}
+_COMPARE = {"greater": ">", "less": "<", "greater_equal": ">=", "less_equal": "<=", "equal": "==", "not_equal": "!="}
+_MINMAX = {"maximum": "max", "minimum": "min"}
+_UNARY = {"abs", "negative"}
+_CTYPE = {np.dtype(np.float32): "float", np.dtype(np.float64): "double", np.dtype(np.bool_): "unsigned char", np.dtype(np.uint8): "unsigned char"}
+
+
+class Untranslatable(Exception):
+    pass
+
+
+@dataclass(frozen=True)
+class Access:
+    """An array as the C code sees it: base pointer P[base], an offset and strides (in elements) over the
+    iteration shape of its statement (0 where it broadcasts)."""
+
+    base: int
+    dtype: np.dtype
+    offset: int
+    strides: tuple[int, ...]
+    dynamic: str = ""  # a C expression added to the offset (a noise window's start, drawn each step)
+
+
+Operand = Union[Access, float]
+
+
+@dataclass
+class Elementwise:
+    shape: tuple[int, ...]
+    out: Access
+    op: str  # a ufunc name, "copy" or "fill"
+    args: list[Operand]
+    where: Optional[Access] = None
+
+
+@dataclass
+class Reduce:
+    kind: str  # max | min
+    out: Access  # over the kept axes
+    src: Access  # over the source's shape
+    src_shape: tuple[int, ...]
+    axes: tuple[int, ...]
+
+
+@dataclass
+class Flag:
+    name: str
+    slot: int
+    src: Access
+    shape: tuple[int, ...]
+
+
+@dataclass
+class Any_:
+    src: Access
+    shape: tuple[int, ...]
+
+
+Cond = Union[Any_, "FlagRef", "BoolOp", "Not", bool]
+
+
+@dataclass
+class FlagRef:
+    slot: int
+
+
+@dataclass
+class BoolOp:
+    op: str  # and | or
+    values: list
+
+
+@dataclass
+class Not:
+    value: Any
+
+
+@dataclass
+class If:
+    cond: Any
+    body: list
+    orelse: list
+
+
+Item = Union[Elementwise, Reduce, Flag, If]
+
+
+def owner(arr: np.ndarray) -> np.ndarray:
+    """The array that owns the memory of a view."""
+    while isinstance(arr.base, np.ndarray):
+        arr = arr.base
+    return arr
+
+
+def bounds(arr: np.ndarray) -> tuple[int, int]:
+    return np.lib.array_utils.byte_bounds(arr)

@@ -79,7 +79,7 @@ class CompiledArchitecture:
                 self.ns[request.name] = self.noise.adder(request.path, request.shape, request.scale)
         self._step, self._outputs = self._bind(generated.source, "")
         self.native: Optional[NativeStep] = None
-        if native or (native is None and os.environ.get("DFC_NATIVE", "1") != "0"):
+        if native_wanted(native):
             self._accelerate(required=bool(native))
         self._ports = {n.id: n for n in network.nodes.values() if n.kind == "input_port" and n.element is not None and not n.element.module}
         self._port_arrays: dict[str, np.ndarray] = {}
@@ -203,12 +203,16 @@ class CompiledArchitecture:
         self._outputs()
 
 
+def native_wanted(native: Optional[bool]) -> bool:
+    """``native``: True (required), False (off) or None (on unless ``$DFC_NATIVE`` is 0)."""
+    return bool(native) or (native is None and os.environ.get("DFC_NATIVE", "1") != "0")
+
+
 def compile_network(network: Network, dtype: Any = None, batch: int = 1, seed: Optional[int] = None, seeds: Optional[Sequence[int]] = None, noise: str = "numpy", convolution: Optional[str] = None, native: Optional[bool] = None) -> CompiledArchitecture:
     start = time.perf_counter()
     dtype_ = np.dtype(dtype or network.architecture.dtype)
     # a step that will run native kernels may use the `taps` convolution (slow as NumPy, fast as C)
-    wanted = bool(native) or (native is None and os.environ.get("DFC_NATIVE", "1") != "0")
-    taps = wanted and compiler() is not None
+    taps = native_wanted(native) and compiler() is not None
     generated = generate(network, batch=batch, dtype=dtype_, convolution=convolution, native=taps)
     run_seeds = seeds_for(network.architecture.seed if seed is None else seed, batch, seeds)
     compiled = CompiledArchitecture(network, generated, batch, dtype_, noise, run_seeds, 0.0, native)

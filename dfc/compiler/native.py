@@ -297,6 +297,10 @@ class Translator(CRenderer):
         self._nz_base = self._base(self.nz)
         self.starts = np.zeros(1024, np.int64)
         self._starts_base = self._base(self.starts)
+        # at most one table slot per literal of the source (values filled in by c_source)
+        count = sum(isinstance(n, ast.Constant) and isinstance(n.value, float) or isinstance(n, ast.Constant) and type(n.value) is int for n in ast.walk(tree))
+        self.literals = np.zeros(max(count, 1), np.float64)
+        self._literal_base = self._base(self.literals)
         for fn in bind.body:
             if isinstance(fn, ast.FunctionDef) and fn.name in functions:
                 assigned: dict[str, int] = {}

@@ -200,3 +200,17 @@ def test_reductions_over_axes_of_length_one(tmp_path):
     )
     native, plain = _drive_both(dfc.network(str(path)), steps=10)
     _assert_identical(native, plain)
+
+
+def test_parameters_live_in_data_so_a_new_parameter_set_reuses_the_library(tmp_path, monkeypatch):
+    monkeypatch.setenv("DFC_CACHE_DIR", str(tmp_path))
+    changed = ["memory.tau=150ms", "memory.resting_level=-3"]
+    first = dfc.compile("examples/working_memory.yaml", native=True)
+    second = dfc.compile(dfc.network(dfc.load("examples/working_memory.yaml", overrides=changed)), native=True)
+    assert first.native.c_source == second.native.c_source
+    assert len(list((tmp_path / "native").glob("step_*.so"))) == 1  # one build for both
+    first.run(50)
+    second.run(50)
+    assert not np.array_equal(first.read("memory", "activation"), second.read("memory", "activation"))  # new values used
+    native, plain = _drive_both(dfc.network(dfc.load("examples/working_memory.yaml", overrides=changed)), steps=30)
+    _assert_identical(native, plain)  # and used exactly as the NumPy step uses them

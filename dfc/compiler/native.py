@@ -250,7 +250,7 @@ class Translator(CRenderer):
         return stmt.out.dtype if stmt.out.dtype.kind == "f" else np.dtype(np.float64)
 
     # ---------------------------------------------------------------- blocks
-    def block(self, stmts: list[ast.stmt], top: bool, prefix: str) -> list[ast.stmt]:
+    def block(self, stmts: list[ast.stmt], top: bool) -> list[ast.stmt]:
         """The statements with every translatable run replaced by a kernel call."""
         new: list[ast.stmt] = []
         run: list[Item] = []
@@ -259,7 +259,8 @@ class Translator(CRenderer):
         def flush() -> None:
             if not run:
                 return
-            name = self._emit_kernel(run)
+            self.kernels.append(list(run))
+            name = f"_k{len(self.kernels) - 1}"
             if self._pending:
                 new.append(ast.parse(f"_s{name}()").body[0])
                 self.fillers[f"_s{name}"] = _starts_filler([(slot, self.streams[slot]) for slot in self._pending], self.starts)
@@ -282,8 +283,8 @@ class Translator(CRenderer):
                 del self._pending[pending:]
                 flush()
                 if isinstance(st, ast.If):
-                    st.body = self.block(st.body, False, prefix) or [ast.Pass()]
-                    st.orelse = self.block(st.orelse, False, prefix)
+                    st.body = self.block(st.body, False) or [ast.Pass()]
+                    st.orelse = self.block(st.orelse, False)
                 new.append(st)
                 continue
             run.extend(it if isinstance(it, list) else [it])
@@ -308,7 +309,7 @@ class Translator(CRenderer):
                     if isinstance(node, ast.Name) and isinstance(node.ctx, ast.Store):
                         assigned[node.id] = assigned.get(node.id, 0) + 1
                 self._assigned_once = {n for n, k in assigned.items() if k == 1}
-                fn.body = self.block(fn.body, True, fn.name)
+                fn.body = self.block(fn.body, True)
         if len(self.flags) > len(self.nz) or len(self.streams) > len(self.starts):
             raise Untranslatable("too many flags or noise streams")  # the NumPy step runs
         names = [f"_k{i}" for i in range(len(self.kernels))] + ["_NZ", "_fp_errors"] + sorted(self.fillers)

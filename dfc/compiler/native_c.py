@@ -45,10 +45,6 @@ static inline double dfc_mind(double a, double b) { return (a <= b || a != a) ? 
 class CRenderer(_Base):
     """The C-writing methods of ``native.Translator``."""
 
-    def _emit_kernel(self, items: list[Item]) -> str:
-        self.kernels.append(list(items))
-        return f"_k{len(self.kernels) - 1}"
-
     def _render(self, k: int, items: list[Item]) -> str:
         self._used: dict[int, str] = {}
         body = self._items(items, "    ")

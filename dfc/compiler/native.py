@@ -64,7 +64,7 @@ class Translator(CRenderer):
         self.starts = np.zeros(0, np.int64)  # this step's window start of every pool-noise stream
         self.streams: list[Any] = []
         self._pending: list[int] = []  # stream slots the run being built reads
-        self.fillers: dict[str, Any] = {}  # Python callables drawing the starts before a kernel
+        self.fillers: dict[str, Any] = {}  # name -> the (slot, stream) pairs whose starts it draws before a kernel
         self._label = 0
         self._loops = 0
 
@@ -263,7 +263,7 @@ class Translator(CRenderer):
             name = f"_k{len(self.kernels) - 1}"
             if self._pending:
                 new.append(ast.parse(f"_s{name}()").body[0])
-                self.fillers[f"_s{name}"] = _starts_filler([(slot, self.streams[slot]) for slot in self._pending], self.starts)
+                self.fillers[f"_s{name}"] = [(slot, self.streams[slot]) for slot in self._pending]
                 self._pending = []
             new.append(ast.parse(f"if (_e := {name}()):\n    _fp_errors(_e, {name[2:]})").body[0])
             flags = [it for it in run if isinstance(it, Flag)]
@@ -294,9 +294,8 @@ class Translator(CRenderer):
 
     def translate(self, tree: ast.Module, functions: tuple[str, ...]) -> None:
         bind = next(n for n in tree.body if isinstance(n, ast.FunctionDef) and n.name == "bind")
-        self.nz = np.zeros(1024, np.uint8)  # flag slots
+        # the flag and noise-start tables: placeholders now, sized once their slots are known (below)
         self._nz_base = self._base(self.nz)
-        self.starts = np.zeros(1024, np.int64)
         self._starts_base = self._base(self.starts)
         # at most one table slot per literal of the source (values filled in by c_source)
         count = sum(isinstance(n, ast.Constant) and isinstance(n.value, float) or isinstance(n, ast.Constant) and type(n.value) is int for n in ast.walk(tree))
@@ -310,11 +309,13 @@ class Translator(CRenderer):
                         assigned[node.id] = assigned.get(node.id, 0) + 1
                 self._assigned_once = {n for n, k in assigned.items() if k == 1}
                 fn.body = self.block(fn.body, True)
-        if len(self.flags) > len(self.nz) or len(self.streams) > len(self.starts):
-            raise Untranslatable("too many flags or noise streams")  # the NumPy step runs
+        self.nz = self.owners[self._nz_base] = np.zeros(max(len(self.flags), 1), np.uint8)
+        self.starts = self.owners[self._starts_base] = np.zeros(max(len(self.streams), 1), np.int64)
+        self.fillers = {name: _starts_filler(slots, self.starts) for name, slots in self.fillers.items()}
         names = [f"_k{i}" for i in range(len(self.kernels))] + ["_NZ", "_fp_errors"] + sorted(self.fillers)
         bind.body[:0] = [ast.parse(f"{n} = ns[{n!r}]").body[0] for n in names]
         ast.fix_missing_locations(tree)
+
 
 def _fp_errors(bits: int, number: int) -> None:
     """Report the floating-point errors a kernel raised as NumPy reports its own (``np.seterr``)."""

@@ -49,6 +49,8 @@ class Bench:
     def rate(self, stepper: Any, steps: int) -> float:
         """Steps per second: best of ``repeats`` runs of ``steps`` steps, after a warm-up."""
         steps = max(5, steps // 10) if self.quick else steps
+        if hasattr(stepper, "wait_native"):
+            stepper.wait_native()  # measure the kernels, not the NumPy step that runs while they are built
         stepper.run(min(steps, 20))
         best = float("inf")
         for _ in range(1 if self.quick else self.repeats):
@@ -149,6 +151,10 @@ def section_curiosity(bench: Bench) -> None:
     bench.record("curiosity", {"dtype": "float64", "noise": "numpy", "reference_steps_per_s": ref})
     table(f"curiosity architecture ({len(network.nodes)} graph nodes; target: >= 1000 steps/s float32 with noise; compile s with the C library cached)",
           ["dtype", "noise", "step", "steps/s", "x real time", "compile s"], rows)
+    first, ready = cold_start(network)
+    bench.record("curiosity", {"cold_first_step_s": first, "cold_native_ready_s": ready})
+    table("curiosity: a cold start (nothing cached; target: compile < 1 s)", ["float32 pool", "s"],
+          [["dfc.compile + first step (NumPy step; the kernels build on a thread)", first], ["until the kernels are on", ready]])
     compiled = dfc.compile(network, dtype="float32", noise="pool")
     methods: dict[str, int] = {}
     for choice in compiled.convolutions:
@@ -156,6 +162,25 @@ def section_curiosity(bench: Bench) -> None:
     detail = [[c.where, c.kernels, "x".join(map(str, c.shape)) or "0-D", c.method] for c in compiled.convolutions if c.shape and len(c.shape) == 2]
     table("curiosity: convolution method of every 2-D kernel (" + ", ".join(f"{v} {k}" for k, v in sorted(methods.items())) + " in all)",
           ["where", "kernel", "shape", "method"], detail)
+
+
+def cold_start(network: Any) -> tuple[float, float]:
+    """(compile + first step, until the native kernels are on) with an empty kernel cache."""
+    saved = os.environ.get("DFC_CACHE_DIR")
+    with tempfile.TemporaryDirectory() as cache:
+        os.environ["DFC_CACHE_DIR"] = cache
+        try:
+            start = time.perf_counter()
+            compiled = dfc.compile(network, dtype="float32", noise="pool")
+            compiled.step()
+            first = time.perf_counter() - start
+            compiled.wait_native()
+            return first, time.perf_counter() - start
+        finally:
+            if saved is None:
+                del os.environ["DFC_CACHE_DIR"]
+            else:
+                os.environ["DFC_CACHE_DIR"] = saved
 
 
 def section_imports(bench: Bench) -> None:

@@ -38,7 +38,7 @@ def compile_command(
 
     compiled = guarded(action)
     if c_output:
-        if compiled.native is None:
+        if not compiled.wait_native():
             print("error: no native kernels (no C compiler, or --no-native): nothing to write for --c", file=sys.stderr)
             raise typer.Exit(1)
         c_output.write_text(compiled.native.c_source, encoding="utf-8")

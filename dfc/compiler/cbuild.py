@@ -1,19 +1,23 @@
-"""Build C source into a shared library, once per source text, and load it with ctypes.
+"""Build C source into a shared library, once per source text (native.py loads it with ctypes).
 
 The library lands in a cache directory keyed by the sha256 of the source, the compiler and its flags
 (``$DFC_CACHE_DIR``, else ``$XDG_CACHE_HOME/dfc``, else ``~/.cache/dfc``), written under a temporary name
 and renamed, so that processes compiling the same architecture at once (a sweep's workers) never load a
 half-written file. The compiler is ``$CC`` or the first of cc, gcc, clang on the PATH.
+
+``BackgroundBuild`` runs a build on a thread (the compiler is a subprocess, so the GIL is free while it
+works): the compiled architecture steps with NumPy meanwhile (compiled.py). ``check_compiler`` compiles an
+empty function once per process and compiler, so a missing or broken compiler is known before that.
 """
 
 from __future__ import annotations
 
-import ctypes
 import hashlib
 import os
 import shutil
 import subprocess
 import tempfile
+import threading
 from pathlib import Path
 from typing import Optional
 
@@ -65,27 +69,69 @@ def _writable(path: Path) -> Path:
     return fallback
 
 
-def library_path(source: str) -> Path:
-    """Where the library of this source is (or will be) cached; compiles it when it is not there yet."""
+def _compiler() -> str:
     cc = compiler()
     if cc is None:
         raise NativeUnavailable("no C compiler on the PATH (set $CC, or install gcc)")
+    return cc
+
+
+def _target(source: str, cc: str) -> Path:
     key = hashlib.sha256("\0".join((source, cc, _cpu()) + FLAGS).encode()).hexdigest()[:24]
-    directory = _writable(cache_dir() / "native")
-    target = directory / f"step_{key}.so"
-    if target.exists():
-        return target
-    fd, c_file = tempfile.mkstemp(suffix=".c", dir=directory)
-    with os.fdopen(fd, "w") as handle:
-        handle.write(source)
-    partial = f"{c_file[:-2]}.so"
+    return _writable(cache_dir() / "native") / f"step_{key}.so"
+
+
+def cached_library(source: str) -> Optional[Path]:
+    """The cached library of this source, or None when it still has to be built (or there is no compiler)."""
+    cc = compiler()
+    if cc is None:
+        return None
+    target = _target(source, cc)
+    return target if target.exists() else None
+
+
+_PROBES: dict[str, Optional[str]] = {}  # compiler -> why it cannot build (None: it can)
+
+
+def check_compiler() -> None:
+    """Raise ``NativeUnavailable`` unless the compiler builds an empty library with ``FLAGS`` (checked once)."""
+    cc = _compiler()
+    if cc not in _PROBES:
+        with tempfile.TemporaryDirectory(prefix="dfc-probe-") as directory:
+            try:
+                _run(cc, Path(directory) / "probe.c", "int dfc_probe(void) { return 0; }\n", Path(directory) / "probe.so")
+                _PROBES[cc] = None
+            except NativeUnavailable as exc:
+                _PROBES[cc] = str(exc)
+    if _PROBES[cc] is not None:
+        raise NativeUnavailable(_PROBES[cc])
+
+
+def _run(cc: str, c_file: Path, source: str, output: Path) -> None:
+    c_file.write_text(source, encoding="utf-8")
     try:
-        done = subprocess.run([cc, *FLAGS, "-o", partial, c_file, "-lm"], capture_output=True, text=True, timeout=120)
-        if done.returncode != 0:
-            raise NativeUnavailable(f"{cc} failed ({done.returncode}): {done.stderr.strip()[:2000]}")
-        os.replace(partial, target)
+        done = subprocess.run([cc, *FLAGS, "-o", str(output), str(c_file), "-lm"], capture_output=True, text=True, timeout=120)
     except (OSError, subprocess.SubprocessError) as exc:
         raise NativeUnavailable(f"{cc} could not run: {exc}") from exc
+    if done.returncode != 0:
+        raise NativeUnavailable(f"{cc} failed ({done.returncode}): {done.stderr.strip()[:2000]}")
+
+
+def library_path(source: str) -> Path:
+    """Where the library of this source is (or will be) cached; compiles it when it is not there yet."""
+    cc = _compiler()
+    target = _target(source, cc)
+    if target.exists():
+        return target
+    directory = target.parent
+    fd, c_file = tempfile.mkstemp(suffix=".c", dir=directory)
+    os.close(fd)
+    partial = f"{c_file[:-2]}.so"
+    try:
+        _run(cc, Path(c_file), source, Path(partial))
+        os.replace(partial, target)
+    except OSError as exc:
+        raise NativeUnavailable(f"the library could not be written to {directory}: {exc}") from exc
     finally:
         for leftover in (c_file, partial):
             if os.path.exists(leftover):
@@ -93,5 +139,49 @@ def library_path(source: str) -> Path:
     return target
 
 
-def load(source: str) -> ctypes.CDLL:
-    return ctypes.CDLL(str(library_path(source)))
+_BUILDS: dict[Path, "BackgroundBuild"] = {}
+_BUILDS_LOCK = threading.Lock()
+
+
+def build_in_background(source: str) -> "BackgroundBuild":
+    """Start building the library of ``source`` (or join the build of the same library already running)."""
+    target = _target(source, _compiler())
+    with _BUILDS_LOCK:
+        build = _BUILDS.get(target)
+        if build is None or (build.done() and not target.exists()):
+            build = _BUILDS[target] = BackgroundBuild(source)
+        return build
+
+
+class BackgroundBuild:
+    """``library_path(source)`` on a thread. Not a daemon: a process that ends first still waits for the
+    build, so the next run of the same architecture finds it cached."""
+
+    def __init__(self, source: str):
+        self._finished = threading.Event()
+        self._path: Optional[Path] = None
+        self._error: Optional[NativeUnavailable] = None
+        self._thread = threading.Thread(target=self._build, args=(source,), name="dfc-native-build")
+        self._thread.start()
+
+    def _build(self, source: str) -> None:
+        try:
+            self._path = library_path(source)
+        except NativeUnavailable as exc:
+            self._error = exc
+        except Exception as exc:  # noqa: BLE001 - reported to the caller as the build's failure
+            self._error = NativeUnavailable(f"the build failed: {type(exc).__name__}: {exc}")
+        finally:
+            self._finished.set()
+
+    def done(self) -> bool:
+        return self._finished.is_set()
+
+    def result(self, timeout: Optional[float] = None) -> Path:
+        """The library (waiting up to ``timeout`` s); raises ``NativeUnavailable`` if the build failed."""
+        if not self._finished.wait(timeout):
+            raise TimeoutError(f"the native kernels are still being built after {timeout} s")
+        if self._error is not None:
+            raise self._error
+        assert self._path is not None
+        return self._path

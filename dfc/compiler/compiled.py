@@ -17,9 +17,9 @@ from typing import Any, Mapping, Optional, Sequence
 import numpy as np
 
 from dfc.compiler.codegen import ConvChoice, Generated, generate
-from dfc.compiler.cbuild import NativeUnavailable, compiler
+from dfc.compiler.cbuild import BackgroundBuild, NativeUnavailable, build_in_background, cached_library, check_compiler, compiler, library_path
 from dfc.compiler.convolution import Strided
-from dfc.compiler.native import NativeStep, accelerate, closure_env
+from dfc.compiler.native import NativePlan, NativeStep, closure_env, translate_step
 from dfc.graph.network import Network
 from dfc.runtime.noise import NoiseSource
 
@@ -79,6 +79,7 @@ class CompiledArchitecture:
                 self.ns[request.name] = self.noise.adder(request.path, request.shape, request.scale)
         self._step, self._outputs = self._bind(generated.source, "")
         self.native: Optional[NativeStep] = None
+        self._building: Optional[tuple[NativePlan, BackgroundBuild]] = None
         if native_wanted(native):
             self._accelerate(required=bool(native))
         self._ports = {n.id: n for n in network.nodes.values() if n.kind == "input_port" and n.element is not None and not n.element.module}
@@ -92,17 +93,55 @@ class CompiledArchitecture:
         return module["bind"](self.ns)
 
     def _accelerate(self, required: bool) -> None:
+        """Translate the step into kernels. A cached library is used at once; otherwise ``required`` builds
+        it now, and the default builds it on a thread while the NumPy step runs (``_poll_native``)."""
         try:
             names = set(self.generated.reads.values()) | set(self.state_names())
             keep = tuple(self.ns[n] for n in sorted(names) if isinstance(self.ns.get(n), np.ndarray))
-            self.native = accelerate(self.generated.source, closure_env(self._step, self._outputs), self.network.architecture.name, keep)
+            plan = translate_step(self.generated.source, closure_env(self._step, self._outputs), self.network.architecture.name, keep)
+            library = cached_library(plan.c_source)
+            if library is None:
+                check_compiler()  # a missing or broken compiler is known now, not after the run has started
+                if not required:
+                    self._building = (plan, build_in_background(plan.c_source))
+                    return
+                library = library_path(plan.c_source)
+            self._use(plan.bind(library))
         except NativeUnavailable as exc:
             if required:
                 raise
             warnings.warn(f"dfc: the native kernels are off ({exc}); running the NumPy step", RuntimeWarning, stacklevel=4)
+
+    def _use(self, native: NativeStep) -> None:
+        """Step with the kernels from now on: the same buffers, and results bit-identical to the NumPy step's."""
+        self.native = native
+        self.ns.update(native.namespace)
+        self._step, self._outputs = self._bind(native.python_source, "native ")
+
+    def _poll_native(self) -> None:
+        plan, build = self._building  # type: ignore[misc]
+        if not build.done():
             return
-        self.ns.update(self.native.namespace)
-        self._step, self._outputs = self._bind(self.native.python_source, "native ")
+        self._building = None
+        try:
+            self._use(plan.bind(build.result()))
+        except NativeUnavailable as exc:
+            warnings.warn(f"dfc: the native kernels are off ({exc}); running the NumPy step", RuntimeWarning, stacklevel=3)
+
+    @property
+    def native_building(self) -> bool:
+        """The kernels' library is being built; the NumPy step runs until it is ready (between two steps)."""
+        return self._building is not None
+
+    def wait_native(self, timeout: Optional[float] = None) -> bool:
+        """Wait for a library being built and step with it from now on; True when the kernels are on."""
+        if self._building is not None:
+            try:
+                self._building[1].result(timeout)
+            except (NativeUnavailable, TimeoutError):
+                pass  # a failed build warns in _poll_native; an unfinished one stays pending
+            self._poll_native()
+        return self.native is not None
 
     def _resolve_alias(self, name: str) -> np.ndarray:
         seen = set()
@@ -141,10 +180,15 @@ class CompiledArchitecture:
         self._outputs()
 
     def step(self) -> None:
+        if self._building is not None:
+            self._poll_native()
         self._step(self.step_index == 0)
         self.step_index += 1
 
     def run(self, steps: int) -> None:
+        while self._building is not None and steps > 0:
+            self.step()
+            steps -= 1
         fn = self._step
         if self.step_index == 0 and steps:
             fn(True)
@@ -216,7 +260,7 @@ def compile_network(network: Network, dtype: Any = None, batch: int = 1, seed: O
     generated = generate(network, batch=batch, dtype=dtype_, convolution=convolution, native=taps)
     run_seeds = seeds_for(network.architecture.seed if seed is None else seed, batch, seeds)
     compiled = CompiledArchitecture(network, generated, batch, dtype_, noise, run_seeds, 0.0, native)
-    if taps and compiled.native is None:  # the C build failed (and warned): plan again for NumPy alone
+    if taps and compiled.native is None and not compiled.native_building:  # no working compiler (warned): plan again for NumPy alone
         generated = generate(network, batch=batch, dtype=dtype_, convolution=convolution, native=False)
         compiled = CompiledArchitecture(network, generated, batch, dtype_, noise, run_seeds, 0.0, False)
     compiled.compile_seconds = time.perf_counter() - start

@@ -27,11 +27,12 @@ import ctypes
 import functools
 import warnings
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, Optional, Union
 
 import numpy as np
 
-from dfc.compiler.cbuild import load
+from dfc.compiler.cbuild import library_path
 from dfc.compiler.native_c import CRenderer
 from dfc.compiler.native_ir import _BINARY, _COMPARE, _CTYPE, _MINMAX, _UNARY, Access, Any_, BoolOp, Elementwise, Flag, FlagRef, If, Item, Not, Operand, Reduce, Untranslatable
 from dfc.compiler.native_ir import owner as _owner
@@ -352,19 +353,38 @@ def closure_env(*functions: Any) -> dict[str, Any]:
     return env
 
 
-def accelerate(source: str, env: dict[str, Any], title: str, keep: tuple = ()) -> NativeStep:
-    """Translate a generated step; raises ``NativeUnavailable`` when no C compiler works. ``keep``: the
-    buffers read from outside the step (every output location), which stay in memory."""
+@dataclass
+class NativePlan:
+    """A translated step whose kernels' library may not be built yet: ``bind`` it to the built library."""
+
+    python_source: str
+    c_source: str
+    translator: Translator
+
+    def bind(self, library: Path) -> NativeStep:
+        tr = self.translator
+        lib = ctypes.CDLL(str(library))
+        table = (ctypes.c_void_p * len(tr.owners))(*[o.ctypes.data for o in tr.owners])
+        namespace: dict[str, Any] = {"_NZ": tr.nz, "_fp_errors": _fp_errors, "_native_table": table, "_native_owners": tr.owners, "_native_lib": lib, **tr.fillers}
+        for i in range(len(tr.kernels)):
+            fn = getattr(lib, f"k{i}")
+            fn.restype = ctypes.c_int
+            fn.argtypes = [ctypes.c_void_p]
+            namespace[f"_k{i}"] = functools.partial(fn, table)
+        return NativeStep(self.python_source, self.c_source, len(tr.kernels), tr.replaced, namespace)
+
+
+def translate_step(source: str, env: dict[str, Any], title: str, keep: tuple = ()) -> NativePlan:
+    """Translate a generated step into kernels (no compiler needed yet). ``keep``: the buffers read from
+    outside the step (every output location), which stay in memory."""
     tree = ast.parse(source)
     tr = Translator(env, keep)
     tr.translate(tree, ("outputs", "step"))
     c_source = tr.c_source(title, tree)
-    lib = load(c_source)
-    table = (ctypes.c_void_p * len(tr.owners))(*[o.ctypes.data for o in tr.owners])
-    namespace: dict[str, Any] = {"_NZ": tr.nz, "_fp_errors": _fp_errors, "_native_table": table, "_native_owners": tr.owners, "_native_lib": lib, **tr.fillers}
-    for i in range(len(tr.kernels)):
-        fn = getattr(lib, f"k{i}")
-        fn.restype = ctypes.c_int
-        fn.argtypes = [ctypes.c_void_p]
-        namespace[f"_k{i}"] = functools.partial(fn, table)
-    return NativeStep(ast.unparse(tree), c_source, len(tr.kernels), tr.replaced, namespace)
+    return NativePlan(ast.unparse(tree), c_source, tr)
+
+
+def accelerate(source: str, env: dict[str, Any], title: str, keep: tuple = ()) -> NativeStep:
+    """Translate a generated step and build its kernels now; raises ``NativeUnavailable`` when no C compiler works."""
+    plan = translate_step(source, env, title, keep)
+    return plan.bind(library_path(plan.c_source))

@@ -188,7 +188,10 @@ class MotionConfig:
     arm_forces: tuple[float, ...] = (87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0)
     finger_force: float = 20.0
     finger_friction: float = 1.0
-    ik_iterations: int = 100
+    ik_iterations: int = 40
+    """Null-space IK iterations a call may take. Seeded from the arm's current joints (a servo target 1/60 s
+    ahead), 40 reach the accuracy of 100 (mean FK error 2.41 vs 2.40 mm along a push path, measured) in 0.25
+    instead of 0.57 ms; from the home pose to a far target 100 are needed (50: 11 mm)."""
     ik_residual: float = 1e-5
 
 

@@ -23,6 +23,7 @@ See ``docs/sim.md`` for the channel contract and every choice made.
 
 from __future__ import annotations
 
+import functools
 import math
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -126,6 +127,18 @@ def _frozen(array: np.ndarray | float) -> np.ndarray:
     return array
 
 
+_MOVING = {True: _frozen(1.0), False: _frozen(0.0)}
+
+
+@functools.lru_cache(maxsize=64)
+def _colour_bumps(colours: tuple[int, ...]) -> np.ndarray:
+    """``visible_objects``: a bump per colour code (read-only; the same array while the colours stay)."""
+    field_ = np.zeros(FIELD)
+    for colour in colours:
+        field_ += gauss1d(FIELD, colour)
+    return _frozen(field_)
+
+
 COUNTERS = ("actions", "explorations", "exploitations", "goals_discovered", "errors", "respawns", "rejected_poses")
 
 
@@ -202,7 +215,7 @@ class PandaWorld:
             "visible_objects": self._visible_objects(),
             "object_position": object_position_field(self.config.workspace, self._commands["object_decision"], visible),
             "goal_perceived": self._goal_pulse.read(now),
-            "ee_moving": _frozen(1.0 if self._action is not None else 0.0),
+            "ee_moving": _MOVING[self._action is not None],
             "end_of_action": self._end_of_action.read(now),
             "error": self._error_pulse.read(now),
             "error_time": self._error_time.read(now),
@@ -330,13 +343,10 @@ class PandaWorld:
 
     def _visible_objects(self) -> np.ndarray:
         if self.config.accumulate_seen:
-            colours = self._seen.values()
+            colours = tuple(self._seen.values())
         else:
-            colours = [p.colour_code for p in self._percepts.values() if p.visible]
-        field_ = np.zeros(FIELD)
-        for colour in colours:
-            field_ += gauss1d(FIELD, int(colour))
-        return _frozen(field_)
+            colours = tuple(p.colour_code for p in self._percepts.values() if p.visible)
+        return _colour_bumps(tuple(int(c) for c in colours))
 
     def _exploitation_request(self, pose: MotorPose) -> _Request | None:
         """Which DMP runs and which models train: ``dmp_neurons`` picks the DMP, ``current_goal`` the models; each
@@ -384,6 +394,8 @@ class PandaWorld:
             self._refresh_percepts()
 
     def _respawn_out_of_reach(self, now: float) -> None:
+        if self._asleep:  # nothing has moved since the last check
+            return
         eoa = self._end_of_action.until_ms > now
         respawned = False
         for name in self.scene.present:

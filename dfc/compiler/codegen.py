@@ -14,7 +14,7 @@ closed gates, ports at zero) is skipped with a runtime check, which changes the 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Any, Optional
 
 import numpy as np
@@ -60,6 +60,7 @@ class Generated:
     reads: dict[tuple[str, str], str]
     aliases: dict[str, str]
     initial: dict[str, Any]  # buffer or view name -> initial value (scalar or array without batch axis)
+    row_bounds: dict[str, tuple[str, str, int]] = field(default_factory=dict)  # Hebbian -> (bound, W, rows)
 
 
 class Codegen(EulerUpdates):
@@ -77,6 +78,7 @@ class Codegen(EulerUpdates):
         self.convolutions: list[ConvChoice] = []
         self.aliases: dict[str, str] = {}
         self.initial: dict[str, Any] = {}
+        self.row_bounds: dict[str, tuple[str, str, int]] = {}
         self.bind_views: list[tuple[str, str]] = []  # derived views built at bind time: (name, expression)
         self.outputs: list[str] = []  # f(u) of every field: after each update (and after a reset or load)
         self.phase1: list[str] = []  # zero flags of the outputs, at the start of a step
@@ -151,7 +153,7 @@ class Codegen(EulerUpdates):
         self._emit_phase2()
         self._emit_phase3()
         source = self._source()
-        return Generated(source, self.layout, self.constants, self.noise, self.convolutions, self.reads, self.aliases, self.initial)
+        return Generated(source, self.layout, self.constants, self.noise, self.convolutions, self.reads, self.aliases, self.initial, self.row_bounds)
 
     # ------------------------------------------------------------------------------------------
     # slots and fusion
@@ -802,7 +804,10 @@ class Codegen(EulerUpdates):
         # a side that is exactly zero (a Heaviside field below threshold) gives a zero product: skipped
         if post_in:
             self.bind_views.append((f"hp_{ident}", f"{post_in}.reshape({B}, {p}, 1)"))
-            self._guard(f"{post_in}.any()", [f"np.matmul(Wf_{ident}, hp_{ident}, out=tp_{ident})"], [f"{to_pre}.fill(0.0)"], out)
+            # rows of W that were never changed are zero: only the rows below the bound are multiplied
+            bound = self.buffer(f"hr_{ident}", (), "scratch", f"rows of {node.id}'s W that may be nonzero")
+            self.row_bounds[node.id] = (bound, W, n)
+            self._guard(f"{post_in}.any()", [f"_matmul_rows(Wf_{ident}, hp_{ident}, tp_{ident}, int({bound}[0]))"], [f"{to_pre}.fill(0.0)"], out)
         if pre_in:
             self.bind_views.append((f"hq_{ident}", f"{pre_in}.reshape({B}, 1, {n})"))
             self._guard(f"{pre_in}.any()", [f"np.matmul(hq_{ident}, Wf_{ident}, out=tq_{ident})"], [f"{to_post}.fill(0.0)"], out)
@@ -822,9 +827,10 @@ class Codegen(EulerUpdates):
             "import numpy as np",
             "import scipy.fft",
             "",
-            "",
-            "def bind(ns):",
         ]
+        if self.row_bounds:
+            header += ["", *HEBBIAN_HELPERS.splitlines()]
+        header += ["", "def bind(ns):"]
         body = [f"    {name} = ns[{name!r}]" for name in names]
         body += [f"    {name} = {expr}" for name, expr in self.bind_views]
         body.append("")
@@ -848,6 +854,23 @@ class Codegen(EulerUpdates):
         body.append("")
         body.append("    return step, outputs")
         return "\n".join(header + body) + "\n"
+
+
+HEBBIAN_HELPERS = '''
+def _matmul_rows(W, x, out, rows):
+    """out[:, k] = W[:, k] . x for k < rows, one product per row (a row's result does not depend on the
+    others, so an instance gives the same bits alone or in a batch); rows from `rows` on are zero in W."""
+    for k in range(rows):
+        np.matmul(W[:, k : k + 1], x, out=out[:, k : k + 1])
+    out[:, rows:].fill(0.0)
+
+
+def _raise_row_bound(bound, changed, mask, any_row):
+    """Raise `bound` (rows of W that may be nonzero) over the rows an update changes (`changed` != 0)."""
+    np.not_equal(changed, 0.0, out=mask)
+    np.logical_or.reduce(mask, axis=0, out=any_row[0])
+    np.maximum(bound, any_row.shape[-1] - int(np.argmax(any_row[0, ::-1])), out=bound)
+'''
 
 
 def gauss_input_value(spec: Any) -> np.ndarray:

@@ -84,6 +84,7 @@ class CompiledArchitecture:
             self._accelerate(required=bool(native))
         self._ports = {n.id: n for n in network.nodes.values() if n.kind == "input_port" and n.element is not None and not n.element.module}
         self._port_arrays: dict[str, np.ndarray] = {}
+        self._port_values: dict[str, np.ndarray] = {}  # port -> the read-only array it last copied
         self.reset(seeds)
 
     def _bind(self, source: str, kind: str) -> tuple[Any, Any]:
@@ -160,6 +161,7 @@ class CompiledArchitecture:
 
     def reset(self, seeds: Optional[Sequence[int]] = None) -> None:
         """Back to the initial state; with ``seeds``, the noise restarts from those seeds."""
+        self._port_values = {}
         for name, buf in self.generated.layout.buffers.items():
             if buf.role != "constant":
                 self.ns[name][...] = 0
@@ -173,11 +175,21 @@ class CompiledArchitecture:
         else:
             self.noise.reseed(self.noise.seeds)
         self.step_index = 0
+        self._count_rows()
         self._outputs()
 
     def refresh_outputs(self) -> None:
-        """Recompute the fields' outputs f(u) after writing a state buffer directly (``read(x, "activation")``)."""
+        """Recompute the fields' outputs f(u) (and what the step knows of the Hebbian weights) after writing a
+        state buffer directly (``read(x, "activation")``, ``read(w, "weights")``)."""
+        self._count_rows()
         self._outputs()
+
+    def _count_rows(self) -> None:
+        """The bound on every Hebbian W's nonzero rows (its readout multiplies the rows below it), from W."""
+        for bound, weights, rows in self.generated.row_bounds.values():
+            W = self.ns[weights].reshape(self.batch, rows, -1)
+            nonzero = np.flatnonzero(W.any(axis=(0, 2)))
+            self.ns[bound][...] = nonzero[-1] + 1 if nonzero.size else 0
 
     def step(self) -> None:
         if self._building is not None:
@@ -216,16 +228,25 @@ class CompiledArchitecture:
 
     def read(self, element: str, output: Optional[str] = None) -> np.ndarray:
         """The live (B, *shape) array of an element's output (a view: copy it to keep it)."""
+        self._port_values.pop(element, None)  # a port's live array may be written through this view
         return self.ns[self.location(element, output)]
 
     def set_input(self, port: str, value: Any) -> None:
-        """Write a port's value: (B, *shape), or anything broadcasting to it (a scalar, one instance)."""
+        """Write a port's value: (B, *shape), or anything broadcasting to it (a scalar, one instance).
+
+        A read-only array that owns its data is taken as immutable: given again, it is not copied again."""
         target = self._port_arrays.get(port)
         if target is None:  # a world sets every port every step: resolve each once
             if port not in self._ports:
                 raise KeyError(f"`{port}` is not a top-level input port; ports: {', '.join(sorted(self._ports)) or 'none'}")
             target = self._port_arrays[port] = self.read(port, "output")
+        if value is self._port_values.get(port):
+            return  # the same read-only array as last time (a world's unchanged sensor): already there
         np.copyto(target, value, casting="unsafe")
+        if isinstance(value, np.ndarray) and not value.flags.writeable and value.base is None:
+            self._port_values[port] = value
+        else:
+            self._port_values.pop(port, None)
 
     @property
     def input_ports(self) -> Mapping[str, Any]:
@@ -237,6 +258,7 @@ class CompiledArchitecture:
         return {"buffers": state, "noise": self.noise.state(), "step_index": self.step_index, "seeds": list(self.noise.seeds)}
 
     def load_state_dict(self, state: Mapping[str, Any]) -> None:
+        self._port_values = {}
         for name, value in state["buffers"].items():
             if name not in self.ns:
                 raise KeyError(f"the checkpoint has a buffer `{name}` this architecture does not have")
@@ -244,6 +266,7 @@ class CompiledArchitecture:
         self.noise.reseed(state["seeds"])
         self.noise.set_state(state["noise"])
         self.step_index = int(state["step_index"])
+        self._count_rows()
         self._outputs()
 
 

@@ -166,4 +166,8 @@ class EulerUpdates(_Base):
         else:
             body.append(f"np.copyto({tw}, Wf_{ident})")
         body.append(f"np.multiply({tw}, {hc}[:, :, None], out={tw}); np.add(Wf_{ident}, {tw}, out=Wf_{ident})")
+        if node.id in self.row_bounds:  # the readout multiplies only the rows that were ever changed
+            mask = self.buffer(f"hm_{ident}", (n,), "scratch", zeroed=False, boolean=True)
+            any_row = self.buffer(f"ha_{ident}", (n,), "scratch", zeroed=False, boolean=True)
+            body.append(f"_raise_row_bound({self.row_bounds[node.id][0]}, {hc}, {mask}, {any_row})")
         self._guard(f"{hc}.any()", body, [], out)

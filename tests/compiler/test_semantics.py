@@ -433,6 +433,76 @@ def test_hebbian_weights_follow_the_reward_gated_rule(tmp_path):
         assert np.allclose(c.read("w", "weights")[0], W, atol=1e-13)
 
 
+SPARSE_HEBBIAN = """
+    name: hebb_rows
+    dt: 20 ms
+    elements:
+      pre: {kind: input_port, shape: [6]}
+      post: {kind: input_port, shape: [5]}
+      w: {kind: hebbian, pre_shape: [6], post_shape: [5], learning_rate: 5 /s}
+      recall: {kind: output_port, shape: [6]}
+    couplings:
+      - {from: pre, to: w, slot: pre}
+      - {from: post, to: w, slot: post}
+      - {from: w, to: recall}
+"""
+
+
+def _one_hot_drive(steppers, rows_of, steps=30):
+    """Learn one row at a time (pre one-hot, as the paper's DMP neurons are): rows_of[b](k) is instance b's row."""
+    rng = np.random.default_rng(4)
+    for k in range(steps):
+        post = rng.uniform(0.1, 1.0, 5)
+        for c in steppers:
+            pre = np.zeros((c.batch, 6))
+            for b in range(c.batch):
+                pre[b, rows_of[b](k)] = 1.0
+            c.set_input("pre", pre)
+            c.set_input("post", post)
+            c.step()
+
+
+def test_a_hebbian_readout_multiplies_only_rows_that_learnt_and_is_exact(tmp_path):
+    c = build(tmp_path, SPARSE_HEBBIAN)
+    W = np.zeros((6, 5))
+    rng = np.random.default_rng(4)
+    for k in range(30):
+        post, row = rng.uniform(0.1, 1.0, 5), (1 if k < 15 else 3)
+        pre = np.zeros(6)
+        pre[row] = 1.0
+        c.set_input("pre", pre)
+        c.set_input("post", post)
+        c.step()
+        assert np.allclose(c.read("recall")[0], W @ post, atol=1e-13)
+        W = W + 20 * (-0.005 * pre[:, None] * (W - post[None]))
+        assert c.ns["hr_w"][0] == row + 1  # the bound covers the rows changed so far
+    # weights written directly: refresh_outputs() recounts the rows
+    c.read("w", "weights")[0, 5] = 1.0
+    c.refresh_outputs()
+    c.set_input("pre", np.zeros(6))
+    c.step()
+    assert c.read("recall")[0][5] == pytest.approx(float(c.read("post")[0].sum()))
+
+
+def test_a_hebbian_batch_equals_its_instances_alone_and_resumes(tmp_path):
+    path = tmp_path / "arch.yaml"
+    path.write_text(textwrap.dedent(SPARSE_HEBBIAN))
+    rows = [lambda k: 0 if k < 10 else 2, lambda k: 4]
+    batch = dfc.compile(str(path), batch=2)
+    singles = [dfc.compile(str(path)) for _ in rows]
+    _one_hot_drive([batch], rows)
+    for b, single in enumerate(singles):
+        _one_hot_drive([single], [rows[b]])
+        assert np.array_equal(batch.read("recall")[b], single.read("recall")[0])
+        assert np.array_equal(batch.read("w", "weights")[b], single.read("w", "weights")[0])
+    state = singles[0].state_dict()
+    resumed = dfc.compile(str(path))
+    resumed.load_state_dict(state)
+    for c in (singles[0], resumed):
+        _one_hot_drive([c], [lambda k: 5], steps=5)
+    assert np.array_equal(singles[0].read("recall"), resumed.read("recall"))
+
+
 def test_resize_interpolates_cell_centres(tmp_path):
     c = build(tmp_path, """
         name: resize

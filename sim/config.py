@@ -188,10 +188,11 @@ class MotionConfig:
     arm_forces: tuple[float, ...] = (87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0)
     finger_force: float = 20.0
     finger_friction: float = 1.0
-    ik_iterations: int = 40
+    ik_iterations: int = 30
     """Null-space IK iterations a call may take. Seeded from the arm's current joints (a servo target 1/60 s
-    ahead), 40 reach the accuracy of 100 (mean FK error 2.41 vs 2.40 mm along a push path, measured) in 0.25
-    instead of 0.57 ms; from the home pose to a far target 100 are needed (50: 11 mm)."""
+    ahead), 30 reach the accuracy of 100 (FK error along a push path: mean 2.42 vs 2.40 mm, max 3.3 vs 3.1 mm,
+    measured; the null space's pull, not the iterations, sets it) in 0.17 instead of 0.54 ms; from the home
+    pose to a far target 100 are needed (50: 11 mm)."""
     ik_residual: float = 1e-5
 
 

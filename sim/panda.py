@@ -207,7 +207,7 @@ class PandaWorld:
     def sense(self) -> dict[str, np.ndarray]:
         self._check_ready()
         now = self._time_ms
-        if self._perception.per_tick:
+        if self._perception.per_tick and not self._asleep:  # asleep, nothing moves: the percepts stand
             with self._physics("sense"):
                 self._refresh_percepts()
         visible = [(p.colour_code, p.x, p.y) for p in self._percepts.values() if p.visible]
@@ -227,7 +227,9 @@ class PandaWorld:
         for name, value in commands.items():
             if name not in self.actuators:
                 raise ValueError(f"unknown actuator {name!r}; the Panda world's actuators are {sorted(self.actuators)}")
-            array = np.asarray(value, dtype=float)
+            array = np.asarray(value)
+            if array.dtype.kind != "f":
+                array = array.astype(float)
             if array.shape != self.actuators[name].shape:
                 raise ValueError(f"actuator {name!r} expects shape {self.actuators[name].shape}, got {array.shape}")
             self._commands[name] = array

@@ -330,9 +330,15 @@ def _fp_errors(bits: int, number: int) -> None:
 
 
 def _starts_filler(slots: list[tuple[int, Any]], starts: np.ndarray) -> Any:
+    """This step's window offsets of every stream a kernel reads (``_PoolStream.start``, inlined)."""
     def fill() -> None:
         for slot, stream in slots:
-            starts[slot] = stream.start()
+            i = stream.next
+            if i >= len(stream.offsets):
+                starts[slot] = stream.start()
+                continue
+            starts[slot] = stream.offsets[i]
+            stream.next = i + 1
 
     return fill
 
@@ -370,7 +376,7 @@ class NativePlan:
             fn = getattr(lib, f"k{i}")
             fn.restype = ctypes.c_int
             fn.argtypes = [ctypes.c_void_p]
-            namespace[f"_k{i}"] = functools.partial(fn, table)
+            namespace[f"_k{i}"] = functools.partial(fn, ctypes.addressof(table))  # an int converts fastest
         return NativeStep(self.python_source, self.c_source, len(tr.kernels), tr.replaced, namespace)
 
 

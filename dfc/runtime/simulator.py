@@ -71,6 +71,7 @@ class Simulator:
                 self.set_input(port, values)
         self._stop_signal: Optional[int] = None
         self._finite_checks: Optional[list[tuple[str, str]]] = None
+        self._finite_owners: Optional[list[np.ndarray]] = None
 
     # ------------------------------------------------------------------------------------------
     @property
@@ -121,6 +122,22 @@ class Simulator:
             value = self.stepper.read(element, output)
             values[name] = value[0] if squeeze else value
         self.recorder.record(self.time_ms, values)
+
+    def _all_finite(self) -> bool:
+        """A quick test: the sum over each buffer that holds a checked value is finite (a compiled step's
+        buffers stay put, so they are found once). A sum that overflows only sends ``_non_finite`` looking."""
+        if self._finite_owners is None:
+            if not hasattr(self.stepper, "ns"):  # the reference interpreter: its arrays may be new each step
+                return False
+            owners: dict[int, np.ndarray] = {}
+            for element, output in self._checked():
+                base = self.stepper.read(element, output)
+                while isinstance(base.base, np.ndarray):
+                    base = base.base
+                owners[id(base)] = base
+            self._finite_owners = [o for o in owners.values() if o.dtype.kind == "f"]
+        with np.errstate(all="ignore"):
+            return all(np.isfinite(np.add.reduce(o, axis=None)) for o in self._finite_owners)
 
     def _non_finite(self) -> Optional[str]:
         """The first element whose state, output or input is not finite."""
@@ -175,7 +192,7 @@ class Simulator:
                 except FloatingPointError as exc:
                     where = self._non_finite() or "an intermediate value"
                     raise SimulationError(f"non-finite value in `{where}` at step {self.stepper.step_index + 1} (t = {self.time_ms / 1000:g} s): {exc}") from None
-                if self.stepper.step_index % self.check_every == 0:
+                if self.stepper.step_index % self.check_every == 0 and not self._all_finite():
                     where = self._non_finite()
                     if where:
                         raise SimulationError(f"non-finite value in `{where}` found at step {self.stepper.step_index} (t = {self.time_ms / 1000:g} s)")

@@ -573,12 +573,28 @@ class Codegen(EulerUpdates):
             else:
                 lines.extend(self._write(f"np.multiply({buf}, {_lit(ratio)}, out={{out}})", dst, "add" if acc else "write", shape, True))
             acc = True
-        if plain:
-            code = self._convolution(name, plain, shape, border, where, label)
+        for i, run in enumerate(self._method_runs(plain, shape, border)):
+            code = self._convolution(name if i == 0 else f"{name}_{i}", run, shape, border, where, label)
             emitted = code.emit(src, dst, accumulate=acc)
             self._take(emitted)
             lines.extend(emitted.lines)
+            acc = True
         return lines
+
+    def _method_runs(self, terms: list, shape: tuple[int, ...], border: str) -> list[list]:
+        """A native plan picks a method per term of a sum of kernels (a DoG's narrow Gauss tap by tap, its wide
+        one banded); each term adds into the output in turn either way, so the sum's order is unchanged."""
+        if not terms or not self.native or self.force_method or len(terms) == 1:
+            return [terms] if terms else []
+        runs: list[list] = []
+        last = None
+        for term in terms:
+            method = choose_method([term], shape, border, self.batch, self.dtype, self.native)
+            if method != last or method not in ("taps", "banded"):
+                runs.append([])
+            runs[-1].append(term)
+            last = method
+        return runs
 
     def _convolution(self, name: str, terms: list, shape: tuple[int, ...], border: str, where: str, label: str):
         from dfc.compiler.convolution import available_methods, estimated_cost_us

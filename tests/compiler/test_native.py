@@ -132,6 +132,8 @@ def test_a_native_plan_convolves_small_kernels_tap_by_tap():
     compiled = dfc.compile("architectures/curiosity/curiosity.yaml", dtype="float32", native=True)
     methods = [c.method for c in compiled.convolutions if len(c.shape) == 2]
     assert "taps" in methods and "banded" in methods  # wide kernels stay banded matrix products
+    dog = [c.method for c in compiled.convolutions if c.where.startswith("action.position_object_nf -> action.action_formation_nf")]
+    assert dog == ["taps", "banded"]  # a DoG's narrow Gauss tap by tap, its wide one banded
 
 
 def test_dfc_native_0_turns_the_kernels_off(monkeypatch):

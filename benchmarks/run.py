@@ -244,7 +244,9 @@ def section_world(bench: Bench) -> None:
     network = dfc.network(arch)
     fields_only = bench.rate(dfc.compile(network, dtype="float32", noise="pool"), 500)
     for world, options in (("panda", {"objects": ["cube"]}), ("replay", {})):
-        sim = Simulator(dfc.compile(network, dtype="float32", noise="pool", seed=1))
+        compiled = dfc.compile(network, dtype="float32", noise="pool", seed=1)
+        compiled.wait_native()  # measure the kernels, not the NumPy step that runs while they are built
+        sim = Simulator(compiled)
         attached = attach_world(sim, world, options, None, arch)
         steps = int(round(seconds * 1000.0 / arch.dt_ms))
         start = time.perf_counter()

@@ -227,7 +227,7 @@ class PandaWorld:
         for name, value in commands.items():
             if name not in self.actuators:
                 raise ValueError(f"unknown actuator {name!r}; the Panda world's actuators are {sorted(self.actuators)}")
-            array = np.asarray(value)
+            array = np.asarray(value)  # read before the next architecture step (the binding's contract)
             if array.dtype.kind != "f":
                 array = array.astype(float)
             if array.shape != self.actuators[name].shape:
@@ -253,14 +253,17 @@ class PandaWorld:
             raise ValueError(f"dt_ms must be >= 0, got {dt_ms}")
         target_ms = self._time_ms + dt_ms
         last_step = math.floor(target_ms * self.config.physics_hz / 1000.0 + 1e-9)
-        with self._physics("advance"):
+        every, step_physics = self._control_every, self.scene.step
+        try:  # the hot loop of the world: the _physics guard spelled out, its lookups hoisted
             while self._step < last_step:
-                if self._step % self._control_every == 0:
+                if self._step % every == 0:
                     self._control_update()
                     self._asleep = self._resting()
                 if not self._asleep:
-                    self.scene.step()
+                    step_physics()
                 self._step += 1
+        except pybullet.error as exc:
+            raise self._physics_failure("advance", exc) from exc
         self._time_ms = target_ms
 
     def _wake(self) -> None:
@@ -316,13 +319,16 @@ class PandaWorld:
         try:
             yield
         except pybullet.error as exc:
-            connected = self.scene is not None and self.scene.client.connected()
-            self._failed = (
-                f"the physics simulation (PyBullet) failed during {operation}() at t = {self._time_ms / 1000:g} s "
-                f"(physics server {'still connected' if connected else 'disconnected'}): {exc}"
-            )
-            self._events.append(WorldEvent(self._time_ms, "failure", detail=self._failed))
-            raise WorldError(self._failed) from exc
+            raise self._physics_failure(operation, exc) from exc
+
+    def _physics_failure(self, operation: str, exc: Exception) -> WorldError:
+        connected = self.scene is not None and self.scene.client.connected()
+        self._failed = (
+            f"the physics simulation (PyBullet) failed during {operation}() at t = {self._time_ms / 1000:g} s "
+            f"(physics server {'still connected' if connected else 'disconnected'}): {exc}"
+        )
+        self._events.append(WorldEvent(self._time_ms, "failure", detail=self._failed))
+        return WorldError(self._failed)
 
     def _check_ready(self) -> None:
         if self._failed is not None:

@@ -229,6 +229,12 @@ def check_bindings(bindings: Bindings, world: World, stepper: Any) -> None:
     diag.raise_if_errors()
 
 
+def _read_only(array: np.ndarray) -> np.ndarray:
+    view = array.view()
+    view.flags.writeable = False
+    return view
+
+
 class AttachedWorld:
     """A world stepped with a simulator: ``before_step``/``after_step`` are the simulator's hooks.
 
@@ -293,9 +299,9 @@ class AttachedWorld:
 
     def after_step(self, sim: Any) -> None:
         if self._outputs is None or self._outputs[0] is not sim.stepper:
-            # the live (B, *shape) output arrays, looked up once per stepper
-            self._outputs = (sim.stepper, {actuator: sim.stepper.read(port, "output") for actuator, port in self.bindings.actuators.items()})
-        commands = {actuator: np.array(live[0]) for actuator, live in self._outputs[1].items()}
+            # read-only views of the live output arrays, made once per stepper (World.actuate: valid until the next step)
+            self._outputs = (sim.stepper, {actuator: _read_only(sim.stepper.read(port, "output")[0, ...]) for actuator, port in self.bindings.actuators.items()})
+        commands = dict(self._outputs[1])
         try:
             self._call("actuate", commands)
             self._call("advance", self.dt_ms)

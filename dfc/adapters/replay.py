@@ -177,7 +177,7 @@ class ReplayWorld:
 
     def actuate(self, commands: Mapping[str, np.ndarray]) -> None:
         for name, value in commands.items():
-            self.commands[name] = np.asarray(value, dtype=float)
+            self.commands[name] = np.array(value, dtype=float)  # a copy: the views change at the next step
 
     def _current_goal(self) -> Optional[_GoalState]:
         field_ = self.commands["current_goal"]

@@ -92,7 +92,8 @@ class World(Protocol):
         """Latest value of every sensor (each array shaped as its ``ChannelSpec``)."""
 
     def actuate(self, commands: Mapping[str, np.ndarray]) -> None:
-        """Values of the bound output ports after this tick's architecture step."""
+        """Values of the bound output ports after this tick's architecture step: read-only views of the
+        architecture's buffers, valid until its next step (copy what you keep longer)."""
 
     def advance(self, dt_ms: float) -> None:
         """Move the world forward by ``dt_ms`` of simulated time. Raises ``WorldError`` on failure."""

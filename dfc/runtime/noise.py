@@ -146,7 +146,7 @@ class _ScalarGroup:
         self.streams = streams  # [member][instance]
         self.batch = len(streams[0])
         self.scales = np.asarray(scales, dtype=dtype)
-        self.values = np.empty((self.batch, len(streams), _OFFSET_BLOCK), dtype)
+        self.values = np.empty((self.batch, _OFFSET_BLOCK, len(streams)), dtype)  # a step's numbers side by side
         self.starts: list[list[dict]] = [[{} for _ in row] for row in streams]  # stream states before each block
         self.next = _OFFSET_BLOCK
 
@@ -154,19 +154,19 @@ class _ScalarGroup:
         for j, row in enumerate(self.streams):
             for b, stream in enumerate(row):
                 self.starts[j][b] = stream.state()
-                np.multiply(stream.block(_OFFSET_BLOCK), self.scales[j], out=self.values[b, j])
+                np.multiply(stream.block(_OFFSET_BLOCK), self.scales[j], out=self.values[b, :, j])
         self.next = 0
 
     def add(self, dst: np.ndarray) -> None:
         if self.next == _OFFSET_BLOCK:
             self.refill()
-        np.add(dst, self.values[:, :, self.next], out=dst)
+        np.add(dst, self.values[:, self.next], out=dst)
         self.next += 1
 
     def add_single(self, dst: np.ndarray) -> None:
         if self.next == _OFFSET_BLOCK:
             self.refill()
-        np.add(dst, self.values[:, 0, self.next], out=dst)
+        np.add(dst, self.values[:, self.next, 0], out=dst)
         self.next += 1
 
 
@@ -196,7 +196,7 @@ class _GroupMember:
         g.next = int(state["next"])
         if g.next < _OFFSET_BLOCK:  # redraw the block this state started, then continue inside it
             g.starts[self.j][self.b] = state["stream"]
-            np.multiply(self.stream.block(_OFFSET_BLOCK), g.scales[self.j], out=g.values[self.b, self.j])
+            np.multiply(self.stream.block(_OFFSET_BLOCK), g.scales[self.j], out=g.values[self.b, :, self.j])
 
 
 class NoiseSource:

@@ -60,7 +60,7 @@ class PointerWorld:
         return {"light": bump(self.light)}
 
     def actuate(self, commands: Mapping[str, np.ndarray]) -> None:
-        self.pointer = np.asarray(commands["pointer"], dtype=float)
+        self.pointer = np.array(commands["pointer"], dtype=float)  # a copy: the views change at the next step
 
     def advance(self, dt_ms: float) -> None:
         if self.closed:

@@ -16,7 +16,7 @@ $(STAMP): pyproject.toml constraints.txt
 setup: $(STAMP)
 
 ## demo: the paper's architecture closed-loop with the simulated Panda (headless), 300 s on the cube (the closed-loop
-## test's run: three goals discovered by 70 s, then exploitation from 152 s); a recording (every 100 ms) and a figure
+## test's run: five goals discovered by 143 s, then exploitation from 203 s); a recording (every 100 ms) and a figure
 demo: setup
 	mkdir -p out
 	$(BIN)/dfc run architectures/curiosity/curiosity.yaml --world panda --object cube \

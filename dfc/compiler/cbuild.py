@@ -120,7 +120,10 @@ def _run(cc: str, c_file: Path, source: str, output: Path) -> None:
 def library_path(source: str) -> Path:
     """Where the library of this source is (or will be) cached; compiles it when it is not there yet."""
     cc = _compiler()
-    target = _target(source, cc)
+    return _build(source, cc, _target(source, cc))
+
+
+def _build(source: str, cc: str, target: Path) -> Path:
     if target.exists():
         return target
     directory = target.parent
@@ -145,28 +148,33 @@ _BUILDS_LOCK = threading.Lock()
 
 def build_in_background(source: str) -> "BackgroundBuild":
     """Start building the library of ``source`` (or join the build of the same library already running)."""
-    target = _target(source, _compiler())
+    cc = _compiler()
+    target = _target(source, cc)
     with _BUILDS_LOCK:
         build = _BUILDS.get(target)
         if build is None or (build.done() and not target.exists()):
-            build = _BUILDS[target] = BackgroundBuild(source)
+            build = _BUILDS[target] = BackgroundBuild(source, cc, target)
         return build
+
+
+if hasattr(os, "register_at_fork"):  # a forked child has none of its parent's threads: nor their builds
+    os.register_at_fork(after_in_child=_BUILDS.clear)
 
 
 class BackgroundBuild:
     """``library_path(source)`` on a thread. Not a daemon: a process that ends first still waits for the
     build, so the next run of the same architecture finds it cached."""
 
-    def __init__(self, source: str):
+    def __init__(self, source: str, cc: str, target: Path):
         self._finished = threading.Event()
         self._path: Optional[Path] = None
         self._error: Optional[NativeUnavailable] = None
-        self._thread = threading.Thread(target=self._build, args=(source,), name="dfc-native-build")
+        self._thread = threading.Thread(target=self._build, args=(source, cc, target), name="dfc-native-build")
         self._thread.start()
 
-    def _build(self, source: str) -> None:
+    def _build(self, source: str, cc: str, target: Path) -> None:
         try:
-            self._path = library_path(source)
+            self._path = _build(source, cc, target)
         except NativeUnavailable as exc:
             self._error = exc
         except Exception as exc:  # noqa: BLE001 - reported to the caller as the build's failure
@@ -175,11 +183,16 @@ class BackgroundBuild:
             self._finished.set()
 
     def done(self) -> bool:
+        if not self._finished.is_set() and not self._thread.is_alive():  # a forked child: the thread stayed behind
+            self._error = NativeUnavailable("the build ran in the parent of this (forked) process")
+            self._finished.set()
         return self._finished.is_set()
 
     def result(self, timeout: Optional[float] = None) -> Path:
         """The library (waiting up to ``timeout`` s); raises ``NativeUnavailable`` if the build failed."""
-        if not self._finished.wait(timeout):
+        if not self.done():
+            self._thread.join(timeout)
+        if not self.done():
             raise TimeoutError(f"the native kernels are still being built after {timeout} s")
         if self._error is not None:
             raise self._error

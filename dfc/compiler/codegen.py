@@ -590,7 +590,7 @@ class Codegen(EulerUpdates):
         last = None
         for term in terms:
             method = choose_method([term], shape, border, self.batch, self.dtype, self.native)
-            if method != last or method not in ("taps", "banded"):
+            if method != last:  # terms of one method stay together (an FFT transforms their sum once)
                 runs.append([])
             runs[-1].append(term)
             last = method
@@ -818,7 +818,10 @@ class Codegen(EulerUpdates):
         out = self.phase2
         out.append(f"# Hebbian `{node.id}`: to_pre = W . post, to_post = pre . W")
         # a side that is exactly zero (a Heaviside field below threshold) gives a zero product: skipped
-        if post_in:
+        if post_in and n > ROW_PRODUCTS_UP_TO:
+            self.bind_views.append((f"hp_{ident}", f"{post_in}.reshape({B}, {p}, 1)"))
+            self._guard(f"{post_in}.any()", [f"np.matmul(Wf_{ident}, hp_{ident}, out=tp_{ident})"], [f"{to_pre}.fill(0.0)"], out)
+        elif post_in:
             self.bind_views.append((f"hp_{ident}", f"{post_in}.reshape({B}, {p}, 1)"))
             # rows of W that were never changed are zero: only the rows below the bound are multiplied
             bound = self.buffer(f"hr_{ident}", (), "scratch", f"rows of {node.id}'s W that may be nonzero")
@@ -872,6 +875,10 @@ class Codegen(EulerUpdates):
         body.append("    return step, outputs")
         return "\n".join(header + body) + "\n"
 
+
+ROW_PRODUCTS_UP_TO = 64
+"""A Hebbian readout with at most this many rows (pre cells) multiplies row by row below its bound; a larger one
+(a 2-D pre side) is one product over all of W, as a per-row loop would cost a call per cell."""
 
 HEBBIAN_HELPERS = '''
 def _matmul_rows(W, x, out, rows):

@@ -126,7 +126,7 @@ class CompiledArchitecture:
         self._building = None
         try:
             self._use(plan.bind(build.result()))
-        except NativeUnavailable as exc:
+        except (NativeUnavailable, OSError, AttributeError) as exc:  # the build failed, or its library will not load
             warnings.warn(f"dfc: the native kernels are off ({exc}); running the NumPy step", RuntimeWarning, stacklevel=3)
 
     @property
@@ -194,7 +194,10 @@ class CompiledArchitecture:
     def step(self) -> None:
         if self._building is not None:
             self._poll_native()
-        self._step(self.step_index == 0)
+        first = self.step_index == 0
+        if first:  # a state written before the first step (reset, load, a test) is current
+            self._count_rows()
+        self._step(first)
         self.step_index += 1
 
     def run(self, steps: int) -> None:
@@ -203,6 +206,7 @@ class CompiledArchitecture:
             steps -= 1
         fn = self._step
         if self.step_index == 0 and steps:
+            self._count_rows()
             fn(True)
             self.step_index += 1
             steps -= 1
@@ -227,14 +231,17 @@ class CompiledArchitecture:
         return name
 
     def read(self, element: str, output: Optional[str] = None) -> np.ndarray:
-        """The live (B, *shape) array of an element's output (a view: copy it to keep it)."""
+        """The live (B, *shape) array of an element's output (a view: copy it to keep it). After writing a state
+        through it (an activation, Hebbian weights) call ``refresh_outputs()``, unless the next step is the first.
+        A port written through it is overwritten by the next ``set_input`` of a new value (see ``set_input``)."""
         self._port_values.pop(element, None)  # a port's live array may be written through this view
         return self.ns[self.location(element, output)]
 
     def set_input(self, port: str, value: Any) -> None:
         """Write a port's value: (B, *shape), or anything broadcasting to it (a scalar, one instance).
 
-        A read-only array that owns its data is taken as immutable: given again, it is not copied again."""
+        A read-only array that owns its data is taken as immutable: given again (the same object), it is not
+        copied again. Do not make such an array writeable again and change it."""
         target = self._port_arrays.get(port)
         if target is None:  # a world sets every port every step: resolve each once
             if port not in self._ports:

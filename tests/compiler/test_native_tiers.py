@@ -76,3 +76,26 @@ def test_a_build_that_fails_on_the_step_warns_and_the_numpy_step_goes_on(tmp_pat
     assert np.isfinite(compiled.read("memory", "activation")).all()
     with pytest.raises(NativeUnavailable, match="out of memory"):
         dfc.compile(PATH, native=True)  # asked for explicitly: an error
+
+
+def test_a_forked_child_does_not_wait_for_its_parents_build(tmp_path, monkeypatch):
+    """The build's thread stays in the parent: the child's compile steps with NumPy and does not hang."""
+    import multiprocessing
+
+    _cold(tmp_path, monkeypatch)
+    parent = dfc.compile(PATH, seed=3)
+    assert parent.native_building
+    context = multiprocessing.get_context("fork")
+    queue = context.Queue()
+
+    def child() -> None:
+        compiled = dfc.compile(PATH, seed=3)  # joins no build of the parent's: builds its own, or finds it cached
+        compiled.run(5)
+        queue.put(compiled.wait_native(timeout=60))
+
+    process = context.Process(target=child)
+    process.start()
+    process.join(90)
+    assert process.exitcode == 0
+    assert queue.get(timeout=5) is True  # the child's kernels came on (it did not wait on a thread it lacks)
+    assert parent.wait_native()

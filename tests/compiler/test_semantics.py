@@ -476,7 +476,13 @@ def test_a_hebbian_readout_multiplies_only_rows_that_learnt_and_is_exact(tmp_pat
         assert np.allclose(c.read("recall")[0], W @ post, atol=1e-13)
         W = W + 20 * (-0.005 * pre[:, None] * (W - post[None]))
         assert c.ns["hr_w"][0] == row + 1  # the bound covers the rows changed so far
-    # weights written directly: refresh_outputs() recounts the rows
+    # weights written directly before the first step: that step counts the rows
+    fresh = build(tmp_path, SPARSE_HEBBIAN)
+    fresh.read("w", "weights")[0, 4] = 1.0
+    fresh.set_input("post", np.full(5, 0.5))
+    fresh.step()
+    assert fresh.read("recall")[0][4] == pytest.approx(2.5)
+    # weights written directly later: refresh_outputs() recounts the rows
     c.read("w", "weights")[0, 5] = 1.0
     c.refresh_outputs()
     c.set_input("pre", np.zeros(6))

@@ -162,7 +162,7 @@ if hasattr(os, "register_at_fork"):  # a forked child has none of its parent's t
 
 
 class BackgroundBuild:
-    """``library_path(source)`` on a thread. Not a daemon: a process that ends first still waits for the
+    """A library built on a thread. Not a daemon: a process that ends first still waits for the
     build, so the next run of the same architecture finds it cached."""
 
     def __init__(self, source: str, cc: str, target: Path):

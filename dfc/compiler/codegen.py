@@ -818,16 +818,15 @@ class Codegen(EulerUpdates):
         out = self.phase2
         out.append(f"# Hebbian `{node.id}`: to_pre = W . post, to_post = pre . W")
         # a side that is exactly zero (a Heaviside field below threshold) gives a zero product: skipped
-        if post_in and n > ROW_PRODUCTS_UP_TO:
+        if post_in:
             self.bind_views.append((f"hp_{ident}", f"{post_in}.reshape({B}, {p}, 1)"))
-            self._guard(f"{post_in}.any()", [f"np.matmul(Wf_{ident}, hp_{ident}, out=tp_{ident})"], [f"{to_pre}.fill(0.0)"], out)
-        elif post_in:
-            self.bind_views.append((f"hp_{ident}", f"{post_in}.reshape({B}, {p}, 1)"))
-            # rows of W that were never changed are zero: only the rows below the bound are multiplied
-            bound = self.buffer(f"hr_{ident}", (), "scratch", f"rows of {node.id}'s W that may be nonzero")
-            self.row_bounds[node.id] = (bound, W, n)
-            out.append(f"hz_{ident} = {post_in}.any()")  # a flag statement: the native kernels compute it
-            self._guard(f"hz_{ident}", [f"_matmul_rows(Wf_{ident}, hp_{ident}, tp_{ident}, int({bound}[0]))"], [f"{to_pre}.fill(0.0)"], out)
+            if n > ROW_PRODUCTS_UP_TO:
+                self._guard(f"{post_in}.any()", [f"np.matmul(Wf_{ident}, hp_{ident}, out=tp_{ident})"], [f"{to_pre}.fill(0.0)"], out)
+            else:  # rows of W that were never changed are zero: only the rows below the bound are multiplied
+                bound = self.buffer(f"hr_{ident}", (), "scratch", f"rows of {node.id}'s W that may be nonzero")
+                self.row_bounds[node.id] = (bound, W, n)
+                out.append(f"hz_{ident} = {post_in}.any()")  # a flag statement: the native kernels compute it
+                self._guard(f"hz_{ident}", [f"_matmul_rows(Wf_{ident}, hp_{ident}, tp_{ident}, int({bound}[0]))"], [f"{to_pre}.fill(0.0)"], out)
         if pre_in:
             self.bind_views.append((f"hq_{ident}", f"{pre_in}.reshape({B}, 1, {n})"))
             self._guard(f"{pre_in}.any()", [f"np.matmul(hq_{ident}, Wf_{ident}, out=tq_{ident})"], [f"{to_post}.fill(0.0)"], out)

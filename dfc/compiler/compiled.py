@@ -175,7 +175,6 @@ class CompiledArchitecture:
         else:
             self.noise.reseed(self.noise.seeds)
         self.step_index = 0
-        self._count_rows()
         self._outputs()
 
     def refresh_outputs(self) -> None:

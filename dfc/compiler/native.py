@@ -32,7 +32,6 @@ from typing import Any, Optional, Union
 
 import numpy as np
 
-from dfc.compiler.cbuild import library_path
 from dfc.compiler.native_c import CRenderer
 from dfc.compiler.native_ir import _BINARY, _COMPARE, _CTYPE, _MINMAX, _UNARY, Access, Any_, BoolOp, Elementwise, Flag, FlagRef, If, Item, Not, Operand, Reduce, Untranslatable
 from dfc.compiler.native_ir import owner as _owner
@@ -388,9 +387,3 @@ def translate_step(source: str, env: dict[str, Any], title: str, keep: tuple = (
     tr.translate(tree, ("outputs", "step"))
     c_source = tr.c_source(title, tree)
     return NativePlan(ast.unparse(tree), c_source, tr)
-
-
-def accelerate(source: str, env: dict[str, Any], title: str, keep: tuple = ()) -> NativeStep:
-    """Translate a generated step and build its kernels now; raises ``NativeUnavailable`` when no C compiler works."""
-    plan = translate_step(source, env, title, keep)
-    return plan.bind(library_path(plan.c_source))

@@ -111,7 +111,7 @@ class CompiledArchitecture:
         except NativeUnavailable as exc:
             if required:
                 raise
-            warnings.warn(f"dfc: the native kernels are off ({exc}); running the NumPy step", RuntimeWarning, stacklevel=4)
+            _native_off(exc, stacklevel=5)
 
     def _use(self, native: NativeStep) -> None:
         """Step with the kernels from now on: the same buffers, and results bit-identical to the NumPy step's."""
@@ -127,7 +127,7 @@ class CompiledArchitecture:
         try:
             self._use(plan.bind(build.result()))
         except (NativeUnavailable, OSError, AttributeError) as exc:  # the build failed, or its library will not load
-            warnings.warn(f"dfc: the native kernels are off ({exc}); running the NumPy step", RuntimeWarning, stacklevel=3)
+            _native_off(exc, stacklevel=4)
 
     @property
     def native_building(self) -> bool:
@@ -274,6 +274,10 @@ class CompiledArchitecture:
         self.step_index = int(state["step_index"])
         self._count_rows()
         self._outputs()
+
+
+def _native_off(exc: Exception, stacklevel: int) -> None:
+    warnings.warn(f"dfc: the native kernels are off ({exc}); running the NumPy step", RuntimeWarning, stacklevel=stacklevel)
 
 
 def native_wanted(native: Optional[bool]) -> bool:

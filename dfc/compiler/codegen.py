@@ -425,8 +425,8 @@ class Codegen(EulerUpdates):
                         self._contribute(node, output, consumer, slot)
 
     def _emit_group_inputs(self, group: FieldGroup) -> None:
-        """S = h + self-excitation or global inhibition (then lateral interaction, noise and couplings add
-        into S): the resting level starts the sum, so the Euler update is u += dt/tau (S - u)."""
+        """S = h + self-excitation or global inhibition, plus noise; then lateral interaction and couplings add
+        into S: the resting level starts the sum, so the Euler update is u += dt/tau (S - u)."""
         out = self.phase2
         nd = len(group.shape)
         g = group.name
@@ -444,52 +444,68 @@ class Codegen(EulerUpdates):
             else:
                 out.append(f"# nodes {', '.join(m.id for m in group.members)}: resting level h")
                 out.append(f"np.copyto(S_{g}, {h})")
-        else:
-            if any(gis):
-                gsum = self.buffer(f"G_{g}", (group.k,), "scratch", "h + g * sum of each field's output", zeroed=False)
-                coef = self._flat_params(self._group_params(group, 0, group.k, "global", gis), group)
-                hk = self._flat_params(h, group) if h.startswith("P_") else h
-                cells = int(np.prod(group.shape))
-                ones = self.const(f"ones_{g}", np.ones((cells, 1)))
-                self.bind_views.append((f"Fr_{g}", f"F_{g}.reshape({self.batch}, {group.k}, {cells})"))
-                out.append(f"# h + global inhibition g * sum of f over all cells, for {', '.join(m.id for m in group.members)}")
-                out.append(f"np.matmul(Fr_{g}, {ones}, out={gsum}[..., None]); np.multiply({gsum}, {coef}, out={gsum}); np.add({gsum}, {hk}, out={gsum}); np.copyto(S_{g}, {gsum}{'[..., ' + ', '.join(['None'] * nd) + ']'})")
-            else:
-                out.append(f"# resting level h of {', '.join(m.id for m in group.members)}")
-                out.append(f"np.copyto(S_{g}, {h})")
-            for m in group.members:
-                ident = self.ident(m)
-                terms = [t for k in m.spec.lateral for t in kernel_terms(k, m.shape, m.spec.border)]
-                if terms:
-                    label = " + ".join(kernel_label(k) for k in m.spec.lateral)
-                    lines = self._convolve(f"lat_{ident}", f"f_{ident}", f"s_{ident}", True, terms, m.shape, m.spec.border, f"lateral of {m.id}", label)
-                    out.append(f"# `{m.id}`: lateral interaction {label}")
-                    self._guard(self.flags.get((m.id, "sigmoid")), lines, [], out)
-        if nd == 0:
             noisy = [(j, m) for j, m in enumerate(group.members) if m.spec.noise.strength > 0]
             if noisy and len(noisy) == group.k and all(m.spec.noise.kernel is None for m in group.members):
                 members = tuple((m.id, m.spec.noise.strength / math.sqrt(self.net.dt_ms)) for _, m in noisy)
                 self.noise.append(NoiseRequest(f"noise_{g}", "", (), 0.0, members))
                 out.append(f"noise_{g}(S_{g})  # nodes {', '.join(m.id for m in group.members)}: noise q/sqrt(dt) * xi (x dt/tau below)")
                 return
+            for m in group.members:
+                self._emit_noise(m, out)
+            return
+        if any(gis):
+            gsum = self.buffer(f"G_{g}", (group.k,), "scratch", "h + g * sum of each field's output", zeroed=False)
+            coef = self._flat_params(self._group_params(group, 0, group.k, "global", gis), group)
+            hk = self._flat_params(h, group) if h.startswith("P_") else h
+            cells = int(np.prod(group.shape))
+            ones = self.const(f"ones_{g}", np.ones((cells, 1)))
+            self.bind_views.append((f"Fr_{g}", f"F_{g}.reshape({self.batch}, {group.k}, {cells})"))
+            out.append(f"# h + global inhibition g * sum of f over all cells, for {', '.join(m.id for m in group.members)}")
+            out.append(f"np.matmul(Fr_{g}, {ones}, out={gsum}[..., None]); np.multiply({gsum}, {coef}, out={gsum}); np.add({gsum}, {hk}, out={gsum})")
+            starts = [f"{gsum}[:, {j}{', None' * nd}]" for j in range(group.k)]
+            whole = f"{gsum}{'[..., ' + ', '.join(['None'] * nd) + ']'}"
+        else:
+            out.append(f"# resting level h of {', '.join(m.id for m in group.members)}")
+            starts = [_lit(m.spec.resting_level) for m in group.members]
+            whole = h
+        if self.native:
+            # field by field, so that each field's start and noise are one pass of the native kernels
+            for m, start in zip(group.members, starts):
+                out.append(f"np.copyto(s_{self.ident(m)}, {start})")
+                self._emit_noise(m, out)
+        else:
+            out.append(f"np.copyto(S_{g}, {whole})")
+            for m in group.members:
+                self._emit_noise(m, out)
         for m in group.members:
-            q = m.spec.noise.strength
-            if q > 0:
-                ident = self.ident(m)
-                scale = q / math.sqrt(self.net.dt_ms)
-                name = f"noise_{ident}"
-                self.noise.append(NoiseRequest(name, m.id, m.shape, scale))
-                if m.spec.noise.kernel is not None:
-                    xi = self.buffer(f"xi_{ident}", m.shape, "scratch", f"noise of {m.id}")
-                    terms = kernel_terms(m.spec.noise.kernel, m.shape, m.spec.border)
-                    code = self._convolution(f"nk_{ident}", terms, m.shape, m.spec.border, f"noise kernel of {m.id}", kernel_label(m.spec.noise.kernel))
-                    lines = code.emit(xi, f"s_{ident}", accumulate=True)
-                    self._take(lines)
-                    out.append(f"# `{m.id}`: correlated noise, q = {q:g}")
-                    out.append(f"{xi}.fill(0.0); {name}({xi})")
-                    out.extend(lines.lines)
-                else:
-                    out.append(f"{name}(s_{ident})  # `{m.id}`: noise q = {q:g}, q/sqrt(dt) * xi (x dt/tau below)")
+            ident = self.ident(m)
+            terms = [t for k in m.spec.lateral for t in kernel_terms(k, m.shape, m.spec.border)]
+            if terms:
+                label = " + ".join(kernel_label(k) for k in m.spec.lateral)
+                lines = self._convolve(f"lat_{ident}", f"f_{ident}", f"s_{ident}", True, terms, m.shape, m.spec.border, f"lateral of {m.id}", label)
+                out.append(f"# `{m.id}`: lateral interaction {label}")
+                self._guard(self.flags.get((m.id, "sigmoid")), lines, [], out)
+
+    def _emit_noise(self, m: Any, out: list[str]) -> None:
+        """S += q/sqrt(dt) * xi for one field or node (xi convolved with the noise kernel when it has one)."""
+        q = m.spec.noise.strength
+        if q <= 0:
+            return
+        ident = self.ident(m)
+        scale = q / math.sqrt(self.net.dt_ms)
+        name = f"noise_{ident}"
+        self.noise.append(NoiseRequest(name, m.id, m.shape, scale))
+        if m.spec.noise.kernel is not None:
+            xi = self.buffer(f"xi_{ident}", m.shape, "scratch", f"noise of {m.id}")
+            terms = kernel_terms(m.spec.noise.kernel, m.shape, m.spec.border)
+            code = self._convolution(f"nk_{ident}", terms, m.shape, m.spec.border, f"noise kernel of {m.id}", kernel_label(m.spec.noise.kernel))
+            lines = code.emit(xi, f"s_{ident}", accumulate=True)
+            self._take(lines)
+            out.append(f"# `{m.id}`: correlated noise, q = {q:g}")
+            out.append(f"{xi}.fill(0.0); {name}({xi})")
+            out.extend(lines.lines)
+        else:
+            out.append(f"{name}(s_{ident})  # `{m.id}`: noise q = {q:g}, q/sqrt(dt) * xi (x dt/tau below)")
 
     def _share_key(self, src: str, term: Any, shape: tuple[int, ...], border: str) -> Optional[tuple]:
         """Terms with equal taps on the same field output or trace are computed once (shared); only the

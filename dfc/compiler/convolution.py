@@ -56,6 +56,18 @@ def axis_matrix(taps: np.ndarray, low: int, n: int, border: str) -> np.ndarray:
     return m
 
 
+def symmetric(weights: Sequence[float]) -> bool:
+    """Taps equal to their mirror image (w_j = w_{K-1-j}), which the taps method sums in pairs."""
+    return len(weights) > 1 and all(a == b for a, b in zip(weights, reversed(weights)))
+
+
+def _tap_operations(K: int, paired: bool) -> int:
+    """Arithmetic operations a cell of one pass costs: K products and K-1 sums, or 3 a pair when paired."""
+    if not paired:
+        return 2 * K - 1
+    return 3 * (K // 2) - 1 + (2 if K % 2 else 0)
+
+
 def _batched(ndim: int) -> str:
     return "..." if ndim else ""
 
@@ -297,10 +309,21 @@ class TapsConvolution(Convolution):
 
     @staticmethod
     def _taps(code: Emitted, windows: list[str], weights: list[float], out: str, tmp: str) -> None:
-        """out = sum_j weights[j] * windows[j], in tap order (the native kernel keeps the order)."""
-        code.lines.append(f"np.multiply({windows[0]}, {_lit(weights[0])}, out={out})")
-        for window, w in zip(windows[1:], weights[1:]):
-            code.lines.append(f"np.multiply({window}, {_lit(w)}, out={tmp}); np.add({out}, {tmp}, out={out})")
+        """out = sum_j weights[j] * windows[j]. Symmetric taps (w_j = w_{K-1-j}, every Gauss) are summed in
+        pairs, w_j * (window_j + window_{K-1-j}) from the outermost pair in, the centre tap last: three
+        operations a pair instead of four. The native kernel keeps the order (and fuses a pass into one
+        loop: its first statement reads windows other than the one the statement before wrote)."""
+        K = len(weights)
+        if not symmetric(weights):
+            code.lines.append(f"np.multiply({windows[0]}, {_lit(weights[0])}, out={out})")
+            for window, w in zip(windows[1:], weights[1:]):
+                code.lines.append(f"np.multiply({window}, {_lit(w)}, out={tmp}); np.add({out}, {tmp}, out={out})")
+            return
+        code.lines.append(f"np.add({windows[0]}, {windows[K - 1]}, out={out}); np.multiply({out}, {_lit(weights[0])}, out={out})")
+        for j in range(1, K // 2):
+            code.lines.append(f"np.add({windows[j]}, {windows[K - 1 - j]}, out={tmp}); np.multiply({tmp}, {_lit(weights[j])}, out={tmp}); np.add({out}, {tmp}, out={out})")
+        if K % 2:
+            code.lines.append(f"np.multiply({windows[K // 2]}, {_lit(weights[K // 2])}, out={tmp}); np.add({out}, {tmp}, out={out})")
 
 
 class FFTConvolution(Convolution):
@@ -395,7 +418,12 @@ def estimated_cost_us(method: str, terms: Sequence[Term], shape: Sequence[int], 
         return total
     if method == "taps":  # fused C loops: one pass per axis, a multiply and an add per tap and cell
         per_tap = 0.053e-3 if np.dtype(dtype) == np.float32 else 0.11e-3  # us per tap and cell, measured here
-        return sum(cells * len(t.taps[a]) * per_tap + 0.5 for t in terms for a in range(len(shape)))
+        total = 0.0
+        for t in terms:
+            for a in range(len(shape)):
+                K = len(t.taps[a])  # per_tap was measured unpaired; paired symmetric taps need fewer operations
+                total += cells * K * per_tap * _tap_operations(K, symmetric(list(t.taps[a]))) / _tap_operations(K, False) + 0.5
+        return total
     # fft: forward + multiply + inverse, padded size
     padded = 1
     for a, n in enumerate(shape):

@@ -9,7 +9,7 @@ import pytest
 import scipy.ndimage
 
 import dfc
-from dfc.compiler.convolution import available_methods, make_convolution, reference_convolve
+from dfc.compiler.convolution import available_methods, make_convolution, reference_convolve, symmetric
 from dfc.compiler.kernels import KernelError, kernel_terms
 from dfc.lang.schema import ArrayKernel, BoxKernel, DogKernel, GaussKernel
 from dfc.runtime.simulator import Simulator
@@ -231,6 +231,22 @@ def test_every_convolution_method_gives_the_same_result(shape, kernel, border):
     for method in methods:
         got = make_convolution(method, "c", terms, shape, border, 2, np.float64).apply(x)
         assert np.abs(got - expected).max() <= 1e-12, method
+
+
+def test_symmetric_taps_are_summed_in_pairs():
+    """A Gauss's taps mirror each other: the taps method multiplies once per pair (and the centre), a shifted
+    Gauss's taps do not mirror and are multiplied one by one; both equal the reference."""
+    x = np.random.default_rng(3).standard_normal((1, 30, 20))
+    for kernel, products in ((GaussKernel(kind="gauss", sigma=[3]), 2 * 8), (BoxKernel(kind="box", width=[4]), 2 * 2),
+                             (GaussKernel(kind="gauss", sigma=[2.5], shift=[0.5]), None)):
+        terms = kernel_terms(kernel, (30, 20), "zero")
+        conv = make_convolution("taps", "c", terms, (30, 20), "zero", 1, np.float64)
+        lines = conv.emit("x", "out", accumulate=False).lines
+        taps = terms[0].taps
+        assert symmetric(list(taps[0])) == (products is not None)
+        expected = products if products is not None else len(taps[0]) + len(taps[1])
+        assert sum(line.count("np.multiply(") for line in lines) == expected, kernel
+        assert np.abs(conv.apply(x) - reference_convolve(x, terms, "zero")).max() <= 1e-12
 
 
 @pytest.mark.parametrize("border,mode", [("zero", "constant"), ("cyclic", "wrap"), ("reflect", "reflect"), ("replicate", "nearest")])

@@ -35,6 +35,7 @@ import numpy as np
 from dfc.compiler.native_c import CRenderer
 from dfc.compiler.native_ir import _BINARY, _COMPARE, _CTYPE, _MINMAX, _UNARY, Access, Any_, BoolOp, Elementwise, Flag, FlagRef, If, Item, Not, Operand, Reduce, Untranslatable
 from dfc.compiler.native_ir import owner as _owner
+from dfc.compiler.native_ir import squeezed
 
 @dataclass
 class NativeStep:
@@ -166,7 +167,7 @@ class Translator(CRenderer):
             value = self._value(call.args[0])
             if not isinstance(out, np.ndarray) or not isinstance(value, float):
                 raise Untranslatable("fill")
-            return Elementwise(out.shape, self._access(out, out.shape), "fill", [value])
+            return squeezed(Elementwise(out.shape, self._access(out, out.shape), "fill", [value]))
         name = ast.unparse(func)
         if name in ("np.maximum.reduce", "np.minimum.reduce"):
             return self._reduce(call, name.split(".")[1], kw)
@@ -209,7 +210,7 @@ class Translator(CRenderer):
             window = self._access(pool[: int(np.prod(shape))].reshape(shape), tuple(shape))
             window = Access(window.base, window.dtype, 0, window.strides, f"(long)b{self._starts_base}[{slot}]")
             target = self._access(dst[b], tuple(shape))
-            items.append(Elementwise(tuple(shape), target, "add", [target, window]))
+            items.append(squeezed(Elementwise(tuple(shape), target, "add", [target, window])))
         return items
 
     def _checked(self, stmt: Elementwise) -> Elementwise:
@@ -223,7 +224,7 @@ class Translator(CRenderer):
         if stmt.op in _BINARY or stmt.op in _MINMAX or stmt.op in _UNARY:
             if self._compute_dtype(stmt).kind != "f":
                 raise Untranslatable("arithmetic on booleans")
-        return stmt
+        return squeezed(stmt)
 
     def _reduce(self, call: ast.Call, kind: str, kw: dict) -> Reduce:
         if len(call.args) != 1 or set(kw) != {"axis", "out"}:

@@ -47,6 +47,21 @@ class Elementwise:
     where: Optional[Access] = None
 
 
+def squeezed(st: Elementwise) -> Elementwise:
+    """The statement over its cells without the axes of length 1 (a batch of one, a field's leading axis),
+    so that statements over the same cells have one shape and may share a loop."""
+    keep = [d for d, n in enumerate(st.shape) if n != 1]
+    if len(keep) == len(st.shape) or not keep:
+        return st
+
+    def drop(a: Any) -> Any:
+        if not isinstance(a, Access):
+            return a
+        return Access(a.base, a.dtype, a.offset, tuple(a.strides[d] for d in keep), a.dynamic)
+
+    return Elementwise(tuple(st.shape[d] for d in keep), drop(st.out), st.op, [drop(a) for a in st.args], drop(st.where))
+
+
 @dataclass
 class Reduce:
     kind: str  # max | min

@@ -216,3 +216,14 @@ def test_parameters_live_in_data_so_a_new_parameter_set_reuses_the_library(tmp_p
     assert not np.array_equal(first.read("memory", "activation"), second.read("memory", "activation"))  # new values used
     native, plain = _drive_both(dfc.network(dfc.load("examples/working_memory.yaml", overrides=changed)), steps=30)
     _assert_identical(native, plain)  # and used exactly as the NumPy step uses them
+
+
+def test_a_fields_start_and_its_noise_window_are_one_loop():
+    """S = h + g * sum f, then + the pool-noise window: one pass over the field (statements over the same
+    cells share a loop whatever axes of length one their arrays carry)."""
+    compiled = dfc.compile("examples/field_2d.yaml", dtype="float32", noise="pool", native=True)
+    loops = compiled.native.c_source.split("for (")
+    window = [body for body in loops if "[(long)b" in body]  # the loop reading this step's noise window
+    assert len(window) == 1
+    start, add = [line.strip() for line in window[0].splitlines()[1:3]]
+    assert start.endswith("[0];") and "+ b" in add and "[(long)b" in add  # S = G[0]; S = S + window

@@ -54,7 +54,7 @@ class Simulator:
         recorder: Optional[Recorder] = None,
         probes: Sequence[str] = (),
         every: int = 1,
-        check_every: int = 64,
+        check_every: int = 256,
     ):
         self.stepper = stepper
         self.network = stepper.network

@@ -174,6 +174,18 @@ def test_a_blow_up_stops_the_run_naming_the_element_and_the_step(tmp_path):
     assert len(read_recording(out)["time"]) > 0  # what was recorded before is kept
 
 
+def test_a_nan_no_operation_flags_is_found_by_the_periodic_check():
+    """A NaN entering through a port raises nothing (quiet NaNs propagate): the check every
+    ``check_every`` steps finds it and names an element it reached."""
+    compiled = dfc.compile("examples/working_memory.yaml")
+    sim = Simulator(compiled, check_every=16)
+    sim.run(steps=3)
+    compiled.set_input("cue", np.full(100, np.nan))
+    with pytest.raises(SimulationError, match=r"non-finite value in `\w+.*` found at step 16 "):
+        sim.run(steps=100)
+    assert compiled.step_index == 16
+
+
 def test_dfc_compile_writes_a_readable_module(tmp_path):
     out = tmp_path / "step.py"
     result = run_cli("compile", "examples/modules_twice.yaml", "-o", str(out), "--dtype", "float32")

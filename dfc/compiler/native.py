@@ -68,6 +68,7 @@ class Translator(CRenderer):
         self.fillers: dict[str, Any] = {}  # name -> the (slot, stream) pairs whose starts it draws before a kernel
         self._label = 0
         self._loops = 0
+        self._hoisted: dict[int, tuple[str, str]] = {}  # access -> (C name, "value" | "offset") in the loop being rendered
 
     # ---------------------------------------------------------------- operands
     def _base(self, owner: np.ndarray) -> int:

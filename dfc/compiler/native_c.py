@@ -48,9 +48,14 @@ class CRenderer(_Base):
     def _render(self, k: int, items: list[Item]) -> str:
         self._used: dict[int, str] = {}
         body = self._items(items, "    ")
-        lines = [f"int k{k}(void **P) {{"]
-        lines += [f"    {ct} *restrict b{base} = ({ct} *)P[{base}];" for base, ct in sorted(self._used.items())]
-        lines += ["    dfc_clear();"] + body + ["    return dfc_errors();", "}"]
+        # the buffers as restrict parameters of the body: GCC trusts restrict on parameters (not on locals),
+        # so it vectorises without run-time alias checks, and loop nests it would otherwise give up on
+        used = sorted(self._used.items())
+        params = ", ".join(f"{ct} *restrict b{base}" for base, ct in used) or "void"
+        lines = [f"static __attribute__((noinline)) int k{k}_body({params}) {{", "    dfc_clear();"]
+        lines += body + ["    return dfc_errors();", "}"]
+        args = ", ".join(f"({ct} *)P[{base}]" for base, ct in used)
+        lines.append(f"int k{k}(void **P) {{ return k{k}_body({args}); }}")
         return "\n".join(lines)
 
     def _items(self, items: list[Item], ind: str) -> list[str]:
@@ -116,12 +121,32 @@ class CRenderer(_Base):
             seen = self._seen.setdefault(base, [])
             if seen is not None:
                 seen.append((loop, written))
-        lines, inner = _open_loops(dims, ind)
+        # values the loop reads but never writes, the same for every cell (a scalar broadcast, a noise window's
+        # start): loaded once before it, which lets the compiler vectorise loop nests that hold them
+        written = {st.out.base for st in group}
+        lines: list[str] = []
+        self._hoisted = {}
+        for st in group:
+            for a in [*st.args, st.where]:
+                if not isinstance(a, Access) or a.base in written or (loop, a.base) in self._locals:
+                    continue
+                if a.dynamic:
+                    name = f"d{len(self._hoisted)}_{loop}"
+                    self._used[self._starts_base] = "long long"
+                    lines.append(f"{ind}const long {name} = {a.dynamic};")
+                    self._hoisted[id(a)] = (name, "offset")
+                elif not any(index[id(a)]):
+                    name = f"h{len(self._hoisted)}_{loop}"
+                    lines.append(f"{ind}const {_CTYPE[a.dtype]} {name} = {self._idx(a, index[id(a)])};")
+                    self._hoisted[id(a)] = (name, "value")
+        opened, inner = _open_loops(dims, ind)
+        lines += opened
         temps = sorted(b for b in first if (loop, b) in self._locals)
         lines += [f"{inner}{_CTYPE[self.owners[b].dtype]} t{b};" for b in temps]
         for st in group:
             lines.append(inner + self._statement(st, index, loop) + ";")
         lines += _close_loops(dims, ind)
+        self._hoisted = {}
         return lines
 
     def _outside_loops(self, a: Access) -> None:
@@ -129,7 +154,10 @@ class CRenderer(_Base):
 
     def _idx(self, a: Access, strides: tuple[int, ...]) -> str:
         terms = [str(a.offset)] if a.offset else []
-        if a.dynamic:
+        hoisted = self._hoisted.get(id(a))
+        if hoisted is not None and hoisted[1] == "offset":
+            terms.append(hoisted[0])
+        elif a.dynamic:
             self._used[self._starts_base] = "long long"
             terms.append(a.dynamic)
         terms += [f"i{d}" if s == 1 else f"i{d} * {s}" for d, s in enumerate(strides) if s]
@@ -142,7 +170,11 @@ class CRenderer(_Base):
         def load(a: Operand) -> str:
             if isinstance(a, float):
                 return self._literal(a, c)
-            text = f"t{a.base}" if (loop, a.base) in self._locals else self._idx(a, index[id(a)])
+            hoisted = self._hoisted.get(id(a))
+            if hoisted is not None and hoisted[1] == "value":
+                text = hoisted[0]
+            else:
+                text = f"t{a.base}" if (loop, a.base) in self._locals else self._idx(a, index[id(a)])
             return text if a.dtype == ct else f"(({c}){text})"
 
         args = [load(a) for a in st.args]
@@ -165,7 +197,11 @@ class CRenderer(_Base):
         else:
             value = expr if st.out.dtype == ct and op not in _COMPARE else f"({_CTYPE[st.out.dtype]})({expr})"
         if st.where is not None:
-            mask = f"t{st.where.base}" if (loop, st.where.base) in self._locals else self._idx(st.where, index[id(st.where)])
+            hoisted = self._hoisted.get(id(st.where))
+            if hoisted is not None and hoisted[1] == "value":
+                mask = hoisted[0]
+            else:
+                mask = f"t{st.where.base}" if (loop, st.where.base) in self._locals else self._idx(st.where, index[id(st.where)])
             return f"if ({mask}) {target} = {value}"
         return f"{target} = {value}"
 

@@ -3,6 +3,7 @@ replace what they can and leave the rest, and without a C compiler the NumPy ste
 
 from __future__ import annotations
 
+import re
 import warnings
 from pathlib import Path
 
@@ -220,10 +221,23 @@ def test_parameters_live_in_data_so_a_new_parameter_set_reuses_the_library(tmp_p
 
 def test_a_fields_start_and_its_noise_window_are_one_loop():
     """S = h + g * sum f, then + the pool-noise window: one pass over the field (statements over the same
-    cells share a loop whatever axes of length one their arrays carry)."""
+    cells share a loop whatever axes of length one their arrays carry); the window's start and the start
+    value are read once, before the loop."""
     compiled = dfc.compile("examples/field_2d.yaml", dtype="float32", noise="pool", native=True)
-    loops = compiled.native.c_source.split("for (")
-    window = [body for body in loops if "[(long)b" in body]  # the loop reading this step's noise window
-    assert len(window) == 1
-    start, add = [line.strip() for line in window[0].splitlines()[1:3]]
-    assert start.endswith("[0];") and "+ b" in add and "[(long)b" in add  # S = G[0]; S = S + window
+    source = compiled.native.c_source
+    assert "possible" not in source
+    offset = re.search(r"const long (d\w+) = \(long\)b\d+\[0\];", source)
+    assert offset is not None  # this step's window start, hoisted
+    loop = source[offset.end():].split("for (", 1)[1].split("}", 1)[0]
+    start, add = [line.strip() for line in loop.splitlines()[1:3]]
+    assert re.fullmatch(r"b\d+\[i0\] = h\w+;", start)  # S = G (hoisted)
+    assert re.fullmatch(rf"(b\d+)\[i0\] = \(\1\[i0\] \+ b\d+\[{offset.group(1)} \+ i0\]\);", add)  # S = S + window
+
+
+def test_kernels_take_their_buffers_as_restrict_parameters():
+    """GCC trusts restrict on parameters, not on locals: with the buffers as parameters of each kernel's body it
+    vectorises without run-time alias checks."""
+    source = dfc.compile("examples/field_2d.yaml", dtype="float32", native=True).native.c_source
+    assert re.search(r"static __attribute__\(\(noinline\)\) int k0_body\(const double \*restrict b\d+, float \*restrict b\d+", source)
+    assert re.search(r"int k0\(void \*\*P\) \{ return k0_body\(\(const double \*\)P\[\d+\], \(float \*\)P\[\d+\]", source)
+    assert not re.search(r"\*restrict b\d+ = ", source)  # no restrict locals

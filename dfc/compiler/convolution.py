@@ -414,10 +414,10 @@ def estimated_cost_us(method: str, terms: Sequence[Term], shape: Sequence[int], 
                 K = len(t.taps[a])
                 s = BandedConvolution.block_size(n, K, last_axis=(a == len(shape) - 1 and len(shape) > 1))
                 # the last term: the band matrices' memory traffic, which a step's working set keeps out of cache
-                total += 2.0 * cells * (s + K - 1) / flop_rate + 2 * call + cells * 0.0004
+                total += 2.0 * cells * (s + K - 1) / flop_rate + 2 * call + cells * 0.0008
         return total
     if method == "taps":  # fused C loops: one pass per axis, a multiply and an add per tap and cell
-        per_tap = 0.053e-3 if np.dtype(dtype) == np.float32 else 0.11e-3  # us per tap and cell, measured here
+        per_tap = 0.045e-3 if np.dtype(dtype) == np.float32 else 0.075e-3  # us per tap and cell, measured here
         total = 0.0
         for t in terms:
             for a in range(len(shape)):

@@ -4,6 +4,7 @@ replace what they can and leave the rest, and without a C compiler the NumPy ste
 from __future__ import annotations
 
 import re
+import textwrap
 import warnings
 from pathlib import Path
 
@@ -129,12 +130,28 @@ def test_a_compiler_error_is_reported_and_falls_back(tmp_path, monkeypatch):
     assert any("failed (3)" in str(w.message) for w in caught)
 
 
-def test_a_native_plan_convolves_small_kernels_tap_by_tap():
+def test_a_native_plan_convolves_small_kernels_tap_by_tap(tmp_path):
     compiled = dfc.compile("architectures/curiosity/curiosity.yaml", dtype="float32", native=True)
-    methods = [c.method for c in compiled.convolutions if len(c.shape) == 2]
-    assert "taps" in methods and "banded" in methods  # wide kernels stay banded matrix products
-    dog = [c.method for c in compiled.convolutions if c.where.startswith("action.position_object_nf -> action.action_formation_nf")]
-    assert dog == ["taps", "banded"]  # a DoG's narrow Gauss tap by tap, its wide one banded
+    methods = {c.method for c in compiled.convolutions if len(c.shape) == 2}
+    assert methods == {"taps", "shared"}  # the paper's kernels (sigma <= 9) go tap by tap
+    arch = tmp_path / "dog.yaml"
+    arch.write_text(textwrap.dedent("""
+        name: dog
+        dt: 20 ms
+        elements:
+          u:
+            kind: field
+            shape: [100, 100]
+            tau: 100 ms
+            resting_level: -5
+            lateral: {kind: dog, excitatory: {amplitude: 3, sigma: 2}, inhibitory: {amplitude: -1, sigma: 20}}
+    """))
+    wide = dfc.compile(str(arch), dtype="float32", native=True)
+    assert [c.method for c in wide.convolutions] == ["taps", "matrix"]  # each term of a sum by its own method
+    plain = CompiledArchitecture(wide.network, wide.generated, 1, wide.dtype, wide.noise_method, wide.noise.seeds, 0.0, native=False)
+    for stepper in (wide, plain):
+        stepper.run(30)
+    assert np.array_equal(wide.read("u"), plain.read("u"))
 
 
 def test_dfc_native_0_turns_the_kernels_off(monkeypatch):

@@ -122,7 +122,7 @@ def section_field(bench: Bench) -> None:
             path = Path(tmp) / f"field_{noise}.yaml"
             path.write_text(FIELD_YAML.replace("NOISE", str(noise)))
             network = dfc.network(str(path))
-            for method in (None, "banded", "matrix", "fft"):
+            for method in (None, "taps", "banded", "matrix", "fft"):
                 for dtype in ("float32", "float64"):
                     for gen in ("pool", "numpy") if noise else ("numpy",):
                         compiled = dfc.compile(network, dtype=dtype, noise=gen, convolution=method)
@@ -235,30 +235,37 @@ def section_scene(bench: Bench) -> None:
 
 
 def section_world(bench: Bench) -> None:
+    """Each world's closed loop runs ``min(repeats, 3)`` times, each in a fresh simulator and world: the best
+    counts, as everywhere here, and the table gives the slowest too (this machine's speed varies by ±5 %)."""
     from dfc.adapters.binding import attach_world
     from dfc.runtime.simulator import Simulator
 
     rows: list = []
     seconds = 10.0 if bench.quick else 60.0
+    runs = 1 if bench.quick else min(bench.repeats, 3)
     arch = dfc.load(str(CURIOSITY))
     network = dfc.network(arch)
     fields_only = bench.rate(dfc.compile(network, dtype="float32", noise="pool"), 500)
+    steps = int(round(seconds * 1000.0 / arch.dt_ms))
     for world, options in (("panda", {"objects": ["cube"]}), ("replay", {})):
-        compiled = dfc.compile(network, dtype="float32", noise="pool", seed=1)
-        compiled.wait_native()  # measure the kernels, not the NumPy step that runs while they are built
-        sim = Simulator(compiled)
-        attached = attach_world(sim, world, options, None, arch)
-        steps = int(round(seconds * 1000.0 / arch.dt_ms))
-        start = time.perf_counter()
-        sim.run(steps=steps, before_step=attached.before_step, after_step=attached.after_step)
-        wall = time.perf_counter() - start
-        summary = attached.summary()
-        attached.close()
-        rows.append([world, seconds, wall, seconds / wall, steps / wall, summary])
-        bench.record("world", {"world": world, "simulated_s": seconds, "wall_s": wall, "real_time_factor": seconds / wall, "steps_per_s": steps / wall})
-    rows.append(["(fields alone)", "", "", fields_only * arch.dt_ms / 1000.0, fields_only, ""])
-    table("closed loop: curiosity float32 + world (target: >= 20x real time with the Panda)",
-          ["world", "simulated s", "wall s", "x real time", "steps/s", "counters"], rows)
+        walls, summary = [], ""
+        for _ in range(runs):
+            compiled = dfc.compile(network, dtype="float32", noise="pool", seed=1)
+            compiled.wait_native()  # measure the kernels, not the NumPy step that runs while they are built
+            sim = Simulator(compiled)
+            attached = attach_world(sim, world, options, None, arch)
+            start = time.perf_counter()
+            sim.run(steps=steps, before_step=attached.before_step, after_step=attached.after_step)
+            walls.append(time.perf_counter() - start)
+            summary = attached.summary()
+            attached.close()
+        best, worst = min(walls), max(walls)
+        rows.append([world, seconds, best, seconds / best, seconds / worst, steps / best, summary])
+        bench.record("world", {"world": world, "simulated_s": seconds, "wall_s": best, "real_time_factor": seconds / best,
+                               "slowest_real_time_factor": seconds / worst, "runs": runs, "steps_per_s": steps / best})
+    rows.append(["(fields alone)", "", "", fields_only * arch.dt_ms / 1000.0, "", fields_only, ""])
+    table(f"closed loop: curiosity float32 + world, best of {runs} runs (target: >= 20x real time with the Panda)",
+          ["world", "simulated s", "wall s", "x real time", "slowest run", "steps/s", "counters"], rows)
 
 
 def main(argv: Optional[list[str]] = None) -> int:

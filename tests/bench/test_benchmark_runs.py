@@ -19,8 +19,8 @@ def test_benchmark_prints_every_example_and_the_field_table(tmp_path):
     assert proc.returncode == 0, proc.stderr
     for example in sorted((ROOT / "examples").glob("*.yaml")):
         assert f"\n{example.stem} " in proc.stdout, example.stem
-    assert "one 100 x 100 field" in proc.stdout and "auto (banded)" in proc.stdout
+    assert "one 100 x 100 field" in proc.stdout and "auto (taps)" in proc.stdout  # a native plan goes tap by tap
     results = json.loads(out.read_text())
     assert {row["name"] for row in results["examples"]} == {p.stem for p in (ROOT / "examples").glob("*.yaml")}
     assert all(row["compiled_steps_per_s"] > 0 and row["reference_steps_per_s"] > 0 for row in results["examples"])
-    assert {row["method"] for row in results["field"]} >= {"banded", "matrix", "fft"}
+    assert {row["method"] for row in results["field"]} >= {"taps", "banded", "matrix", "fft"}

@@ -242,7 +242,7 @@ def section_world(bench: Bench) -> None:
 
     rows: list = []
     seconds = 10.0 if bench.quick else 60.0
-    runs = 1 if bench.quick else min(bench.repeats, 3)
+    runs = 1 if bench.quick else max(1, min(bench.repeats, 3))
     arch = dfc.load(str(CURIOSITY))
     network = dfc.network(arch)
     fields_only = bench.rate(dfc.compile(network, dtype="float32", noise="pool"), 500)

@@ -431,8 +431,9 @@ class Codegen(EulerUpdates):
         nd = len(group.shape)
         g = group.name
         gis = [m.spec.global_inhibition for m in group.members]
-        h = self._group_params(group, 0, group.k, "h", [m.spec.resting_level for m in group.members])
+        levels = [m.spec.resting_level for m in group.members]
         if nd == 0:
+            h = self._group_params(group, 0, group.k, "h", levels)
             selfs = []
             for m in group.members:
                 c = sum(centre_value(kernel_terms(k, (), m.spec.border), m.spec.border) for k in m.spec.lateral)
@@ -456,6 +457,7 @@ class Codegen(EulerUpdates):
         if any(gis):
             gsum = self.buffer(f"G_{g}", (group.k,), "scratch", "h + g * sum of each field's output", zeroed=False)
             coef = self._flat_params(self._group_params(group, 0, group.k, "global", gis), group)
+            h = self._group_params(group, 0, group.k, "h", levels)
             hk = self._flat_params(h, group) if h.startswith("P_") else h
             cells = int(np.prod(group.shape))
             ones = self.const(f"ones_{g}", np.ones((cells, 1)))
@@ -466,8 +468,8 @@ class Codegen(EulerUpdates):
             whole = f"{gsum}{'[..., ' + ', '.join(['None'] * nd) + ']'}"
         else:
             out.append(f"# resting level h of {', '.join(m.id for m in group.members)}")
-            starts = [_lit(m.spec.resting_level) for m in group.members]
-            whole = h
+            starts = [_lit(level) for level in levels]
+            whole = None if self.native else self._group_params(group, 0, group.k, "h", levels)
         if self.native:
             # field by field, so that each field's start and noise are one pass of the native kernels
             for m, start in zip(group.members, starts):

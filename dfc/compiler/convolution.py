@@ -9,9 +9,10 @@ each ``M_a`` along its axis. Methods:
 ``banded``  zero border only: the input is copied into a zero-padded buffer; each block of ``s`` output
             rows is one small matmul with the same (s x (s+K-1)) Toeplitz block over a strided window
             (no copies); cost ~ s + K - 1 per output and axis.
-``taps``    zero border, separable: one statement per tap and axis over the zero-padded input; slow as
-            NumPy (two calls per tap), fast as native kernels, which fuse an axis's taps into one loop:
-            offered only to a step that runs them; cost ~ K per output and axis.
+``taps``    zero border, separable: one statement per tap (or mirrored pair of taps) and axis over the
+            zero-padded input; slow as NumPy (two or three calls each), fast as native kernels, which
+            fuse an axis's taps into one loop: offered only to a step that runs them; cost ~ K per
+            output and axis.
 ``fft``     any kernel (separable or dense): cyclic borders by circular FFT convolution, other borders
             by padding; cost ~ log n per output, independent of the kernel's size.
 
@@ -267,9 +268,10 @@ class BandedConvolution(Convolution):
 
 
 class TapsConvolution(Convolution):
-    """Zero border, separable terms, 1-D or 2-D: one statement per tap and axis, out += w_j * (window
-    shifted by the tap's offset) over the zero-padded input. As NumPy statements it is slow (two calls per
-    tap); it exists for the native kernels (native.py), which fuse each axis's taps into one loop."""
+    """Zero border, separable terms, 1-D or 2-D: one statement per tap (or mirrored pair) and axis,
+    out += w_j * (window shifted by the tap's offset) over the zero-padded input. As NumPy statements it is
+    slow (two or three calls each); it exists for the native kernels (native.py), which fuse each axis's
+    taps into one loop."""
 
     method = "taps"
 
@@ -417,11 +419,13 @@ def estimated_cost_us(method: str, terms: Sequence[Term], shape: Sequence[int], 
                 total += 2.0 * cells * (s + K - 1) / flop_rate + 2 * call + cells * 0.0008
         return total
     if method == "taps":  # fused C loops: one pass per axis, a multiply and an add per tap and cell
-        per_tap = 0.045e-3 if np.dtype(dtype) == np.float32 else 0.075e-3  # us per tap and cell, measured here
+        # us per tap and cell of an unpaired pass, fitted to paired passes measured here (100 x 100 float32:
+        # 15 taps 4.8 us, 45 taps 15 us) through the operation ratio below
+        per_tap = 0.045e-3 if np.dtype(dtype) == np.float32 else 0.075e-3
         total = 0.0
         for t in terms:
             for a in range(len(shape)):
-                K = len(t.taps[a])  # per_tap was measured unpaired; paired symmetric taps need fewer operations
+                K = len(t.taps[a])
                 total += cells * K * per_tap * _tap_operations(K, symmetric(list(t.taps[a]))) / _tap_operations(K, False) + 0.5
         return total
     # fft: forward + multiply + inverse, padded size

@@ -1,6 +1,7 @@
 """C source of the native kernels (the rendering half of ``native.Translator``).
 
-Each run of statements is one ``int kN(void **P)``: base pointers as ``restrict`` locals, then the statements —
+Each run of statements is one ``int kN(void **P)`` that calls its body with the base pointers as ``restrict``
+parameters (GCC trusts restrict on parameters, not on locals). The body holds the statements —
 consecutive element-wise ones over the same cells fused into one loop nest (axes that every access walks
 contiguously are merged, so a stack of fields is one flat loop), reductions as SIMD max/min with a NaN test,
 zero flags and guards as blocked any-tests that vectorise — and the floating-point errors raised, as bits.
@@ -117,18 +118,18 @@ class CRenderer(_Base):
                 if isinstance(a, Access):
                     first.setdefault(a.base, False)
             first.setdefault(st.out.base, st.where is None)
-        for base, written in first.items():
+        for base, writes_first in first.items():
             seen = self._seen.setdefault(base, [])
             if seen is not None:
-                seen.append((loop, written))
-        # values the loop reads but never writes, the same for every cell (a scalar broadcast, a noise window's
+                seen.append((loop, writes_first))
+        # values a loop reads but never writes, the same for every cell (a scalar broadcast, a noise window's
         # start): loaded once before it, which lets the compiler vectorise loop nests that hold them
         written = {st.out.base for st in group}
         lines: list[str] = []
         self._hoisted = {}
         for st in group:
             for a in [*st.args, st.where]:
-                if not isinstance(a, Access) or a.base in written or (loop, a.base) in self._locals:
+                if not dims or not isinstance(a, Access) or a.base in written:
                     continue
                 if a.dynamic:
                     name = f"d{len(self._hoisted)}_{loop}"
@@ -139,13 +140,16 @@ class CRenderer(_Base):
                     name = f"h{len(self._hoisted)}_{loop}"
                     lines.append(f"{ind}const {_CTYPE[a.dtype]} {name} = {self._idx(a, index[id(a)])};")
                     self._hoisted[id(a)] = (name, "value")
-        opened, inner = _open_loops(dims, ind)
-        lines += opened
         temps = sorted(b for b in first if (loop, b) in self._locals)
+        opened, inner = _open_loops(dims, ind)
+        closed = _close_loops(dims, ind)
+        if not dims and temps:  # a block of its own, so that two such groups may both declare their temporaries
+            opened, inner, closed = [f"{ind}{{"], ind + "    ", [f"{ind}}}"]
+        lines += opened
         lines += [f"{inner}{_CTYPE[self.owners[b].dtype]} t{b};" for b in temps]
         for st in group:
             lines.append(inner + self._statement(st, index, loop) + ";")
-        lines += _close_loops(dims, ind)
+        lines += closed
         self._hoisted = {}
         return lines
 

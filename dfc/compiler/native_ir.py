@@ -51,7 +51,7 @@ def squeezed(st: Elementwise) -> Elementwise:
     """The statement over its cells without the axes of length 1 (a batch of one, a field's leading axis),
     so that statements over the same cells have one shape and may share a loop."""
     keep = [d for d, n in enumerate(st.shape) if n != 1]
-    if len(keep) == len(st.shape) or not keep:
+    if len(keep) == len(st.shape):
         return st
 
     def drop(a: Any) -> Any:

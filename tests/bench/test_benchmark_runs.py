@@ -7,6 +7,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+from dfc.compiler.cbuild import compiler
+
 ROOT = Path(__file__).resolve().parents[2]
 
 
@@ -19,7 +21,8 @@ def test_benchmark_prints_every_example_and_the_field_table(tmp_path):
     assert proc.returncode == 0, proc.stderr
     for example in sorted((ROOT / "examples").glob("*.yaml")):
         assert f"\n{example.stem} " in proc.stdout, example.stem
-    assert "one 100 x 100 field" in proc.stdout and "auto (taps)" in proc.stdout  # a native plan goes tap by tap
+    auto = "taps" if compiler() else "banded"  # a native plan goes tap by tap; NumPy alone, by banded products
+    assert "one 100 x 100 field" in proc.stdout and f"auto ({auto})" in proc.stdout
     results = json.loads(out.read_text())
     assert {row["name"] for row in results["examples"]} == {p.stem for p in (ROOT / "examples").glob("*.yaml")}
     assert all(row["compiled_steps_per_s"] > 0 and row["reference_steps_per_s"] > 0 for row in results["examples"])

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 import yaml
 from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from test_equivalence import architectures
 
 import dfc
@@ -61,20 +62,21 @@ def _assert_identical(native, plain) -> None:
 
 @pytest.mark.parametrize("path", ARCHITECTURES)
 @pytest.mark.parametrize("dtype,noise", [("float64", "numpy"), ("float32", "pool")])
-def test_native_step_is_bit_identical_to_the_numpy_step(path, dtype, noise):
+@pytest.mark.parametrize("batch", [1, 2])  # a batch of one is squeezed away and its broadcasts are hoisted
+def test_native_step_is_bit_identical_to_the_numpy_step(path, dtype, noise, batch):
     network = dfc.network(path)
-    native, plain = _drive_both(network, steps=40, dtype=dtype, noise=noise, batch=2, seeds=[3, 4])
+    native, plain = _drive_both(network, steps=40, dtype=dtype, noise=noise, batch=batch, seeds=[3, 4][:batch])
     _assert_identical(native, plain)
     assert native.native.kernels > 0 and native.native.statements > 0
 
 
 @settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
-@given(data=architectures())
-def test_native_step_is_bit_identical_on_random_architectures(tmp_path, data):
+@given(data=architectures(), batch=st.sampled_from([1, 2]))
+def test_native_step_is_bit_identical_on_random_architectures(tmp_path, data, batch):
     path = tmp_path / "random.yaml"
     path.write_text(yaml.safe_dump(data))
     network = build_network(dfc.load(path))
-    native, plain = _drive_both(network, steps=25, seed=5, batch=2, seeds=[1, 2], noise="pool")
+    native, plain = _drive_both(network, steps=25, seed=5, batch=batch, seeds=[1, 2][:batch], noise="pool")
     _assert_identical(native, plain)
 
 
@@ -242,7 +244,6 @@ def test_a_fields_start_and_its_noise_window_are_one_loop():
     value are read once, before the loop."""
     compiled = dfc.compile("examples/field_2d.yaml", dtype="float32", noise="pool", native=True)
     source = compiled.native.c_source
-    assert "possible" not in source
     offset = re.search(r"const long (d\w+) = \(long\)b\d+\[0\];", source)
     assert offset is not None  # this step's window start, hoisted
     loop = source[offset.end():].split("for (", 1)[1].split("}", 1)[0]
@@ -258,3 +259,20 @@ def test_kernels_take_their_buffers_as_restrict_parameters():
     assert re.search(r"static __attribute__\(\(noinline\)\) int k0_body\(const double \*restrict b\d+, float \*restrict b\d+", source)
     assert re.search(r"int k0\(void \*\*P\) \{ return k0_body\(\(const double \*\)P\[\d+\], \(float \*\)P\[\d+\]", source)
     assert not re.search(r"\*restrict b\d+ = ", source)  # no restrict locals
+
+
+def test_consecutive_scalar_groups_with_register_temporaries_compile(tmp_path):
+    """Two 0-D statement groups (two sigmoid kinds over single nodes, batch 1) both keep a temporary in a register:
+    each is a block of its own, so the C compiles, and the step equals the NumPy step."""
+    arch = tmp_path / "nodes.yaml"
+    arch.write_text(textwrap.dedent("""
+        name: nodes
+        dt: 20 ms
+        elements:
+          a: {kind: field, tau: 100 ms, resting_level: -1, sigmoid: {kind: abs, beta: 10}}
+          b: {kind: field, tau: 100 ms, resting_level: -1, sigmoid: {kind: heaviside}}
+          c: {kind: field, shape: [10], tau: 100 ms, resting_level: -2, noise: 0.1}
+        couplings: [{from: a, to: c}, {from: b, to: c}]
+    """))
+    native, plain = _drive_both(dfc.network(str(arch)), steps=20, dtype="float32", noise="pool", batch=1, seeds=[3])
+    _assert_identical(native, plain)

@@ -174,7 +174,7 @@ def test_a_blow_up_stops_the_run_naming_the_element_and_the_step(tmp_path):
     assert len(read_recording(out)["time"]) > 0  # what was recorded before is kept
 
 
-def test_a_nan_no_operation_flags_is_found_by_the_periodic_check():
+def test_a_nan_from_a_port_is_found_by_the_periodic_non_finite_check():
     """A NaN entering through a port raises nothing (quiet NaNs propagate): the check every
     ``check_every`` steps finds it and names an element it reached."""
     compiled = dfc.compile("examples/working_memory.yaml")

@@ -115,7 +115,7 @@ def kernels(draw, ndim: int):
 
 @st.composite
 def architectures(draw):
-    shapes = draw(st.lists(st.sampled_from([[], [7], [12], [5, 8], [6, 6]]), min_size=2, max_size=5))
+    shapes = draw(st.lists(st.sampled_from([[], [7], [12], [5, 8], [6, 6], [1], [1, 8]]), min_size=2, max_size=5))
     elements, couplings = {}, []
     for i, shape in enumerate(shapes):
         sigmoid = draw(st.sampled_from(SIGMOIDS))

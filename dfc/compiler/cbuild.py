@@ -18,6 +18,7 @@ import shutil
 import subprocess
 import tempfile
 import threading
+import time
 from pathlib import Path
 from typing import Optional
 
@@ -127,6 +128,7 @@ def _build(source: str, cc: str, target: Path) -> Path:
     if target.exists():
         return target
     directory = target.parent
+    _remove_stale(directory)
     fd, c_file = tempfile.mkstemp(suffix=".c", dir=directory)
     os.close(fd)
     partial = f"{c_file[:-2]}.so"
@@ -140,6 +142,21 @@ def _build(source: str, cc: str, target: Path) -> Path:
             if os.path.exists(leftover):
                 os.unlink(leftover)
     return target
+
+
+STALE_S = 3600.0
+"""A build's temporary files older than this (s) were left by a process killed mid-build: the next build removes them
+(a build takes seconds, so no running build's files are that old)."""
+
+
+def _remove_stale(directory: Path) -> None:
+    cutoff = time.time() - STALE_S
+    for leftover in [*directory.glob("tmp*.c"), *directory.glob("tmp*.so")]:
+        try:
+            if leftover.stat().st_mtime < cutoff:
+                leftover.unlink()
+        except OSError:  # removed meanwhile by another process, or not ours to remove
+            pass
 
 
 _BUILDS: dict[Path, "BackgroundBuild"] = {}

@@ -3,8 +3,10 @@ replace what they can and leave the rest, and without a C compiler the NumPy ste
 
 from __future__ import annotations
 
+import os
 import re
 import textwrap
+import time
 import warnings
 from pathlib import Path
 
@@ -16,7 +18,7 @@ from hypothesis import strategies as st
 from test_equivalence import architectures
 
 import dfc
-from dfc.compiler.cbuild import NativeUnavailable
+from dfc.compiler.cbuild import STALE_S, NativeUnavailable
 from dfc.compiler.compiled import CompiledArchitecture
 from dfc.graph.network import build_network
 
@@ -171,6 +173,19 @@ def test_the_library_is_built_once_and_cached(tmp_path, monkeypatch):
     dfc.compile("examples/selection.yaml", native=True)
     assert [p.stat().st_mtime_ns for p in (tmp_path / "native").glob("step_*.so")] == [stamp]
     assert not list((tmp_path / "native").glob("*.c"))  # the sources are removed after the build
+
+
+def test_a_build_removes_what_a_killed_build_left_behind(tmp_path, monkeypatch):
+    """Temporary files older than STALE_S are a killed process's leftovers; a fresh one may be a running build's."""
+    monkeypatch.setenv("DFC_CACHE_DIR", str(tmp_path))
+    native = tmp_path / "native"
+    native.mkdir()
+    old, fresh = native / "tmpold1234.c", native / "tmpnew5678.so"
+    old.write_text("int x;")
+    fresh.write_bytes(b"")
+    os.utime(old, (time.time() - STALE_S - 60,) * 2)
+    dfc.compile("examples/selection.yaml", native=True)
+    assert not old.exists() and fresh.exists()
 
 
 def test_a_kernel_reports_floating_point_errors_as_numpy_does(tmp_path):

@@ -122,24 +122,7 @@ class CRenderer(_Base):
             seen = self._seen.setdefault(base, [])
             if seen is not None:
                 seen.append((loop, writes_first))
-        # values a loop reads but never writes, the same for every cell (a scalar broadcast, a noise window's
-        # start): loaded once before it, which lets the compiler vectorise loop nests that hold them
-        written = {st.out.base for st in group}
-        lines: list[str] = []
-        self._hoisted = {}
-        for st in group:
-            for a in [*st.args, st.where]:
-                if not dims or not isinstance(a, Access) or a.base in written:
-                    continue
-                if a.dynamic:
-                    name = f"d{len(self._hoisted)}_{loop}"
-                    self._used[self._starts_base] = "long long"
-                    lines.append(f"{ind}const long {name} = {a.dynamic};")
-                    self._hoisted[id(a)] = (name, "offset")
-                elif not any(index[id(a)]):
-                    name = f"h{len(self._hoisted)}_{loop}"
-                    lines.append(f"{ind}const {_CTYPE[a.dtype]} {name} = {self._idx(a, index[id(a)])};")
-                    self._hoisted[id(a)] = (name, "value")
+        lines = self._hoist(group, index, loop, ind) if dims else []
         temps = sorted(b for b in first if (loop, b) in self._locals)
         opened, inner = _open_loops(dims, ind)
         closed = _close_loops(dims, ind)
@@ -151,6 +134,28 @@ class CRenderer(_Base):
             lines.append(inner + self._statement(st, index, loop) + ";")
         lines += closed
         self._hoisted = {}
+        return lines
+
+    def _hoist(self, group: list[Elementwise], index: dict, loop: int, ind: str) -> list[str]:
+        """Declarations loading, once before the loop, the values it reads but never writes that are the same for
+        every cell (a broadcast scalar, a noise window's start): the compiler then vectorises nests that hold them.
+        ``self._hoisted`` maps each such access to its name until the loop is rendered."""
+        written = {st.out.base for st in group}
+        lines: list[str] = []
+        self._hoisted = {}
+        for st in group:
+            for a in [*st.args, st.where]:
+                if not isinstance(a, Access) or a.base in written:
+                    continue
+                if a.dynamic:
+                    name = f"d{len(self._hoisted)}_{loop}"
+                    self._used[self._starts_base] = "long long"
+                    lines.append(f"{ind}const long {name} = {a.dynamic};")
+                    self._hoisted[id(a)] = (name, "offset")
+                elif not any(index[id(a)]):
+                    name = f"h{len(self._hoisted)}_{loop}"
+                    lines.append(f"{ind}const {_CTYPE[a.dtype]} {name} = {self._idx(a, index[id(a)])};")
+                    self._hoisted[id(a)] = (name, "value")
         return lines
 
     def _outside_loops(self, a: Access) -> None:

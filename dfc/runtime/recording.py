@@ -18,7 +18,7 @@ from __future__ import annotations
 import datetime as _dt
 import hashlib
 import json
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterable, Mapping, Optional, Sequence
 
@@ -48,8 +48,10 @@ def probe_dataset_name(name: str) -> str:
 
 @dataclass
 class _Series:
+    """A probe's dataset and the block of steps not yet written (preallocated: recording allocates nothing)."""
+
     dataset: h5py.Dataset
-    pending: list[np.ndarray] = field(default_factory=list)
+    block: np.ndarray
 
 
 class Recorder:
@@ -71,7 +73,7 @@ class Recorder:
         for name, shape in probes.items():
             chunk_steps = max(1, min(256, (1 << 20) // max(1, int(np.prod(shape)) * np.dtype(dtype).itemsize)))
             ds = group.create_dataset(probe_dataset_name(name), shape=(0,) + tuple(shape), maxshape=(None,) + tuple(shape), dtype=dtype, chunks=(chunk_steps,) + tuple(shape))
-            self.series[name] = _Series(ds)
+            self.series[name] = _Series(ds, np.empty((flush_every,) + tuple(shape), dtype=dtype))
         world = self.file.create_group("world")
         self.events = world.create_dataset("events", shape=(0,), maxshape=(None,), dtype=EVENT_DTYPE, chunks=(256,))
         self._events: list[tuple] = []
@@ -83,9 +85,10 @@ class Recorder:
 
     # ------------------------------------------------------------------------------------------
     def record(self, time_ms: float, values: Mapping[str, np.ndarray]) -> None:
-        self._time.append(time_ms)
+        row = len(self._time)
         for name, series in self.series.items():
-            series.pending.append(np.array(values[name], dtype=series.dataset.dtype, copy=True))
+            series.block[row] = values[name]  # a copy, cast to the recording's dtype
+        self._time.append(time_ms)
         self.steps += 1
         if len(self._time) >= self.flush_every:
             self.flush()
@@ -110,8 +113,7 @@ class Recorder:
             for series in self.series.values():
                 ds = series.dataset
                 ds.resize((start + n,) + ds.shape[1:])
-                ds[start:] = np.stack(series.pending)
-                series.pending.clear()
+                ds[start:] = series.block[:n]
             self._time.clear()
         if self._events:
             start = self.events.shape[0]

@@ -72,6 +72,7 @@ class Simulator:
         self._stop_signal: Optional[int] = None
         self._finite_checks: Optional[list[tuple[str, str]]] = None
         self._finite_owners: Optional[list[np.ndarray]] = None
+        self._probe_views: Optional[dict[str, np.ndarray]] = None
 
     # ------------------------------------------------------------------------------------------
     @property
@@ -116,12 +117,23 @@ class Simulator:
     def _record(self) -> None:
         if self.recorder is None:
             return
+        self.recorder.record(self.time_ms, self._probe_values())
+
+    def _probe_values(self) -> dict[str, np.ndarray]:
+        """Each probe's value now: a compiled step's live arrays stay put, so their views are found once (and
+        read without ``read()``'s hand-over of a port's array to the caller); the reference interpreter's
+        arrays are looked up each step."""
+        if self._probe_views is not None:
+            return self._probe_views
         squeeze = self.stepper.batch == 1
+        live = hasattr(self.stepper, "ns")
         values = {}
         for name, (element, output) in self.probes.items():
-            value = self.stepper.read(element, output)
-            values[name] = value[0] if squeeze else value
-        self.recorder.record(self.time_ms, values)
+            value = self.stepper.ns[self.stepper.location(element, output)] if live else self.stepper.read(element, output)
+            values[name] = value[0, ...] if squeeze else value  # a view, also of a 0-D element
+        if live:
+            self._probe_views = values
+        return values
 
     def _all_finite(self) -> bool:
         """A quick test: the sum over each buffer that holds a checked value is finite (a compiled step's

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import dfc
-from dfc.runtime.recording import read_recording
+from dfc.runtime.recording import Recorder, read_recording
 from dfc.runtime.schedule import load_schedule
 from dfc.runtime.simulator import SimulationError, Simulator
 
@@ -184,6 +184,41 @@ def test_a_nan_from_a_port_is_found_by_the_periodic_non_finite_check():
     with pytest.raises(SimulationError, match=r"non-finite value in `\w+.*` found at step 16 "):
         sim.run(steps=100)
     assert compiled.step_index == 16
+
+
+@pytest.mark.parametrize("batch", [1, 2])
+def test_a_recording_holds_every_steps_value_of_every_probe(tmp_path, batch):
+    """Rows equal what ``read`` gives after each step, for 0-D and 1-D elements, across more than one flush."""
+    arch = write(tmp_path / "probed.yaml", """
+        name: probed
+        dt: 20 ms
+        elements:
+          drive: {kind: input_port}
+          node: {kind: field, tau: 60 ms, resting_level: -1, noise: 0.2}
+          u: {kind: field, shape: [6], tau: 100 ms, resting_level: -2, noise: 0.2}
+        couplings: [{from: drive, to: node}, {from: node, to: u}]
+    """)
+    seeds = [4, 5][:batch]
+    recorded = dfc.compile(str(arch), batch=batch, seeds=seeds, dtype="float32")
+    probes = {"node": (), "u": (6,)} if batch == 1 else {"node": (batch,), "u": (batch, 6)}
+    recorder = Recorder(tmp_path / "r.h5", {}, probes, dtype=np.float32, flush_every=8)
+    sim = Simulator(recorded, recorder=recorder, probes=list(probes))
+    sim.set_input("drive", lambda t_ms: np.sin(t_ms / 100.0) * 3.0)
+    sim.run(steps=20)
+    recorder.close()
+    alone = dfc.compile(str(arch), batch=batch, seeds=seeds, dtype="float32")
+    expected = {name: [] for name in probes}
+    for k in range(20):
+        alone.set_input("drive", np.sin(k * 20.0 / 100.0) * 3.0)
+        alone.step()
+        for name in probes:
+            value = alone.read(name).copy()
+            expected[name].append(value[0] if batch == 1 else value)
+    rows = read_recording(tmp_path / "r.h5")["probes"]
+    for name in probes:
+        assert rows[name].shape == (20,) + probes[name]
+        assert np.array_equal(rows[name], np.array(expected[name])), name
+    assert len(np.unique(rows["node"])) > 10  # a value that changes from step to step
 
 
 def test_dfc_compile_writes_a_readable_module(tmp_path):

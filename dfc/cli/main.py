@@ -17,7 +17,7 @@ app = typer.Typer(
     context_settings={"help_option_names": ["-h", "--help"]},
 )
 
-_GROUPS = ("language", "compile", "run", "viz", "import_cedar", "import_cosivina", "sweep")
+_GROUPS = ("language", "compile", "run", "viz", "import_cedar", "import_cosivina", "export_cosivina", "sweep", "report", "live")
 
 
 def _version(value: bool) -> None:

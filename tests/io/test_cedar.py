@@ -1,6 +1,6 @@
 """``dfc import-cedar``: parity with the real Cedar library, independent integrations, mid.json, errors.
 
-* Every sim of /work/shared/cedar-validation (real Cedar 6.1.0 outputs) is imported and run by its
+* Every sim of ../shared/cedar-validation (real Cedar 6.1.0 outputs) is imported and run by its
   protocol (u = h, 500 steps with inputs, every GaussInput amplitude to 0 without reset, 500 more); each
   CSV Cedar gave must match to 2e-4 with the same bump / no-bump state.
 * With dt < tau (where ordering and dt/tau errors show), imported sims and a small multi-class Cedar file
@@ -16,6 +16,7 @@ from __future__ import annotations
 import json
 import math
 import subprocess
+import sys
 from pathlib import Path
 
 import h5py
@@ -25,10 +26,12 @@ import pytest
 import dfc
 from dfc.io.cedar import CedarImportError, import_cedar
 
-VALIDATION = Path("/work/shared/cedar-validation")
-MID = Path("/work/shared/cedar/mid.json")
-INVENTORY = Path("/work/shared/reference/mid_inventory.json")
-DFC = "/work/main/.venv/bin/dfc"
+ROOT = Path(__file__).resolve().parents[2]
+SHARED = ROOT.parent / "shared"  # the read-only ground truth lies beside the repository
+VALIDATION = SHARED / "cedar-validation"
+MID = SHARED / "cedar" / "mid.json"
+INVENTORY = SHARED / "reference" / "mid_inventory.json"
+DFC = [sys.executable, "-m", "dfc.cli.main"]  # the CLI of the interpreter running the tests, wherever it lies
 SIMS = [(d, s) for d in ("1d", "2d") for s in json.loads((VALIDATION / d / "manifest.json").read_text())["sims"]]
 
 
@@ -121,7 +124,7 @@ def imported(tmp_path: Path, source: Path, name: str = "out", **kw):
 
 
 def cli(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([DFC, *args], capture_output=True, text=True, timeout=120)
+    return subprocess.run([*DFC, *args], capture_output=True, text=True, timeout=120)
 
 
 # ----------------------------------------------------------------------------------------------

@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 import os
 import subprocess
+import sys
 from pathlib import Path
 
 import h5py
@@ -23,9 +24,10 @@ from dfc.io.cosivina import CosivinaImportError, import_file, write_checked
 from dfc.io.names import sanitize
 from dfc.lang.schema import NAME_PATTERN
 
-SHARED = Path("/work/shared/cosivina")
+ROOT = Path(__file__).resolve().parents[2]
+SHARED = ROOT.parent / "shared" / "cosivina"  # the read-only ground truth lies beside the repository
 PRESETS = ["presetCouplingFFT", "presetThreeLayerField_changeDetection"]
-BIN = Path("/work/main/.venv/bin")
+DFC = [sys.executable, "-m", "dfc.cli.main"]  # the CLI of the interpreter running the tests, wherever it lies
 TOLERANCE = 1e-9
 
 
@@ -95,10 +97,10 @@ def test_cli_matches_cosivina(name: str, tmp_path: Path) -> None:
     """Exactly as the issue states: import-cosivina, then `dfc run --record` with probes."""
     fields, times, want = recorded(name)
     src, out, rec = zero_noise(name, tmp_path), tmp_path / "out.yaml", tmp_path / "r.h5"
-    done = subprocess.run([BIN / "dfc", "import-cosivina", src, "-o", out], capture_output=True, text=True)
+    done = subprocess.run([*DFC, "import-cosivina", src, "-o", out], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     probes = [a for f in fields for a in ("--probe", f"{sanitize(f)}:activation")]
-    done = subprocess.run([BIN / "dfc", "run", out, "--steps", "200", "--record", rec, *probes, "--dtype", "float64"], capture_output=True, text=True)
+    done = subprocess.run([*DFC, "run", out, "--steps", "200", "--record", rec, *probes, "--dtype", "float64"], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     with h5py.File(rec, "r") as h5:
         assert h5["time"].shape == (200,)
@@ -407,7 +409,7 @@ def test_mapping_uses_the_expected_forms(tmp_path: Path) -> None:
 def test_output_validates_and_round_trips(tmp_path: Path) -> None:
     src = zero_noise(PRESETS[1], tmp_path)
     out = imported(src, tmp_path)
-    done = subprocess.run([BIN / "dfc", "validate", out], capture_output=True, text=True)
+    done = subprocess.run([*DFC, "validate", out], capture_output=True, text=True)
     assert done.returncode == 0, done.stdout + done.stderr
     first = dfc.load(str(out))
     shown = tmp_path / "shown.yaml"
@@ -434,7 +436,7 @@ def test_names_are_sanitised_and_collisions_reported(tmp_path: Path) -> None:
     assert all(__import__("re").match(NAME_PATTERN, n) for n in arch.elements)
     assert result.collisions == [("field-u", "field_u", "field_u_2")]
     assert "'field-u' -> field_u_2" in result.yaml
-    done = subprocess.run([BIN / "dfc", "import-cosivina", src, "-o", tmp_path / "n.yaml"], capture_output=True, text=True)
+    done = subprocess.run([*DFC, "import-cosivina", src, "-o", tmp_path / "n.yaml"], capture_output=True, text=True)
     assert done.returncode == 0 and "renamed 'field-u' to field_u_2" in done.stdout
 
 
@@ -500,7 +502,7 @@ def test_malformed_input_fails_cleanly(case: str, tmp_path: Path) -> None:
     assert all(w in str(info.value) for w in words), str(info.value)
     out = tmp_path / "out" / "x.yaml"
     out.parent.mkdir()
-    done = subprocess.run([BIN / "dfc", "import-cosivina", src, "-o", out], capture_output=True, text=True)
+    done = subprocess.run([*DFC, "import-cosivina", src, "-o", out], capture_output=True, text=True)
     assert done.returncode == 1
     assert done.stderr.startswith("error: ") and words[0] in done.stderr and "Traceback" not in done.stderr
     assert os.listdir(out.parent) == []  # no output, no temporary file

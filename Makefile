@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-$(shell cat pyproject.toml constraints.txt | cksum | cut -d' ' -f1)
 
-.PHONY: setup demo test bench docs-schema clean
+.PHONY: prereqs setup demo test bench docs-schema clean
 
 $(STAMP): pyproject.toml constraints.txt
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -15,9 +15,14 @@ $(STAMP): pyproject.toml constraints.txt
 
 setup: $(STAMP)
 
+## prereqs: dot (graphviz) and chromium, checked before anything else: installed where root may use apt-get
+## (unless DFC_NO_INSTALL=1), else one line says what to install; a missing C compiler is a warning
+prereqs:
+	@bash tools/prereqs.sh
+
 ## demo: the paper's architecture closed-loop with the simulated Panda (headless), 300 s on the cube (the closed-loop
 ## test's run: five goals discovered by 143 s, then exploitation from 203 s); a recording (every 100 ms) and a figure
-demo: setup
+demo: prereqs setup
 	mkdir -p out
 	$(BIN)/dfc run architectures/curiosity/curiosity.yaml --world panda --object cube \
 		--preset architectures/curiosity/presets/baseline.yaml --duration 300s --seed 1 --every 5 --record out/demo.h5
@@ -25,7 +30,7 @@ demo: setup
 	@echo "wrote out/demo.h5 and out/demo.png"
 
 ## test: the whole suite (pytest exits non-zero, including 5 when no test runs)
-test: setup
+test: prereqs setup
 	$(BIN)/python -m pytest -n 2 tests
 
 bench: setup

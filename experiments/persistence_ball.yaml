@@ -14,8 +14,13 @@ grid:
   preset: [baseline, error_inhibition, persistence]
 seeds: {from: 1, count: 20}
 duration: 6000 s
+dtype: float32                              # Cedar's numerics; the native kernels (docs/semantics.md)
+noise: pool
 world: panda
 objects: [ball]
+options:                                    # the paper's protocol: "we fixed the same four goals" (docs/sim.md)
+  fixed_goals: [up, left, right, down]
+  learning: {models: {init_per_run: true}}  # seeds vary the forward models' initial weights, and the noise
 probes:                                     # the 0-D nodes, and the LP field for the learning curves
   - locus_coeruleus.explore_node
   - locus_coeruleus.exploit_node
@@ -23,7 +28,7 @@ probes:                                     # the 0-D nodes, and the LP field fo
   - persistence.transient_action_mt
   - persistence.threshold_node
   - learning_progress.lp_mt                 # 100 x 100 (goal angle x colour): the per-goal learning progress
-every: 250                                  # record every 5 s (lp_mt is 80 kB a step)
+every: 50                                   # record every 1 s (lp_mt is 40 kB a step in float32)
 metrics:
   goals_discovered: {world: goals_discovered}
   first_exploitation_s: {world: first_exploitation}

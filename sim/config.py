@@ -207,6 +207,11 @@ class ModelConfig:
     learning_rate: float = 5e-3
     memory_size: int = 20
     init_seed: int = 12
+    """The torch seed of every new model pair (the paper's code: 12 for all)."""
+    init_per_run: bool = False
+    """Seed each new pair from (run seed, goal index) instead, so that runs differ in their models' initial weights,
+    which set each goal's first errors (the paper's section "Time-course of learning progress between objects": "The
+    initialization of the forward model weights determines the first error during goal discovery")."""
     boost_low_first_error: bool = True
     """The paper's code adds ``low_error_boost`` to a brand-new model's first error when it is below the threshold."""
     low_error_threshold: float = 0.15
@@ -287,6 +292,9 @@ class WorldConfig:
     rest_speed: float = 0.002
     rest_spin: float = 0.02
     rest_ms: float = 1000.0
+    fixed_goals: tuple[str, ...] = ()
+    """The paper's fixed-goal protocol (``sim.fixed_goals``): directions among up, left, right, down, scripted as the
+    first exploratory pushes of each object until each is a goal; then discovery is off."""
 
     def __post_init__(self) -> None:
         names = [spec.name for spec in self.objects]
@@ -302,8 +310,15 @@ class WorldConfig:
             )
         if (self.physics_hz // self.demo_hz) % (self.physics_hz // self.control_hz):
             raise ValueError("the demo sampling period must be a whole number of control periods")
+        check_fixed_goal_names(self.fixed_goals)
         if self.perception not in ("ground_truth", "camera"):
             raise ValueError(f"perception must be 'ground_truth' or 'camera', got {self.perception!r}")
+
+
+def check_fixed_goal_names(names: tuple[str, ...]) -> None:
+    unknown = [n for n in names if n not in ("up", "down", "left", "right")]
+    if unknown or len(set(names)) != len(names):
+        raise ValueError(f"fixed_goals: give distinct directions among up, down, left, right; got {list(names)}")
 
 
 def paper_object(name: str) -> ObjectSpec:

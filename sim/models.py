@@ -60,10 +60,11 @@ def mlp(n_in: int, n_hidden: int, n_out: int, hidden_layers: int) -> nn.Sequenti
 class GoalModels:
     """The forward/inverse pair and training memory of one goal."""
 
-    def __init__(self, config: ModelConfig = ModelConfig()) -> None:
+    def __init__(self, config: ModelConfig = ModelConfig(), seed: int | None = None) -> None:
+        """``seed``: the torch seed of the initial weights (default ``config.init_seed``)."""
         self.config = config
         with torch.random.fork_rng(devices=[]):
-            torch.manual_seed(config.init_seed)
+            torch.manual_seed(config.init_seed if seed is None else seed)
             self.inverse = mlp(3, config.inverse_hidden, 2, config.hidden_layers)
             self.forward = mlp(4, config.forward_hidden, 1, config.hidden_layers)
         self.memory: deque[tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]] = deque(

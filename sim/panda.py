@@ -44,6 +44,7 @@ from sim.channels import (
 )
 from sim.config import WorldConfig, objects_present_at_start, world_config
 from sim.controller import ArmController, Milestone
+from sim.fixed_goals import FixedGoals
 from sim.perception import (
     CameraPerception,
     GoalDetector,
@@ -95,6 +96,8 @@ class _Request:
     second: MotorPose | None = None
     dmp_goal: LearnedGoal | None = None
     trained_goal: LearnedGoal | None = None
+    scripted: str | None = None
+    """The fixed goal (``sim.fixed_goals``) whose scripted stroke replaced the architecture's explore poses."""
 
 
 @dataclass
@@ -179,7 +182,10 @@ class PandaWorld:
             else GroundTruthPerception(self.scene, cfg.visible_box)
         )
         self._controller = ArmController(cfg.motion, self.scene.home_joints, cfg.error_lead_ms)
-        self._skills = SkillLibrary(cfg.learning)
+        self._skills = SkillLibrary(cfg.learning, seed)
+        self._fixed = (
+            FixedGoals(cfg.fixed_goals, {spec.name: spec for spec in cfg.objects}, cfg.workspace) if cfg.fixed_goals else None
+        )
         warm_up()
         self._decoder = MotorCommandDecoder(cfg.workspace)
         self._detector = GoalDetector(cfg.learning.motion_threshold)
@@ -244,7 +250,7 @@ class PandaWorld:
         elif self._first_pose is None:
             self._first_pose = pose
         else:
-            self._request = _Request("explore", self._first_pose, pose)
+            self._request = self._exploration_request(self._first_pose, pose)
             self._first_pose = None
 
     def advance(self, dt_ms: float) -> None:
@@ -368,6 +374,24 @@ class PandaWorld:
             return None
         return _Request("exploit", pose, dmp_goal=executed, trained_goal=trained or executed)
 
+    def _exploration_request(self, first: MotorPose, second: MotorPose) -> _Request:
+        """The architecture's two poses, or, while a fixed goal is pending, the scripted stroke for it."""
+        target = None if self._fixed is None else self._fixed.target(self._percepts, second)
+        if target is None:
+            return _Request("explore", first, second)
+        name = self._fixed.pending(target.name)
+        return _Request("explore", *self._fixed.stroke(target, name), scripted=name)
+
+    def _goals_seen(self, outcome: list[PerceivedGoal], request: _Request) -> list[PerceivedGoal]:
+        """The goals an outcome shows the architecture: with fixed goals, only known ones and the scripted one."""
+        if self._fixed is None:
+            return outcome
+        return [
+            g for g in outcome
+            if self._skills.find(g.colour_code, g.field_position) is not None
+            or (request.scripted is not None and self._fixed.accepts(g, request.scripted))
+        ]
+
     # ----------------------------------------------------------------------------------- control update
     def _control_update(self) -> None:
         now = self._now_ms()
@@ -447,7 +471,7 @@ class PandaWorld:
         if milestone == "stroke":
             action.ee_final = ee
         elif milestone == "home":
-            outcome = self._detector.detect(self._refresh_percepts())
+            outcome = self._goals_seen(self._detector.detect(self._refresh_percepts()), action.request)
             self._perceive_goals(outcome, now)
             if action.request.kind == "explore" and float(self._commands["explore"]) > ON:
                 self._discover(outcome, action, now)
@@ -480,12 +504,15 @@ class PandaWorld:
         perceived = max(unknown, key=lambda g: g.displacement)
         ee_xy = (float(action.ee_final[0]), float(action.ee_final[1]))
         learned, error = self._skills.discover(perceived, np.array(action.demo), 1.0 / self.config.demo_hz, ee_xy)
+        scripted = action.request.scripted
+        if scripted is not None:
+            self._fixed.discovered[(learned.object_name, scripted)] = learned.index
         self._counters["goals_discovered"] += 1
         self._dmp_pulse.set(one_hot(self.config.learning.max_goals, learned.index), now, self.config.dmp_pulse_ms)
         self._event(
             "goal_discovered", now, object=learned.object_name, goal_angle=learned.angle,
             field_position=learned.field_position, ee_position=tuple(action.ee_final), value=error,
-            detail=f"dmp {learned.index}, {len(action.demo)} demonstration points",
+            detail=f"dmp {learned.index}, {'' if scripted is None else f'goal {scripted}, '}{len(action.demo)} demonstration points",
         )
         self._pulse_error(learned, error, now, "first error of a new goal")
 

@@ -33,9 +33,16 @@ class LearnedGoal:
 
 
 class SkillLibrary:
-    def __init__(self, config: LearningConfig) -> None:
+    def __init__(self, config: LearningConfig, run_seed: int = 0) -> None:
         self._config = config
+        self._run_seed = run_seed
         self.goals: list[LearnedGoal] = []
+
+    def _model_seed(self, index: int) -> int | None:
+        """With ``models.init_per_run``, a torch seed of (run seed, goal index); else the config's seed."""
+        if not self._config.models.init_per_run:
+            return None
+        return int(np.random.SeedSequence([self._run_seed, index]).generate_state(1)[0])
 
     @property
     def full(self) -> bool:
@@ -68,7 +75,7 @@ class SkillLibrary:
             field_position=perceived.field_position,
             angle=perceived.angle,
             dmp=DMP.learn(demo, demo_dt, self._config.dmp),
-            models=GoalModels(self._config.models),
+            models=GoalModels(self._config.models, self._model_seed(len(self.goals))),
         )
         self.goals.append(goal)
         error = goal.models.learn(Sample(perceived.start_xy, ee_xy, perceived.field_position)).forward

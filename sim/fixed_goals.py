@@ -11,10 +11,11 @@ goal is known, discovery is off: exploratory pushes are the architecture's own a
 is not a goal (no goal-perceived pulse, no new DMP), so the visual memory habituates and the LC turns to exploiting
 the four goals. See docs/sim.md, "Fixed goals".
 
-Directions are in the robot frame (x away from the base, y to its left): *up* pushes the object away from the robot
-(+x), *down* towards it (-x), *left* to the robot's left (+y), *right* to its right (-y). Through the paper's goal
-angle (relative to the +45 degree diagonal) they lie at goal-axis positions 37.5 (up), 62.5 (left), 12.5 (right) and
-87.5 (down).
+Directions are those of the paper's camera view, which looks at the table from its far end towards the robot (the
+labels of its persistence figure: goal 87 is "push up", goal 37 "pull down"): *up* pushes the object towards the
+robot (-x in the robot frame), *down* away from it (+x), *left* to the robot's right (-y), *right* to its left (+y).
+Through the paper's goal angle (relative to the +45 degree diagonal) they lie at goal-axis positions 87.5 (up),
+12.5 (left), 62.5 (right) and 37.5 (down).
 """
 
 from __future__ import annotations
@@ -26,8 +27,8 @@ from sim.channels import MotorPose, goal_field_position, paper_goal_angle
 from sim.config import ObjectSpec, WorkspaceMapping, check_fixed_goal_names
 from sim.perception import ObjectPercept, PerceivedGoal
 
-DIRECTIONS: dict[str, tuple[float, float]] = {"up": (1.0, 0.0), "down": (-1.0, 0.0), "left": (0.0, 1.0), "right": (0.0, -1.0)}
-"""Unit push directions in the robot frame (x, y)."""
+DIRECTIONS: dict[str, tuple[float, float]] = {"up": (-1.0, 0.0), "down": (1.0, 0.0), "left": (0.0, -1.0), "right": (0.0, 1.0)}
+"""Unit push directions (x, y) in the robot frame of the camera view's up, down, left and right."""
 
 
 def expected_position(name: str) -> float:

@@ -20,7 +20,7 @@ FOUR = ["up", "left", "right", "down"]
 
 def test_each_direction_lies_at_its_goal_axis_position():
     assert {name: expected_position(name) for name in FOUR} == pytest.approx(
-        {"up": 37.5, "left": 62.5, "right": 12.5, "down": 87.5}, abs=0.05
+        {"up": 87.5, "left": 12.5, "right": 62.5, "down": 37.5}, abs=0.05
     )
 
 

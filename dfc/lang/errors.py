@@ -226,6 +226,9 @@ def _report(err: dict[str, Any], walk: _Walk, data: Any, base: DataPath, source:
         bad = key
         message = f"{prefix}`{bad}` is not a valid name"
         hint = "names are letters, digits and `_`, not starting with a digit (no dots or spaces)"
+    elif kind == "finite_number":
+        message = _named(prefix, label, f"must be a finite number, not {value}")
+        hint = "NaN and infinity are not values dfc can compute with; write a number"
     else:
         message = _named(prefix, label, message)
     diagnostics.error(message, location, hint=hint, code=kind)

@@ -11,6 +11,7 @@ Endpoints are resolved to full dotted paths; crossing into a module must go thro
 from __future__ import annotations
 
 import copy
+import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Optional
@@ -126,6 +127,9 @@ class _Loader:
         scope = Scope(values, locations, scope_name)
         resolved_params = scope.resolved(self.diag, where)
         for name, value in resolved_params.items():
+            if isinstance(value, float) and not math.isfinite(value):
+                self.diag.error(f"parameter `{name}` is {value}, not a finite number", locations.get(name, where),
+                                hint="NaN and infinity are not values dfc can compute with; write a number", code="finite_number")
             self.parameters[f"{module_path}.{name}" if module_path else name] = value
 
         inline_modules = {
@@ -153,6 +157,7 @@ class _Loader:
                 code="unused",
             )
 
+        checked_from = len(self.diag.items)  # the errors of validation, below, at values a ${...} gave
         header = {k: body[k] for k in _TOP_KEYS if k in body}
         try:
             top = ArchitectureFile.model_validate(header)
@@ -167,6 +172,7 @@ class _Loader:
         self._override_attributes(elements, module_path)
         couplings = self._validate_couplings(body, source, prefix)
         element_kernels, coupling_kernels = self._resolve_kernels(kernels, elements, couplings, source, prefix)
+        scope.explain(self.diag, checked_from, lambda path: source.value(prefix + path))
 
         module = Module(
             path=module_path,

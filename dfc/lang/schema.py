@@ -35,12 +35,15 @@ from dfc.units import format_duration, format_rate, parse_duration_ms, parse_rat
 NAME_PATTERN = r"^[A-Za-z_][A-Za-z0-9_]*$"
 PATH_PATTERN = r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*$"
 MAX_DIMENSIONS = 3
+MAX_CELLS = 2**24  # cells of one element (a 4096 x 4096 field); more is a typo, not a model
+MAX_KERNEL_CELLS = 10_000  # cells of a kernel window along one dimension
+MAX_SIGMA = 1e6  # cells; sigma**2 must stay far from float overflow
 
 
 class Strict(BaseModel):
     """Base of every model: unknown keys are errors (with a suggestion, see ``dfc.lang.errors``)."""
 
-    model_config = ConfigDict(extra="forbid", populate_by_name=True, validate_default=True)
+    model_config = ConfigDict(extra="forbid", populate_by_name=True, validate_default=True, allow_inf_nan=False)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -116,7 +119,7 @@ PerDimPositive = Annotated[
     _per_dim_schema({"type": "number", "exclusiveMinimum": 0}),
 ]
 PerDimCount = Annotated[
-    list[Annotated[int, Field(ge=1)]],
+    list[Annotated[int, Field(ge=1, le=MAX_KERNEL_CELLS)]],
     BeforeValidator(_as_list),
     Field(min_length=1, max_length=MAX_DIMENSIONS),
     _per_dim_schema({"type": "integer", "minimum": 1}),
@@ -125,9 +128,16 @@ PerDimBool = Annotated[
     list[bool], BeforeValidator(_as_list), Field(min_length=1, max_length=MAX_DIMENSIONS), _per_dim_schema({"type": "boolean"})
 ]
 
+def _bounded_cells(shape: list[int]) -> list[int]:
+    if math.prod(shape) > MAX_CELLS:
+        raise ValueError(f"{' x '.join(map(str, shape))} cells exceed dfc's limit of {MAX_CELLS:,} cells per element")
+    return shape
+
+
 Shape = Annotated[
     list[Annotated[int, Field(ge=1, description="number of cells along this dimension")]],
     Field(max_length=MAX_DIMENSIONS, description="cells per dimension; [] is a 0-D node"),
+    AfterValidator(_bounded_cells),
 ]
 Border = Literal["zero", "cyclic", "reflect", "replicate"]
 Name = Annotated[str, Field(pattern=NAME_PATTERN)]
@@ -195,7 +205,24 @@ def default_trace_sigmoid() -> AbsSigmoid:
 # Kernels
 
 
-class GaussPart(Strict):
+class _Window(Strict):
+    """A Gaussian's sampling window: sigma at most ``MAX_SIGMA``, the Cedar window ceil(limit * sigma)
+    at most ``MAX_KERNEL_CELLS`` cells (COSIVINA's is capped at the field size)."""
+
+    @model_validator(mode="after")
+    def _bounded_window(self) -> "_Window":
+        sigma = max(self.sigma)
+        if sigma > MAX_SIGMA:
+            raise ValueError(f"sigma {sigma:g} exceeds dfc's limit of {MAX_SIGMA:g} cells")
+        if getattr(self, "discretization", "cedar") == "cedar" and self.limit * sigma > MAX_KERNEL_CELLS:
+            raise ValueError(
+                f"the window limit * sigma = {self.limit * sigma:g} cells exceeds dfc's limit of {MAX_KERNEL_CELLS:,} cells; "
+                "lower `sigma` or `limit` (a kernel wider than its field acts as a constant)"
+            )
+        return self
+
+
+class GaussPart(_Window):
     """One Gaussian of a difference-of-Gaussians kernel."""
 
     amplitude: float = Field(description="signed amplitude; the two parts are summed")
@@ -204,7 +231,7 @@ class GaussPart(Strict):
     limit: PositiveFloat = Field(5.0, description="half-width of the kernel window in sigmas: size = ceil(limit*sigma), made odd")
 
 
-class GaussKernel(Strict):
+class GaussKernel(_Window):
     """A separable Gaussian k(x) = A * prod_d g_d(x_d), g_d(j) = exp(-(j - c_d - shift_d)^2 / (2 sigma_d^2)).
 
     Discretised as Cedar does: n_d = ceil(limit * sigma_d) cells, made odd, centred at n_d // 2; with

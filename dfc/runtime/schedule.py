@@ -14,6 +14,10 @@ Outside every event a port keeps its default. Overlapping events add. A bump is 
 is ``amplitude`` at ``center`` (cell indices, one per dimension); ``cyclic`` wraps distances. CSV: a
 header ``time_ms`` (or ``time_s``) followed by port names; each row sets those 0-D ports from that time
 until the next row.
+
+Every number must be finite (NaN or infinity is an error naming the file and line, as the step would
+carry it into the fields), and a schedule expands to at most ``MAX_EVENTS`` intervals (``count`` times
+``every`` included), read from at most ``MAX_FILE_BYTES`` of text.
 """
 
 from __future__ import annotations
@@ -29,12 +33,14 @@ from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError,
 
 from dfc.lang.diagnostics import Diagnostics, DiagnosticError, Location
 from dfc.lang.errors import validation_diagnostics
-from dfc.lang.schema import Duration, PerDimBool, PerDimFloat, PerDimPositive
-from dfc.lang.yamlsource import read_yaml_file
+from dfc.lang.schema import MAX_SIGMA, Duration, PerDimBool, PerDimFloat, PerDimPositive
+from dfc.lang.yamlsource import MAX_FILE_BYTES, read_yaml_file
+
+MAX_EVENTS = 1_000_000  # intervals of one schedule, repeats included: far beyond a day of 1 s events
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", populate_by_name=True)
+    model_config = ConfigDict(extra="forbid", populate_by_name=True, allow_inf_nan=False)
 
 
 class Bump(_Strict):
@@ -44,6 +50,12 @@ class Bump(_Strict):
     sigma: PerDimPositive
     amplitude: float = 1.0
     cyclic: PerDimBool = Field(default_factory=lambda: [False])
+
+    @model_validator(mode="after")
+    def _bounded_sigma(self) -> "Bump":
+        if max(self.sigma) > MAX_SIGMA:
+            raise ValueError(f"sigma {max(self.sigma):g} exceeds dfc's limit of {MAX_SIGMA:g} cells")
+        return self
 
 
 class Event(_Strict):
@@ -65,6 +77,10 @@ class Event(_Strict):
             raise ValueError("give `until` or `for`, not both")
         if self.count > 1 and self.every is None:
             raise ValueError("`count` needs `every`")
+        if self.count > 1 and self.every <= 0:
+            raise ValueError("`every` must be a positive duration when `count` repeats the event")
+        if self.count > MAX_EVENTS:
+            raise ValueError(f"`count` {self.count:,} exceeds dfc's limit of {MAX_EVENTS:,} events per schedule")
         end = self.until if self.until is not None else (self.at + self.for_ if self.for_ is not None else None)
         if end is not None and end <= self.at:
             raise ValueError("an event must end after it starts")
@@ -136,6 +152,9 @@ def _event_value(event: Event, shape: tuple[int, ...], where: Location, diag: Di
         except (TypeError, ValueError):
             diag.error(f"port `{port}`: `value` must be a number or nested lists of numbers", where)
             return None
+        if not np.all(np.isfinite(value)):
+            diag.error(f"port `{port}`: `value` holds NaN or infinity", where, hint="every value a schedule sets must be a finite number")
+            return None
         if value.ndim and value.shape != shape:
             diag.error(f"port `{port}` has shape {list(shape)} but the value has shape {list(value.shape)}", where, hint="give a number (every cell) or an array of the port's shape")
             return None
@@ -166,6 +185,7 @@ def load_schedule(path: str | Path, ports: Mapping[str, tuple[tuple[int, ...], f
         if key not in ("inputs", "description"):
             diag.error(f"unknown key `{key}` in schedule", source.key((key,)), hint="a schedule has `description` and `inputs`")
     result: dict[str, PortSchedule] = {}
+    total = 0
     for port, raw_events in data["inputs"].items():
         if port not in ports:
             from dfc.lang.diagnostics import did_you_mean
@@ -180,6 +200,11 @@ def load_schedule(path: str | Path, ports: Mapping[str, tuple[tuple[int, ...], f
             continue
         shape, default = ports[port]
         intervals = []
+        total += sum(event.count for event in events)
+        if total > MAX_EVENTS:
+            diag.error(f"the schedule repeats to more than {MAX_EVENTS:,} events (dfc's limit)", source.key(("inputs", port)),
+                       hint="lower `count`, or run several shorter schedules")
+            break
         for i, event in enumerate(events):
             where = source.value(("inputs", port, i))
             value = _event_value(event, shape, where, diag, port)
@@ -202,9 +227,21 @@ def load_schedule(path: str | Path, ports: Mapping[str, tuple[tuple[int, ...], f
 
 def _load_csv(path: Path, ports: Mapping[str, tuple[tuple[int, ...], float]], diag: Diagnostics) -> Schedule:
     try:
+        size = path.stat().st_size
+        if size > MAX_FILE_BYTES:
+            diag.error(f"the schedule is {size / 1e6:.1f} MB; dfc reads files of at most {MAX_FILE_BYTES / 1e6:.1f} MB", Location(str(path)),
+                       hint="split it into shorter schedules")
+            raise DiagnosticError(diag)
         rows = list(csv.reader(path.read_text(encoding="utf-8").splitlines()))
+    except UnicodeDecodeError as exc:
+        diag.error(f"{path} is not UTF-8 text (byte {exc.start} is 0x{exc.object[exc.start]:02x})", Location(str(path)),
+                   hint="a CSV schedule is text: a header `time_ms,port,...` and one row of numbers per line")
+        raise DiagnosticError(diag) from None
+    except csv.Error as exc:
+        diag.error(f"cannot read the CSV: {exc}", Location(str(path)), hint="a CSV schedule is text: a header `time_ms,port,...` and one row of numbers per line")
+        raise DiagnosticError(diag) from None
     except OSError as exc:
-        diag.error(f"cannot read {path}: {exc}", Location(str(path)))
+        diag.error(f"cannot read {path}: {exc.strerror or exc}", Location(str(path)))
         raise DiagnosticError(diag) from None
     if not rows:
         diag.error("the schedule is empty", Location(str(path)))
@@ -224,13 +261,21 @@ def _load_csv(path: Path, ports: Mapping[str, tuple[tuple[int, ...], float]], di
     for line, row in enumerate(rows[1:], start=2):
         if not row or all(not c.strip() for c in row):
             continue
-        try:
-            times.append(float(row[0]) * unit)
-            values.append([float(c) for c in row[1:]])
-        except ValueError:
-            diag.error("every cell must be a number", Location(str(path), line, 1))
         if len(row) != len(header):
             diag.error(f"the row has {len(row)} cells, the header {len(header)}", Location(str(path), line, 1))
+            continue
+        try:
+            numbers = [float(c) for c in row]
+        except ValueError:
+            diag.error("every cell must be a number", Location(str(path), line, 1))
+            continue
+        bad = next((col for col, x in enumerate(numbers, start=1) if not math.isfinite(x)), None)
+        if bad is not None:
+            diag.error(f"`{row[bad - 1].strip()}` is not a finite number", Location(str(path), line, bad),
+                       hint="every time and value of a schedule must be a finite number")
+            continue
+        times.append(numbers[0] * unit)
+        values.append(numbers[1:])
     diag.raise_if_errors()
     result = {}
     for j, name in enumerate(header[1:]):

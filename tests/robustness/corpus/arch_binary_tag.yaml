@@ -1,0 +1,1 @@
+dt: !!binary aGVsbG8=

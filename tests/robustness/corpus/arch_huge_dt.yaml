@@ -1,0 +1,3 @@
+dt: 1e308 s
+elements:
+  u: {kind: field, shape: [10], tau: 10 ms, resting_level: -5}

@@ -1,0 +1,3 @@
+dt: 1 ms
+modules:
+  m: {file: /nonexistent/x.yaml}

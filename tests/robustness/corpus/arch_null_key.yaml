@@ -1,0 +1,2 @@
+elements:
+  ~: {kind: field}

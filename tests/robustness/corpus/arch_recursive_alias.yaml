@@ -1,0 +1,2 @@
+elements: &a
+  u: *a

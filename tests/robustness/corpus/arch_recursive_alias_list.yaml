@@ -1,0 +1,1 @@
+elements: &a [*a]

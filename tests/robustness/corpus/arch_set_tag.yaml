@@ -1,0 +1,1 @@
+elements: !!set {a, b}

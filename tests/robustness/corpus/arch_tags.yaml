@@ -1,0 +1,1 @@
+dt: !!python/object/apply:os.system ["echo hi"]

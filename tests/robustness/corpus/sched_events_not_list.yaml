@@ -1,0 +1,2 @@
+inputs:
+  go: 5

@@ -1,0 +1,3 @@
+inputs:
+  cue:
+    - {at: 0 s, until: 1 s, bump: {center: .nan, sigma: 2, amplitude: 1}}

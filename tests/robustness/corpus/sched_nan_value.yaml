@@ -1,0 +1,3 @@
+inputs:
+  go:
+    - {at: 0 s, until: 1 s, value: .nan}

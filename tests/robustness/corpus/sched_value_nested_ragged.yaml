@@ -1,0 +1,3 @@
+inputs:
+  cue:
+    - {at: 0 s, until: 1 s, value: [[1, 2], [3]]}

@@ -12,7 +12,13 @@ grid:
   world.objects: [cube, cylinder, ball]
 seeds: {from: 1, count: 10}
 duration: 600 s                             # the exploration phase (fast: ~170 s with the cube) and exploitation
+dtype: float32                              # Cedar's numerics; the native kernels (docs/semantics.md)
+noise: pool
 world: panda
+probes:
+  - locus_coeruleus.explore_node
+  - locus_coeruleus.exploit_node
+  - locus_coeruleus.slow_boost
 every: 50                                   # record every 1 s
 metrics:
   goals_explored: {world: goals_discovered, until: first_exploitation}   # the figure's quantity

@@ -11,10 +11,18 @@ architecture: ../architectures/curiosity/curiosity.yaml
 presets: [baseline, incremental]
 seeds: [1, 2, 3]
 duration: 1800 s
+dtype: float32                              # Cedar's numerics; the native kernels (docs/semantics.md)
+noise: pool
 world: panda
 objects: [cube, cylinder, ball]
 options:
   introductions: [[0, cube], [600000, cylinder], [1200000, ball]]
+probes:                                     # the LC's modes and what the habituation selects (Fig. fig:attention)
+  - locus_coeruleus.explore_node
+  - locus_coeruleus.exploit_node
+  - locus_coeruleus.slow_boost
+  - habituation.object_selection_nf            # 100 (colour): which object is attended
+  - habituation.visual_memory
 every: 50                                   # record every 1 s
 metrics:
   goals_discovered: {world: goals_discovered}

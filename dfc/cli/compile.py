@@ -18,7 +18,7 @@ def compile_command(
     dtype: Optional[str] = typer.Option(None, "--dtype", help="float64 (default) or float32"),
     batch: int = typer.Option(1, "--batch", min=1, help="instances stepped together (leading batch axis)"),
     convolution: Optional[str] = typer.Option(None, "--convolution", help="force a convolution method: matrix, banded, taps or fft"),
-    native: bool = typer.Option(True, "--native/--no-native", help="plan for the native (C) kernels when a C compiler works"),
+    native: bool = typer.Option(True, "--native/--no-native", metavar="", help="plan for the native (C) kernels when a C compiler works"),
     c_output: Optional[Path] = typer.Option(None, "--c", help="also write the native kernels' C source here"),
     overrides: Optional[list[str]] = OverrideOption,
     presets: Optional[list[Path]] = PresetOption,

@@ -17,7 +17,7 @@ SCHEMA_ID = "https://dfc.dev/schema/architecture.json"
 
 def validate(
     files: list[Path] = typer.Argument(..., help="architecture files"),
-    as_json: bool = typer.Option(False, "--json", help="print diagnostics as a JSON list"),
+    as_json: bool = typer.Option(False, "--json", metavar="", help="print diagnostics as a JSON list"),
     overrides: Optional[list[str]] = OverrideOption,
     presets: Optional[list[Path]] = PresetOption,
 ) -> None:

@@ -10,7 +10,7 @@ from typing import Any, Optional
 
 import typer
 
-from dfc.cli.common import OverrideOption, PresetOption, guarded, print_diagnostics
+from dfc.cli.common import OverrideOption, PresetOption, fail, guarded, print_diagnostics
 from dfc.lang.diagnostics import DiagnosticError
 
 
@@ -29,19 +29,21 @@ def run_command(
     dtype: Optional[str] = typer.Option(None, "--dtype", help="float64 (default) or float32"),
     batch: int = typer.Option(1, "--batch", min=1, help="independent instances stepped together"),
     noise: str = typer.Option("numpy", "--noise", help="noise generator: numpy, torch or pool (docs/semantics.md)"),
-    reference: bool = typer.Option(False, "--reference", help="use the reference interpreter instead of the compiled step"),
+    reference: bool = typer.Option(False, "--reference", metavar="", help="use the reference interpreter instead of the compiled step"),
     load_state: Optional[Path] = typer.Option(None, "--load-state", help="start from a checkpoint (written by --save-state)"),
     save_state: Optional[Path] = typer.Option(None, "--save-state", help="write a checkpoint at the end"),
     world: Optional[str] = typer.Option(None, "--world", help="drive the architecture with a world, e.g. panda"),
     objects: Optional[str] = typer.Option(None, "--object", help="panda world: cube, cylinder, ball or a list such as cube,cylinder,ball"),
     world_options: Optional[list[str]] = typer.Option(None, "--world-option", help="a world option key=value (repeatable), e.g. perception=camera"),
     bindings: Optional[Path] = typer.Option(None, "--bindings", help="world bindings file (default: bindings/<world>.yaml next to the architecture)"),
-    gui: bool = typer.Option(False, "--gui", help="show the world's GUI (needs a display)"),
-    quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress bar"),
+    gui: bool = typer.Option(False, "--gui", metavar="", help="show the world's GUI (needs a display)"),
+    quiet: bool = typer.Option(False, "--quiet", "-q", metavar="", help="no progress bar"),
 ) -> None:
     """Run an architecture headless: progress bar with simulated time, steps/s and real-time factor."""
     from dfc.runtime.job import Job, execute, prepare, start
 
+    for option, value, unit in (("--duration", duration, "s"), ("--dt", dt, "ms")):
+        time_option(option, value, unit)
     if (duration is None) == (steps is None):
         print("error: give exactly one of --duration and --steps", file=sys.stderr)
         raise typer.Exit(2)
@@ -64,6 +66,8 @@ def run_command(
         command=shlex.join(["dfc", *sys.argv[1:]]),
     )
     prepared = guarded(lambda diag: prepare(job, diag))
+    for probe in probes or []:
+        unknown_probe(probe, prepared.network.nodes)
     try:
         session = start(job, prepared)
     except DiagnosticError as exc:
@@ -89,6 +93,50 @@ def run_command(
         print(outcome.message, file=sys.stderr)
     print(line, file=sys.stderr)
     raise typer.Exit(outcome.code)
+
+
+def unknown_probe(probe: str, nodes: dict[str, Any]) -> None:
+    """A user error (exit 1) if ``probe`` (``element[:output]``) names no node of the network; it lists the
+    close element names (difflib), matched on whole paths and on their last part (``memory`` finds
+    ``habituation.memory``)."""
+    import difflib
+
+    element = probe.partition(":")[0]
+    if element in nodes:
+        return
+    names = [name for name, node in nodes.items() if node.element is not None]
+    leaves: dict[str, list[str]] = {}
+    for name in names:
+        leaves.setdefault(name.rsplit(".", 1)[-1], []).append(name)
+    close = difflib.get_close_matches(element, names, n=5, cutoff=0.6)
+    close += [n for leaf in difflib.get_close_matches(element.rsplit(".", 1)[-1], list(leaves), n=5, cutoff=0.6) for n in leaves[leaf]]
+    close = list(dict.fromkeys(close))[:5]
+    if close:
+        hint = "did you mean " + " or ".join(f"`{n}`" for n in close) + "?"
+    else:
+        shown = ", ".join(f"`{n}`" for n in names[:12]) + (f" and {len(names) - 12} more" if len(names) > 12 else "")
+        hint = f"its elements are {shown}"
+    raise fail(f"--probe {probe}: the architecture has no element `{element}`; {hint}")
+
+
+def time_option(option: str, value: Optional[str], unit: str) -> Optional[float]:
+    """The time an option gives, in ms (None if not given); a user error with the fix if it has no unit.
+
+    ``unit`` is what a bare number most likely meant (s for a run's duration, ms for dt), so that
+    ``--duration 2`` is answered with "write `2 s` or `2000 ms`"."""
+    from dfc.units import UnitError, parse_duration_ms
+
+    if value is None:
+        return None
+    try:
+        return parse_duration_ms(value)
+    except UnitError as exc:
+        try:
+            number = float(value)
+        except ValueError:
+            raise fail(f"{option} {value}: {exc}", 2) from None
+        other = f"{number * 1000:g} ms" if unit == "s" else f"{number / 1000:g} s"
+        raise fail(f"{option} {value}: a time needs its unit: write `{number:g} {unit}` or `{other}`", 2) from None
 
 
 class _progress:

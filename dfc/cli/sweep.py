@@ -17,10 +17,10 @@ def sweep_command(
     workers: int = typer.Option(0, "--workers", "-j", min=0, help="runs at the same time (default: the number of CPUs); 1 runs them in this process"),
     dask: Optional[str] = typer.Option(None, "--dask", help="run on Dask: `local` (a LocalCluster of --workers processes) or a scheduler address tcp://host:port"),
     out: Optional[Path] = typer.Option(None, "--out", "-o", help="output directory (default: out/sweeps/<name>)"),
-    dry_run: bool = typer.Option(False, "--dry-run", help="list the runs and their state; run nothing"),
-    force: bool = typer.Option(False, "--force", help="redo every run, even the completed ones"),
+    dry_run: bool = typer.Option(False, "--dry-run", metavar="", help="list the runs and their state; run nothing"),
+    force: bool = typer.Option(False, "--force", metavar="", help="redo every run, even the completed ones"),
     only: Optional[list[str]] = typer.Option(None, "--only", help="run only the runs whose id matches (glob, repeatable), e.g. 'p000-*'"),
-    quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress"),
+    quiet: bool = typer.Option(False, "--quiet", "-q", metavar="", help="no progress"),
 ) -> None:
     """Run every point of a sweep's grid with every seed; completed runs are skipped, interrupted ones redone."""
     from dfc.sweep import StaleRuns, load_sweep, plan, run_sweep

@@ -80,14 +80,11 @@ def plot(
     output: Optional[Path] = typer.Option(None, "-o", "--output", help="FIG.png, .svg or .pdf (default: RUN's name, .png)"),
 ) -> None:
     """Plot probes: 0-D as time courses, 1-D as space–time heatmaps, 2-D as snapshots; world events marked."""
-    from dfc.units import parse_duration_ms
+    from dfc.cli.run import time_option
     from dfc.viz.plots import plot_learning, plot_probes
     from dfc.viz.run import Run
 
-    try:
-        times = [parse_duration_ms(t) for t in at or []]
-    except ValueError as exc:
-        raise fail(f"--at: {exc}") from None
+    times = [time_option("--at", t, "s") for t in at or []]
     out = output or Path(run_file.stem + ".png")
     if out.suffix.lower() not in (".png", ".svg", ".pdf"):
         raise fail(f"cannot write `{out.name}`: the figure must end in .png, .svg or .pdf")

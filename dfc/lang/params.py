@@ -11,7 +11,7 @@ from __future__ import annotations
 import ast
 import math
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, Callable, Mapping
 
 from dfc.lang.diagnostics import Diagnostics, Location, did_you_mean
@@ -129,6 +129,8 @@ class Scope:
         self.used: set[str] = set()
         self._depends: dict[str, set[str]] = {}
         """Parameter -> the parameters its value refers to."""
+        self.origins: dict[tuple[Any, ...], list[str]] = {}
+        """Data path of a substituted value (``substitute_tree``) -> the parameters its ``${...}`` named."""
 
     @property
     def names(self) -> list[str]:
@@ -178,6 +180,20 @@ class Scope:
         self.used = set()
         return out
 
+    def explain(self, diagnostics: Diagnostics, since: int, location_of: Callable[[tuple[Any, ...]], Location]) -> None:
+        """Errors (from index ``since`` on) found at a value that a ``${...}`` gave also say where its
+        parameters are set: a bad value is fixed where it is defined, not where it is used."""
+        at = {location_of(path): names for path, names in self.origins.items()}
+        for i in range(since, len(diagnostics.items)):
+            item = diagnostics.items[i]
+            names = [n for n in at.get(item.location, ()) if n in self._locations] if item.severity == "error" else []
+            if not names:
+                continue
+            where = "; ".join(f"parameter `{n}` is set at {self._locations[n]}" for n in dict.fromkeys(names))
+            refs = ", ".join(f"`${{{n}}}`" for n in dict.fromkeys(names))
+            extra = f"the value comes from {refs}: {where}; fix it there"
+            diagnostics.items[i] = replace(item, hint=f"{item.hint}; {extra}" if item.hint else extra)
+
     def unused(self) -> list[str]:
         """Parameters that nothing refers to since ``resolved``, directly or through another parameter."""
         reached, todo = set(), list(self.used)
@@ -204,8 +220,16 @@ def substitute_tree(
     if isinstance(data, list):
         return [substitute_tree(v, scope, on_error, skip, path + (i,)) for i, v in enumerate(data)]
     if isinstance(data, str) and "${" in data:
+        named: list[str] = []
+
+        def lookup(name: str) -> Any:
+            named.append(name)
+            return scope.lookup(name)
+
         try:
-            return substitute_string(data, scope.lookup)
+            value = substitute_string(data, lookup)
+            scope.origins[path] = named
+            return value
         except ParameterError as exc:
             on_error(path, str(exc))
             return data

@@ -83,8 +83,9 @@ def export_network(net: Network) -> Exported:
         {"label": w.label, "class": w.cls, "param": w.param, "nInputs": len(w.inputs), "input": [{"label": i.label, "component": i.component} for i in w.inputs]}
         for w in written
     ]
-    sim = {"deltaT": plain(net.dt_ms), "tZero": 0, "nElements": len(elements), "elementLabels": [w.label for w in written], "elements": elements}
-    text = json.dumps({"simulator": sim}, indent=1)
+    head = {"deltaT": plain(net.dt_ms), "tZero": 0, "nElements": len(elements), "elementLabels": [w.label for w in written]}
+    lines = ",\n".join(f"  {json.dumps(e)}" for e in elements)  # one element per line
+    text = '{"simulator": ' + json.dumps(head)[:-1] + ', "elements": [\n' + lines + "\n]}}"
     return Exported(text, [(k, v) for k, v in ex.rows.items()], ex.notes, len(elements))
 
 

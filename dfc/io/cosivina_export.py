@@ -105,7 +105,6 @@ class _Exporter:
         self.notes: list[str] = []
         self.topo = {nid: i for i, nid in enumerate(net.order)}
         self.fields = [n for n in net.nodes.values() if n.kind == "field"]
-        self.field_index = {n.id: i for i, n in enumerate(self.fields)}
         self.late = self._late_nodes()
         self.dependent = self._dependent_nodes()
         self.node: Optional[Node] = None
@@ -212,6 +211,8 @@ class _Exporter:
                 self.error(f"COSIVINA has no element for a `{n.kind}`", hint="the exportable kinds: field, gauss_input, boost, gain, projection, convolution, sum, product, ports")
         for nid in self.net.order:
             node = self.net.nodes[nid]
+            if node.dynamic:
+                continue  # a hebbian: refused above
             self.node, self.rank = node, (LATE if nid in self.late else PRE, self.topo[nid])
             out = self.element(node)
             if out is not None:
@@ -237,7 +238,8 @@ class _Exporter:
             return None
         handler = getattr(self, f"_{kind}", None)
         if handler is None:
-            self.error(f"COSIVINA has no element for a `{kind}`", hint="resize: resample the values outside, or change the sizes to match")
+            hint = "make the two sizes equal, or resample outside dfc" if kind == "resize" else ""
+            self.error(f"COSIVINA has no element for a `{kind}`", hint=hint)
             return None
         out = handler(node, label)
         if out is not None and node.starts_silent and out.label not in self.rows.get(node.label, []):
@@ -261,7 +263,7 @@ class _Exporter:
 
     def _boost(self, node: Node, label: str) -> Optional[Out]:
         if node.inputs.get("switch"):
-            self.error("has a `switch` input; COSIVINA's BoostStimulus is a constant", hint="drive the target through a PointwiseProduct-like `product` instead")
+            self.error("has a `switch` input; COSIVINA's BoostStimulus is a constant", hint="multiply by the switching value with a `product` element instead (COSIVINA's PointwiseProduct)")
             return None
         amplitude = node.spec.amplitude if node.spec.active else 0.0
         if not node.spec.active:

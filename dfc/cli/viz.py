@@ -39,15 +39,19 @@ def _checked(action: Callable[[], T]) -> T:
 def render(
     file: Path = typer.Argument(..., help="architecture file (or a recording: its architecture is drawn)"),
     output: Optional[Path] = typer.Option(None, "-o", "--output", help="OUT.svg, .png, .pdf or .dot (default: FILE's name, .svg)"),
-    module: Optional[str] = typer.Option(None, "--module", help="draw only this module (dotted path or unique name)"),
-    depth: Optional[int] = typer.Option(None, "--depth", min=1, help="open this many module levels; deeper modules are one node each"),
+    module: Optional[str] = typer.Option(None, "--module", help="draw this module (dotted path or unique name)"),
+    full: bool = typer.Option(False, "--full", metavar="", help="draw every element of every module in one diagram (not the overview)"),
+    depth: Optional[int] = typer.Option(None, "--depth", min=1, help="one diagram opening this many module levels; deeper modules are one node each"),
     overrides: Optional[list[str]] = OverrideOption,
     presets: Optional[list[Path]] = PresetOption,
 ) -> None:
-    """Draw an architecture: modules as clusters, elements by kind, couplings by sign."""
+    """Draw an architecture. By default the module overview (one box per module, couplings between modules
+    aggregated) and, in OUT's name + .modules/, one such diagram per module, each box a link to its own;
+    --full or --depth N: one diagram, modules as clusters."""
     from dfc.graph.network import build_network
     from dfc.lang.loader import load
     from dfc.viz.diagram import diagram, find_module, write
+    from dfc.viz.overview import write_overviews
     from dfc.viz.run import Run
 
     recording = file.suffix.lower() in RECORDING_SUFFIXES
@@ -63,12 +67,18 @@ def render(
     network = _checked(load_network)
     out = output or Path(file.stem + ".svg")
 
-    def draw() -> Path:
+    if full and depth is not None:
+        raise fail("--full draws every module level; give --full or --depth N, not both", 2)
+
+    def draw() -> list[Path]:
         root = find_module(network, module) if module else ""
-        return write(diagram(network, module=root, depth=depth), out)
+        if full or depth is not None:
+            return [write(diagram(network, module=root, depth=depth), out)]
+        return write_overviews(network, out, root)
 
     written = _checked(draw)
-    print(f"wrote {written}")
+    more = f" and {len(written) - 1} module diagrams in {written[1].parent}/ (each box links to its own)" if len(written) > 1 else ""
+    print(f"wrote {written[0]}{more}")
 
 
 def plot(

@@ -187,7 +187,7 @@ class _Builder:
             fontcolor=look.font,
             color=vocab.INHIBITORY if "negative" in classes else "#222222" if look.role == "port" else "#444444",
             height="0.3" if small else "0.45",
-            margin="0.16,0.03" if look.role == "port" else "0.08,0.04",
+            margin="0.16,0.05" if look.role == "port" else "0.08,0.04",
             id=f"el-{element.path}",
             tooltip=vocab.tooltip(element, shape),
             _attributes={"class": " ".join(classes)},

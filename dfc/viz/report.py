@@ -1,9 +1,11 @@
 """``dfc view``: one self-contained HTML file for a recording.
 
 The page holds, inline and with no external resource: the run's metadata, the architecture diagram
-(the recorded YAML drawn again, as SVG), one panel per probe with its plot (a PNG data URI), and the
-world events (a timeline and a table). Clicking an element of the diagram selects it: its probe panels
-are highlighted and scrolled to; clicking a panel's title shows its element in the diagram.
+(the recorded YAML drawn again, as SVG: the module overview, ``dfc.viz.overview``, and one overview per
+module, shown one at a time: clicking a module's box opens it, the path above the diagram goes back up),
+one panel per probe with its plot (a PNG data URI), and the world events (a timeline and a table).
+Clicking an element of the diagram selects it: its probe panels are highlighted and scrolled to;
+clicking a panel's title opens the diagram its element is drawn in and shows it there.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ from typing import Any, Optional
 from dfc.lang.diagnostics import DiagnosticError
 from dfc.viz import diagram as diagrams
 from dfc.viz.inspect import describe_run
+from dfc.viz.overview import module_paths, overview
 from dfc.viz.plots import RunFigure, events_timeline, plot_probes
 from dfc.viz.run import Run, events_as_rows
 from dfc.viz.vocabulary import describe, dims
@@ -61,8 +64,12 @@ def _diagram(run: Run) -> tuple[str, dict[str, Any], str]:
     for path, element in network.architecture.elements.items():
         shape = tuple(network.nodes[path].shape)
         elements[path] = {"kind": element.kind, "what": describe(element, shape), "module": element.module, "description": element.spec.description, "probes": probed.get(path, [])}
-    svg = diagrams.svg_text(diagrams.diagram(network, probed=probed))
-    return _svg(svg), elements, ""
+    views = []
+    for path in ["", *module_paths(network)]:
+        svg = _svg(diagrams.svg_text(overview(network, path, probed=probed)))
+        hidden = " hidden" if path else ""
+        views.append(f'<div class="view" data-module="{_esc(path)}"{hidden}>{svg}</div>')
+    return "".join(views), elements, ""
 
 
 def _svg(text: str) -> str:
@@ -127,6 +134,9 @@ pre.meta { background: #fff; border: 1px solid #ddd; padding: .6rem; overflow-x:
 #selection { position: sticky; top: 0; background: #fff8e5; border: 1px solid #f0d9a0; padding: .35rem .6rem; min-height: 1.2em; z-index: 2; }
 #legend-box svg { max-width: 100%; height: auto; }
 g.node.probed { cursor: pointer; }
+g.node.module.box { cursor: zoom-in; }
+#crumbs { margin: .3rem 0; }
+#crumbs a { color: #1f5fa8; cursor: pointer; text-decoration: underline; }
 g.node.element { cursor: pointer; }
 g.node.selected polygon, g.node.selected path, g.node.selected ellipse { stroke: #e67e22; stroke-width: 4; }
 .panel { background: #fff; border: 1px solid #ddd; margin: .6rem 0; padding: .4rem .6rem; scroll-margin-top: 3rem; }
@@ -160,11 +170,36 @@ _SCRIPT = """
     if (scroll === 'panel' && mine.length) { mine[0].scrollIntoView({block: 'start'}); }
     if (scroll === 'node' && node) { node.scrollIntoView({block: 'center', inline: 'center'}); }
   }
+  const views = Array.from(document.querySelectorAll('#diagram .view'));
+  const crumbs = document.getElementById('crumbs');
+  function open(module) {
+    views.forEach(function (v) { v.hidden = v.dataset.module !== module; });
+    crumbs.textContent = '';
+    const parts = module ? module.split('.') : [];
+    for (let i = 0; i <= parts.length; i++) {
+      const path = parts.slice(0, i).join('.');
+      const link = document.createElement(i < parts.length ? 'a' : 'b');
+      link.textContent = i ? parts[i - 1] : 'architecture';
+      link.dataset.module = path;
+      if (i < parts.length) { link.addEventListener('click', function () { open(path); }); }
+      if (i) { crumbs.appendChild(document.createTextNode(' › ')); }
+      crumbs.appendChild(link);
+    }
+    crumbs.dataset.module = module;
+  }
+  document.querySelectorAll('#diagram g.node.module.box').forEach(function (g) {
+    g.addEventListener('click', function (event) { event.preventDefault(); open(g.id.slice(4)); });
+  });
+  open('');
   document.querySelectorAll('#diagram g.node.element').forEach(function (g) {
     g.addEventListener('click', function (event) { event.preventDefault(); select(g.id.slice(3), 'panel'); });
   });
   panels.forEach(function (p) {
-    p.querySelector('h3').addEventListener('click', function () { select(p.dataset.element, 'node'); });
+    p.querySelector('h3').addEventListener('click', function () {
+      const info = elements[p.dataset.element];
+      if (info) { open(info.module); }
+      select(p.dataset.element, 'node');
+    });
   });
   const box = document.getElementById('diagram');
   document.getElementById('fit').addEventListener('click', function () { box.classList.toggle('fit'); });
@@ -185,7 +220,8 @@ _PAGE = """<!DOCTYPE html>
 </header>
 <main>
 <h2>Architecture <button id="fit" type="button">fit / actual size</button></h2>
-<div id="selection">click an element of the diagram: its recorded activity is highlighted below</div>
+<div id="selection">click an element of the diagram: its recorded activity is highlighted below; click a module's box to open it</div>
+<nav id="crumbs"></nav>
 <div id="diagram" class="fit">{diagram}</div>
 <details id="legend-box"><summary>legend</summary>{legend}</details>
 <h2>Probes ({count})</h2>

@@ -191,7 +191,7 @@ def test_render_writes_each_format(tmp_path: Path, suffix: str, magic: bytes):
 
 def test_render_applies_overrides(tmp_path: Path):
     out = tmp_path / "small.svg"
-    result = runner.invoke(app, ["render", str(DATA / "nested_modules.yaml"), "-o", str(out), "-p", "left.tau=300 ms"])
+    result = runner.invoke(app, ["render", str(DATA / "nested_modules.yaml"), "-o", str(out), "-p", "left.tau=300 ms", "--full"])
     assert result.exit_code == 0, result.output
     doc = SvgDoc(out.read_text())
     assert "τ 300 ms" in doc.by_id["a_el-left.field"].element[0].get(XLINK_TITLE)

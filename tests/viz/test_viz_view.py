@@ -73,12 +73,19 @@ def test_report_in_chromium_one_panel_per_probe_and_click_to_highlight(tmp_path:
     assert page.locator("section.panel img").evaluate_all("imgs => imgs.every(i => i.complete && i.naturalWidth > 300)")
 
     network = run.network()
-    diagram = page.locator("#diagram svg")
-    assert diagram.count() == 1
-    assert page.locator("#diagram g.node.element").count() == len(network.architecture.elements)
-    assert page.locator("#diagram g.cluster").count() == len(network.architecture.modules) - 1
+    modules = network.architecture.modules
+    assert page.locator("#diagram svg").count() == len(modules), "the overview and one diagram per module"
+    assert page.locator("#diagram .view:visible").count() == 1, "one at a time"
+    assert page.locator("#diagram g.node.element").count() == len(network.architecture.elements), "each element drawn once"
+    assert page.locator("#diagram g.cluster").count() == len(modules) - 1
     assert page.locator("#diagram g.node.probed").count() == len(run.probes)
+    overview = page.locator('#diagram .view[data-module=""]')
+    assert overview.is_visible() and overview.locator("g.node.module.box").count() == len(modules[""].submodules)
+    assert page.locator('[id="el-left.field"]').is_hidden(), "inside a module: not in the overview"
 
+    overview.locator('[id="mod-left"]').click()
+    assert page.locator('#diagram .view[data-module="left"]').is_visible() and overview.is_hidden()
+    assert page.locator("#crumbs").inner_text() == "architecture › left"
     page.locator('[id="el-left.field"]').click()
     target = page.locator('[id="panel-left.field"]')
     assert "highlight" in target.get_attribute("class")
@@ -88,12 +95,20 @@ def test_report_in_chromium_one_panel_per_probe_and_click_to_highlight(tmp_path:
     assert "left.field · field · 1-D 50 · recorded: left.field" in page.locator("#selection").inner_text()
     assert "selected" in page.locator('[id="el-left.field"]').get_attribute("class")
 
+    page.locator('#crumbs a[data-module=""]').click()
+    assert overview.is_visible()
+    overview.locator('[id="mod-right"]').click()
     page.locator('[id="el-right.trace"]').click(force=True)
     assert page.locator("section.panel.highlight").count() == 0
     assert "right.trace · memory_trace" in page.locator("#selection").inner_text() and "not recorded" in page.locator("#selection").inner_text()
 
     page.locator('[id="panel-decision.select"] h3').click()
+    assert page.locator('[id="el-decision.select"]').is_visible(), "the panel's title opens the diagram its element is in"
     assert "selected" in page.locator('[id="el-decision.select"]').get_attribute("class")
+    assert page.locator("#crumbs").inner_text() == "architecture › decision"
+    page.locator('#diagram .view[data-module="decision"] [id="mod-decision.detect"]').click()
+    assert page.locator('[id="el-decision.detect.node"]').is_visible()
+    assert page.locator("#crumbs").inner_text() == "architecture › decision › detect"
 
     rows = page.locator("#events-table tbody tr")
     assert rows.count() == len(run.events)

@@ -79,14 +79,22 @@ def export_network(net: Network) -> Exported:
     ex.run()
     ex.diag.raise_if_errors()
     written = sorted(ex.elements, key=lambda w: w.rank)
-    elements = [
-        {"label": w.label, "class": w.cls, "param": w.param, "nInputs": len(w.inputs), "input": [{"label": i.label, "component": i.component} for i in w.inputs]}
-        for w in written
-    ]
+    elements = [{"label": w.label, "class": w.cls, "param": _matlab(w.param), "nInputs": len(w.inputs), "input": _inputs(w.inputs)} for w in written]
     head = {"deltaT": plain(net.dt_ms), "tZero": 0, "nElements": len(elements), "elementLabels": [w.label for w in written]}
     lines = ",\n".join(f"  {json.dumps(e)}" for e in elements)  # one element per line
     text = '{"simulator": ' + json.dumps(head)[:-1] + ', "elements": [\n' + lines + "\n]}}"
     return Exported(text, [(k, v) for k, v in ex.rows.items()], ex.notes, len(elements))
+
+
+def _matlab(param: dict[str, Any]) -> dict[str, Any]:
+    """Flags as 0/1, as COSIVINA's Matlab saveSettings writes them (the presets; cosivina_python reads both)."""
+    return {k: int(v) if isinstance(v, bool) else v for k, v in param.items()}
+
+
+def _inputs(inputs: list[Out]) -> Any:
+    """None, one object, or a list, as in the presets (Matlab's JSON of a struct array)."""
+    items = [{"label": i.label, "component": i.component} for i in inputs]
+    return None if not items else items[0] if len(items) == 1 else items
 
 
 def cos_size(shape: tuple[int, ...]) -> Size:

@@ -85,6 +85,12 @@ def worst(got: dict[str, np.ndarray], want: dict[str, np.ndarray]) -> float:
     return max(float(np.abs(got[k].ravel() - np.asarray(want[k]).ravel()).max()) for k in got)
 
 
+def inputs_of(element: dict) -> list[dict]:
+    """An element's inputs as a list (the file writes none as null and one as an object, like Matlab)."""
+    given = element["input"]
+    return [] if given is None else [given] if isinstance(given, dict) else given
+
+
 def exported(net, tmp_path: Path, name: str = "out") -> Path:
     path = tmp_path / f"{name}.json"
     path.write_text(export_network(net).json)
@@ -151,8 +157,15 @@ def test_presets_import_again_to_the_same_activations(name: str, tmp_path: Path)
     json_path = exported(net, tmp_path)
     again = dfc_run(reimported(json_path, tmp_path), times, {f: f for f in PRESETS[name]})
     assert worst(again, dfc_run(net, times, fields_of(net))) <= TOLERANCE
-    classes = [e["class"] for e in json.loads(json_path.read_text())["simulator"]["elements"]]
-    assert "NeuralField" in classes and "GaussKernel1D" in classes
+    written = json.loads(json_path.read_text())["simulator"]
+    original = json.loads((SHARED / "cosivina" / f"{name}.json").read_text())["simulator"]
+    keys = {e["class"]: set(e["param"]) for e in original["elements"]}
+    shared = [e for e in written["elements"] if e["class"] in keys]
+    assert {"NeuralField", "GaussKernel1D", "GaussStimulus1D", "SumInputs"} <= {e["class"] for e in shared}
+    for e in shared:  # the presets' format: the same parameters per class, flags as 0/1, inputs null/object/list
+        assert set(e["param"]) == keys[e["class"]], e
+        assert e["nInputs"] == len(inputs_of(e)) and all(v in (0, 1) for k, v in e["param"].items() if k.startswith(("circular", "normalized")))
+    assert written["nElements"] == len(written["elements"]) and written["elementLabels"] == [e["label"] for e in written["elements"]]
 
 
 # ----------------------------------------------------------------------------------------------
@@ -298,14 +311,14 @@ def test_step_order_and_kernel_parameters(tmp_path: Path) -> None:
     assert at["q"] > last_field and at["v -> n (projection)"] > last_field  # starts_silent
     assert all(at[k] < first_field for k in ("a -> a", "v -> v", "p", "pj", "a global", "c -> r"))
     assert by["c -> r"]["class"] == "ScaleInput"  # c is stepped before r: read through an identity
-    assert {"label": "r", "component": "output"} in by["c"]["input"]  # r is stepped after c: read directly
-    assert {"label": "c", "component": "activation"} in by["c -> a"]["input"]
+    assert {"label": "r", "component": "output"} in inputs_of(by["c"])  # r is stepped after c: read directly
+    assert by["c -> a"]["input"] == {"label": "c", "component": "activation"} and by["s1"]["input"] is None
     hat = [by["a -> a (1, exc)"]["param"], by["a -> a (2, inh)"]["param"]]
-    assert [(p["sigma"], p["amplitude"], p["normalized"]) for p in hat] == [(1.5, 3, True), (4, -1.5, True)]
+    assert [(p["sigma"], p["amplitude"], p["normalized"]) for p in hat] == [(1.5, 3, 1), (4, -1.5, 1)]
     assert np.ceil(1.5 * hat[0]["cutoffFactor"]) == 4 and np.ceil(4 * hat[1]["cutoffFactor"]) == 10  # Cedar: 9 and 21 cells
     capped = by["c -> c"]["param"]
     taps = np.exp(-np.arange(-20, 21) ** 2 / (2 * 8.0**2))  # dfc's 41-cell window; COSIVINA caps it at 31
-    assert capped["normalized"] is False and capped["amplitude"] == pytest.approx(2 / taps.sum(), rel=1e-15)
+    assert capped["normalized"] == 0 and capped["amplitude"] == pytest.approx(2 / taps.sum(), rel=1e-15)
 
 
 def test_noise_is_exported_and_imported_back(tmp_path: Path) -> None:
@@ -315,9 +328,9 @@ def test_noise_is_exported_and_imported_back(tmp_path: Path) -> None:
     json_path = exported(dfc.network(str(path)), tmp_path)
     by = {e["label"]: e for e in json.loads(json_path.read_text())["simulator"]["elements"]}
     assert by["v noise"]["class"] == "NormalNoise" and by["v noise"]["param"] == {"size": [12, 16], "amplitude": 0.3}
-    assert by["v noise kernel"]["class"] == "GaussKernel2D" and by["v noise kernel"]["input"] == [{"label": "v noise", "component": "output"}]
-    assert {"label": "v noise kernel", "component": "output"} in by["v"]["input"]
-    assert by["r noise"]["param"]["amplitude"] == 0.2 and {"label": "r noise", "component": "output"} in by["r"]["input"]
+    assert by["v noise kernel"]["class"] == "GaussKernel2D" and by["v noise kernel"]["input"] == {"label": "v noise", "component": "output"}
+    assert {"label": "v noise kernel", "component": "output"} in inputs_of(by["v"])
+    assert by["r noise"]["param"]["amplitude"] == 0.2 and {"label": "r noise", "component": "output"} in inputs_of(by["r"])
     back = reimported(json_path, tmp_path).nodes
     assert back["v"].spec.noise.strength == 0.3 and back["v"].spec.noise.kernel.sigma == [1.0]
     assert back["r"].spec.noise.strength == 0.2 and back["r"].spec.noise.kernel is None

@@ -8,16 +8,19 @@ from typing import Callable, Optional
 
 from dfc.report import habituation, incremental, progress, stats
 from dfc.report.data import ReportInputError, SweepData, load_sweep_data
-from dfc.report.render import Bullets, Document, Heading, Para, Table, markdown, write_html
+from dfc.report.figures import goal_histogram
+from dfc.report.render import Bullets, Document, Figure, Heading, Para, Table, markdown, write_html
 
 TITLE = "dfc beside the paper: Houbre & Pieters, Results"
+FIXED_GOAL_POSITIONS = {"up": 87.5, "left": 12.5, "right": 62.5, "down": 37.5}
+"""Goal-axis positions of the fixed goals (``sim.fixed_goals.expected_position``; not imported: it loads PyBullet)."""
 
 
 def kind(sweep: SweepData) -> str:
-    """Which section a sweep feeds: ``incremental`` (its name, or objects introduced during a run), ``habituation``
+    """Which section a sweep feeds: ``incremental`` (its name, or objects introduced after 0 s), ``habituation``
     (fast/slow habituation presets), ``progress`` (baseline / error inhibition / persistence presets), else ``other``."""
     settings = {r.setting for r in sweep.runs}
-    if sweep.name.startswith("incremental") or any(e["kind"] == "object_introduced" for r in sweep.done for e in r.events):
+    if sweep.name.startswith("incremental") or any(e["kind"] == "object_introduced" and e["time_s"] > 0 for r in sweep.done for e in r.events):
         return "incremental"
     if settings & set(habituation.PRESETS):
         return "habituation"
@@ -50,7 +53,7 @@ def build_report(directories: list[Path], out: Path, progress_line: Optional[Cal
         if name in by_kind:
             module.section(doc, by_kind[name], out, findings.setdefault(name, []))
     if "other" in by_kind:
-        _others(doc, by_kind["other"])
+        _others(doc, by_kind["other"], out)
     _agreement(doc, findings)
     (out / "report.md").write_text(markdown(doc) + "\n")
     (out / "report.html").write_text(write_html(doc, out))
@@ -70,7 +73,7 @@ def _inputs(doc: Document, sweeps: list[SweepData]) -> None:
         doc.add(Bullets([f"`{name}` {r.id} failed: {r.message.splitlines()[0] if r.message else '(no message)'}" for name, r in failed[:20]]))
 
 
-def _others(doc: Document, sweeps: list[SweepData]) -> None:
+def _others(doc: Document, sweeps: list[SweepData], out: Path) -> None:
     doc.add(Heading(1, "Other sweeps"))
     for sweep in sweeps:
         doc.add(Heading(2, f"`{sweep.name}` ({sweep.count()} runs done)"))
@@ -79,8 +82,17 @@ def _others(doc: Document, sweeps: list[SweepData]) -> None:
         for name in names:
             values = [r.metrics.get(name) for r in sweep.done]
             numbers = [float(v) for v in values if isinstance(v, (int, float)) and math.isfinite(v)]
-            rows.append([f"`{name}`", stats.mean_sd(numbers).text(2), f"{len(numbers)}/{len(sweep.runs)}"])
-        doc.add(Table(["metric", "mean ± sd", "N (defined / runs)"], rows) if rows else Para("No metric in the done runs."))
+            rows.append([f"`{name}`", stats.mean_sd(numbers).text(2), f"{len(numbers)} of {len(sweep.done)} done ({len(sweep.runs)} in the spec)"])
+        doc.add(Table(["metric", "mean ± sd", "N (runs where defined)"], rows) if rows else Para("No metric in the done runs."))
+        positions: dict[str, list[float]] = {}
+        for run in sweep.done:
+            for goal in run.goals:
+                positions.setdefault(goal.object, []).append(goal.field_position)
+        if positions:
+            file = f"goals_{sweep.name}.png"
+            goal_histogram(out / file, positions, FIXED_GOAL_POSITIONS)
+            doc.add(Figure(file, f"`{sweep.name}`: the field positions of the goals discovered, all done runs "
+                                 f"({sweep.count()}); dotted: the fixed goals' positions."))
 
 
 def _agreement(doc: Document, findings: dict[str, list[str]]) -> None:

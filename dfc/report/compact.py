@@ -37,6 +37,10 @@ def compact(source: Path, target: Path, progress: Optional[Callable[[str, int, i
     for name in ("manifest.json", "summary.json", "summary.csv"):
         if (sweep.directory / name).is_file() and sweep.directory.resolve() != target.resolve():
             shutil.copyfile(sweep.directory / name, target / name)
+    ids = {run.id for run in sweep.runs}
+    for old in target.iterdir():  # runs of an earlier spec with other ids: not this sweep's any more
+        if old.is_dir() and old.name not in ids and (old / "run.json").is_file():
+            shutil.rmtree(old)
     for run in sweep.runs:
         directory = target / run.id
         directory.mkdir(exist_ok=True)

@@ -112,3 +112,22 @@ def mean_sd_curves(curves: Sequence[np.ndarray]) -> tuple[np.ndarray, np.ndarray
         stack[i, : len(c)] = c
     with np.errstate(invalid="ignore"):
         return np.nanmean(stack, axis=0), np.nanstd(stack, axis=0), length
+
+
+def goal_histogram(path: Path, positions: dict[str, list[float]], marks: dict[str, float]) -> None:
+    """Histogram of the discovered goals' field positions (0..100, 5-unit bins) per object; ``marks``: name ->
+    position drawn as dotted lines (the fixed goals)."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(7.5, 3.2))
+    bins = np.arange(0, 105, 5)
+    for obj, values in positions.items():
+        ax.hist(values, bins=bins, alpha=0.6, color=OBJECT_COLOURS.get(obj), label=f"{obj} ({len(values)} goals)")
+    for name, x in marks.items():
+        ax.axvline(x, color="0.3", ls=":", lw=0.8)
+        ax.annotate(name, (x, 1), xycoords=("data", "axes fraction"), xytext=(2, -10), textcoords="offset points", fontsize=7)
+    ax.set_xlabel("goal field position (0..100; the goal angle)")
+    ax.set_ylabel("goals discovered")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

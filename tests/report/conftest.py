@@ -1,7 +1,7 @@
 """Real sweeps for the report tests, run once per session on the robot-free replay world (a few seconds each):
 ``progress`` (tests/report/specs/persistence.yaml: four scripted goals, baseline and error inhibition, two seeds,
 120 s), ``smoke`` (experiments/smoke.yaml: fast and slow habituation, 20 s), ``partial`` (specs/partial.yaml with
-only two of its four runs run: one done, one failed, two pending) and ``incremental`` (specs/incremental.yaml)."""
+only two of its four runs run: one done, one failed, two pending) ``incremental`` (specs/incremental.yaml) and ``other`` (specs/other.yaml, no world)."""
 
 from __future__ import annotations
 
@@ -31,4 +31,5 @@ def sweeps(tmp_path_factory) -> dict[str, Path]:
         "smoke": _sweep(ROOT / "experiments" / "smoke.yaml", base / "smoke"),
         "partial": _sweep(SPECS / "partial.yaml", base / "partial", ("p000-seed1", "p001-seed1")),
         "incremental": _sweep(SPECS / "incremental.yaml", base / "incremental"),
+        "other": _sweep(SPECS / "other.yaml", base / "other"),
     }

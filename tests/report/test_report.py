@@ -139,3 +139,22 @@ def test_the_command_line_reports_compacts_and_skips_what_is_not_a_sweep(sweeps,
     assert re.search(r"read .*smoke: 2 runs", result.output)
     result = dfc("report", tmp_path / "nothing", "-o", tmp_path / "none")
     assert result.exit_code == 1 and "none of the directories given" in result.output and "Traceback" not in result.output
+
+
+def test_compacting_again_drops_the_runs_the_new_manifest_does_not_have(sweeps, tmp_path):
+    compact(sweeps["progress"], tmp_path / "persistence")
+    assert (tmp_path / "persistence" / "p001-seed2" / "series.npz").is_file()
+    compact(sweeps["partial"], tmp_path / "persistence")  # the same name, other runs
+    assert sorted(p.name for p in (tmp_path / "persistence").iterdir() if p.is_dir()) == ["p000-seed1", "p001-seed1", "p002-seed1", "p003-seed1"]
+    assert not (tmp_path / "persistence" / "p001-seed1" / "series.npz").exists()  # now a failed run
+
+
+def test_a_sweep_of_no_paper_experiment_gets_its_metrics_with_n(sweeps, tmp_path):
+    build_report([sweeps["other"]], tmp_path)
+    md = (tmp_path / "report.md").read_text()
+    maxima = []
+    for run in ("p000-seed1", "p000-seed2", "p001-seed1", "p001-seed2"):
+        with h5py.File(sweeps["other"] / run / "run.h5", "r") as f:
+            maxima.append(float(f["probes/u"][:].max()))
+    assert "## Other sweeps" in md and "No comparison possible yet" in md
+    assert table_rows(md, "`u_max`")[0][1:] == [f"{np.mean(maxima):.2f} ± {np.std(maxima, ddof=1):.2f}", "4 of 4 done (4 in the spec)"]

@@ -31,6 +31,7 @@ import numpy as np
 from dfc.adapters.world import World, WorldError, WorldEvent
 from dfc.lang.diagnostics import DiagnosticError, Diagnostics, Location, did_you_mean
 from dfc.lang.yamlsource import SourceMap, read_yaml, read_yaml_file
+from dfc.runtime.simulator import non_finite_at
 
 WORLDS: dict[str, str] = {
     "panda": "sim.panda:make_world",
@@ -283,18 +284,25 @@ class AttachedWorld:
         try:
             observation = self._call("sense")
             for sensor, port in self.bindings.sensors.items():
-                sim.stepper.set_input(port, self._sensor_value(observation, sensor))
+                sim.stepper.set_input(port, self._sensor_value(observation, sensor, port, sim.stepper.step_index + 1))
         except WorldError as exc:
             self._failed(exc)
             raise
 
-    def _sensor_value(self, observation: Mapping[str, Any], sensor: str) -> np.ndarray:
+    def _sensor_value(self, observation: Mapping[str, Any], sensor: str, port: str, step: int) -> np.ndarray:
+        """The sensor's value, checked: declared shape, real numbers, all finite (a NaN or an infinity
+        stops the run before the step it would enter, naming the sensor, the port and the time)."""
         if sensor not in observation:
             raise WorldError(f"the `{self.bindings.world}` world's sense() at t = {self.world_time_ms / 1000:g} s gave no value for sensor `{sensor}` (it gave: {', '.join(sorted(observation)) or 'nothing'})")
         value = np.asarray(observation[sensor])
         spec = self.world.sensors[sensor]
         if value.shape != tuple(spec.shape) or value.dtype.kind not in "biuf":
             raise WorldError(f"the `{self.bindings.world}` world's sensor `{sensor}` gave a {value.dtype.name} array of shape {list(value.shape)} at t = {self.world_time_ms / 1000:g} s; it declares shape {list(spec.shape)} of real numbers")
+        bad = non_finite_at(value)
+        if bad is not None:
+            if self.recorder is not None:
+                self.recorder.note_non_finite(step, self.world_time_ms, f"input port `{port}` (sensor `{sensor}`)")
+            raise WorldError(f"the `{self.bindings.world}` world's sensor `{sensor}` gave {bad} for input port `{port}` at t = {self.world_time_ms / 1000:g} s (step {step}); the step was not taken")
         return value
 
     def after_step(self, sim: Any) -> None:

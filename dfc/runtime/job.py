@@ -47,7 +47,7 @@ class Job:
     seed: Optional[int] = None
     dtype: Optional[str] = None
     batch: int = 1
-    noise: str = "numpy"
+    noise: str = "philox"
     reference: bool = False
     inputs: Optional[Path] = None
     record: Optional[Path] = None
@@ -93,7 +93,10 @@ class Outcome:
     code: int
     message: str
     steps: int
+    """Steps stepped by this process (a run resumed from a checkpoint started at ``step_index - steps``)."""
     wall_seconds: float
+    step_index: int = 0
+    """The run's step count at its end."""
 
 
 class Progress(Protocol):
@@ -124,28 +127,31 @@ def prepare(job: Job, diag: Diagnostics) -> Prepared:
 
 def start(job: Job, prepared: Prepared) -> Session:
     """The simulator, its world (bindings checked) and, if ``job.record``, the recorder."""
+    from dfc.runtime.files import check_writable
     from dfc.runtime.recording import Recorder, architecture_attributes
     from dfc.runtime.simulator import Simulator
 
     stepper = prepared.stepper
     probes = list(job.probes) if job.probes else (default_probes(prepared.network) if job.record else [])
     sim = Simulator(stepper, schedule=prepared.schedule, probes=probes, every=job.every)
-    attached = None
+    attached = recorder = None
     try:
+        if job.save_state:
+            check_writable(Path(job.save_state), "checkpoint")
         if job.world:
             from dfc.adapters.binding import attach_world
 
             attached = attach_world(sim, job.world, job.world_options, job.bindings, prepared.architecture)
         if job.load_state:
             sim.load_state(job.load_state)
+        if job.record:
+            attributes = architecture_attributes(prepared.architecture, stepper.noise.seeds, stepper.dtype, job.batch, job.noise, command=job.command)
+            recorder = Recorder(job.record, attributes, sim.probe_shapes(), dtype=stepper.dtype)
     except BaseException:
         if attached is not None:
             attached.close()
         raise
-    recorder = None
-    if job.record:
-        attributes = architecture_attributes(prepared.architecture, stepper.noise.seeds, stepper.dtype, job.batch, job.noise, command=job.command)
-        recorder = Recorder(job.record, attributes, sim.probe_shapes(), dtype=stepper.dtype)
+    if recorder is not None:
         sim.recorder = recorder
         if attached is not None:
             attached.recorder = recorder
@@ -153,17 +159,27 @@ def start(job: Job, prepared: Prepared) -> Session:
 
 
 def execute(session: Session, total: int, progress: Optional[Callable[[], Progress]] = None) -> Outcome:
-    """Step ``total`` times; world failures, non-finite values and SIGINT/SIGTERM end the run cleanly.
+    """Step ``total`` times; world failures, non-finite values, a recording that cannot be written and
+    SIGINT/SIGTERM end the run cleanly.
 
     The world and the recording are closed in every case (the recording's ``summary`` attribute says
-    how many steps were done); the checkpoint is written only if the run completed."""
+    how many steps were done); the checkpoint is written only if the run completed. The first failure
+    is the one reported: a failure while closing does not replace it."""
     from dfc.adapters.world import WorldError
+    from dfc.runtime.files import FileError
     from dfc.runtime.simulator import RunInterrupted, SimulationError
 
     sim, attached, recorder = session.sim, session.attached, session.recorder
+    first_step = sim.step_index
     started = time.perf_counter()
     bar = progress() if progress is not None else None
     code, message = 0, ""
+
+    def failed(text: str) -> None:
+        nonlocal code, message
+        if not code:
+            code, message = 1, text
+
     try:
         if bar is not None:
             bar.start()
@@ -177,11 +193,12 @@ def execute(session: Session, total: int, progress: Optional[Callable[[], Progre
     except RunInterrupted as exc:
         code = 130 if exc.signum == 2 else 143
         message = str(exc)
-    except SimulationError as exc:
-        code, message = 1, f"error: {exc}"
-    except Exception as exc:  # noqa: BLE001 - e.g. a world failure: end cleanly, keep the recording
-        code = 1
-        message = f"error: {exc}" if isinstance(exc, WorldError) else f"internal error: {type(exc).__name__}: {exc} (a bug in dfc; please report it)"
+    except (SimulationError, WorldError) as exc:
+        failed(f"error: {exc}")
+    except FileError as exc:  # the recording cannot be written (a full disk)
+        failed(str(exc))
+    except Exception as exc:  # noqa: BLE001 - end cleanly, keep the recording
+        failed(_internal(exc))
     finally:
         if bar is not None:
             bar.stop()
@@ -191,13 +208,25 @@ def execute(session: Session, total: int, progress: Optional[Callable[[], Progre
             try:
                 attached.close()
             except Exception as exc:  # noqa: BLE001 - the recording must still be closed with its summary
-                if not code:
-                    code, message = 1, f"error: closing the world failed: {type(exc).__name__}: {exc}"
-        if recorder is not None:
-            recorder.close(summary={"steps": done, "wall_seconds": elapsed, "exit_code": code})
+                failed(f"error: closing the world failed: {type(exc).__name__}: {exc}")
         if session.save_state and code == 0:
-            sim.save_state(session.save_state)
-    return Outcome(code, message, done, elapsed)
+            try:
+                sim.save_state(session.save_state)
+            except FileError as exc:
+                failed(str(exc))
+        if recorder is not None:
+            try:
+                resumed = {"first_step": first_step} if first_step else {}
+                recorder.close(summary={"steps": done - first_step, **resumed, "wall_seconds": elapsed, "exit_code": code})
+            except FileError as exc:
+                failed(str(exc))
+            except Exception as exc:  # noqa: BLE001
+                failed(_internal(exc))
+    return Outcome(code, message, done - first_step, elapsed, done)
+
+
+def _internal(exc: BaseException) -> str:
+    return f"internal error: {type(exc).__name__}: {exc} (a bug in dfc; please report it)"
 
 
 __all__ = ["Job", "Outcome", "Prepared", "Session", "default_probes", "execute", "prepare", "start"]

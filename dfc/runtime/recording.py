@@ -10,20 +10,31 @@ Layout::
                                dfc_version, parameters (JSON), batch, noise, command, started
 
 Steps are buffered in memory and appended every ``flush_every`` steps (and on ``flush``/``close``), so
-an interrupted run keeps every step up to the last flush; the simulator flushes on SIGINT/SIGTERM.
+an interrupted run keeps every step up to the last flush; the simulator flushes on SIGINT/SIGTERM. A
+killed writer leaves a file that opens with ``h5py.File(path, "r", swmr=True)`` (or after ``h5clear -s``).
+
+Faults: the recording is locked (``FILE.lock``, a second writer is refused before it steps); the disk
+space a flush will use is allocated before HDF5 writes (a full disk stops the recording with every
+flushed step intact, instead of failing inside HDF5, whose close then crashes); the first non-finite
+value of a probe is noted (attributes ``first_non_finite_step`` and ``first_non_finite``).
 """
 
 from __future__ import annotations
 
+import ctypes
 import datetime as _dt
 import hashlib
 import json
+import math
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterable, Mapping, Optional, Sequence
 
 import h5py
 import numpy as np
+
+from dfc.runtime.files import WRITABLE_HINT, FileError, OutputLock, check_writable, os_reason, reserve, trim_hdf5
 
 EVENT_DTYPE = np.dtype(
     [
@@ -46,6 +57,21 @@ def probe_dataset_name(name: str) -> str:
     return name
 
 
+class OutputError(FileError):
+    """The recording cannot be written (no room, no permission, another writer): the run stops; every
+    step flushed before is in the file."""
+
+
+METADATA_BYTES = 64 * 1024
+"""Disk space allocated past what a flush's chunks need: HDF5's chunk index, object headers, attributes."""
+
+FULL_HINT = "free space on that disk, or record elsewhere (--record PATH); fewer probes (--probe) or --every N record less"
+
+_ABANDONED: list[Any] = []
+"""h5py objects of recordings whose write failed inside HDF5: never closed or freed (HDF5 crashes when a
+dataset whose flush failed is closed a second time, as freeing the object would do)."""
+
+
 @dataclass
 class _Series:
     """A probe's dataset and the block of steps not yet written (preallocated: recording allocates nothing)."""
@@ -54,17 +80,86 @@ class _Series:
     block: np.ndarray
 
 
+def _new_chunk_bytes(dataset: h5py.Dataset, start: int, rows: int, itemsize: int) -> int:
+    """Disk bytes the chunks first touched by rows [start, start + rows) take (a chunk is allocated whole,
+    once: rows = c * (k - 1) + 1 .. c * k fill chunk k)."""
+    if rows <= 0:
+        return 0
+    per_chunk = int(np.prod(dataset.chunks)) * itemsize
+    c = dataset.chunks[0]
+    return (math.ceil((start + rows) / c) - math.ceil(start / c)) * per_chunk
+
+
+def _first_non_finite_row(block: np.ndarray) -> Optional[int]:
+    """The first row (step) holding a NaN or an infinity: per-row sums are tested (one pass), a sum that
+    overflowed only sends the row to the exact test."""
+    if block.dtype.kind != "f" or not len(block):
+        return None
+    with np.errstate(all="ignore"):
+        sums = np.add.reduce(block.reshape(len(block), -1), axis=1)
+    for row in np.flatnonzero(~np.isfinite(sums)):
+        if not np.isfinite(block[row]).all():
+            return int(row)
+    return None
+
+
+def _h5_reason(exc: BaseException) -> str:
+    """An h5py error in words: HDF5 puts the OS error inside its message (``errno = 28, ...``)."""
+    text = str(exc)
+    found = re.search(r"errno = (\d+)", text)
+    if found:
+        number = int(found.group(1))
+        if number == 11:
+            return "the file is open in another program (HDF5 file lock)"
+        return os_reason(OSError(number, ""))
+    return text.splitlines()[0] if text else type(exc).__name__
+
+
 class Recorder:
     """Appends probe values (and world data) to an HDF5 file."""
 
     def __init__(self, path: str | Path, attributes: Mapping[str, Any], probes: Mapping[str, tuple[int, ...]], dtype: Any = np.float64, flush_every: int = 64):
         self.path = Path(path)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self.file = h5py.File(self.path, "w", libver="latest")
+        self.flush_every = flush_every
+        self.steps = 0
+        self.rows = 0
+        """Steps in the file (flushed)."""
+        self.closed = False
+        self.failure: Optional[OutputError] = None
+        self.first_non_finite: Optional[dict[str, Any]] = None
+        self.reserved_short = 0
+        """The most bytes a flush wrote past the space allocated for it (0: the estimate held)."""
+        self._broken = False
+        self._dt_ms = float(attributes.get("dt_ms", 0.0) or 0.0)
+        check_writable(self.path, "recording")
+        self.lock = OutputLock(self.path, "recording")
+        try:
+            self._create(attributes, probes, dtype)
+        except BaseException:
+            self.lock.release()
+            raise
+
+    def _create(self, attributes: Mapping[str, Any], probes: Mapping[str, tuple[int, ...]], dtype: Any) -> None:
+        try:
+            self.file = h5py.File(self.path, "w", libver="latest")
+        except OSError as exc:
+            raise OutputError(f"cannot write the recording: {_h5_reason(exc)}", self.path, WRITABLE_HINT) from None
+        self._fd = self.file.id.get_vfd_handle()
+        problem = reserve(self._fd, 0, METADATA_BYTES * (1 + len(probes) // 16), self.path.parent)
+        if problem is not None:
+            if self._abandon_empty():
+                self.path.unlink(missing_ok=True)
+            raise OutputError(f"{os_reason(problem)}: no room to start the recording", self.path, FULL_HINT)
+        try:
+            self._layout(attributes, probes, dtype)
+            self.file.swmr_mode = True  # flushes
+        except (OSError, RuntimeError) as exc:
+            self._write_failed(exc)
+
+    def _layout(self, attributes: Mapping[str, Any], probes: Mapping[str, tuple[int, ...]], dtype: Any) -> None:
         for key, value in attributes.items():
             self.file.attrs[key] = value if not isinstance(value, (dict, list)) else json.dumps(value)
         self.file.attrs["started"] = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
-        self.flush_every = flush_every
         self._time: list[float] = []
         self.time = self.file.create_dataset("time", shape=(0,), maxshape=(None,), dtype="f8", chunks=(4096,))
         self.time.attrs["unit"] = "ms"
@@ -73,18 +168,17 @@ class Recorder:
         for name, shape in probes.items():
             chunk_steps = max(1, min(256, (1 << 20) // max(1, int(np.prod(shape)) * np.dtype(dtype).itemsize)))
             ds = group.create_dataset(probe_dataset_name(name), shape=(0,) + tuple(shape), maxshape=(None,) + tuple(shape), dtype=dtype, chunks=(chunk_steps,) + tuple(shape))
-            self.series[name] = _Series(ds, np.empty((flush_every,) + tuple(shape), dtype=dtype))
+            self.series[name] = _Series(ds, np.empty((self.flush_every,) + tuple(shape), dtype=dtype))
         world = self.file.create_group("world")
         self.events = world.create_dataset("events", shape=(0,), maxshape=(None,), dtype=EVENT_DTYPE, chunks=(256,))
         self._events: list[tuple] = []
         self.objects = world.create_group("objects")
         self._objects: dict[str, list[np.ndarray]] = {}
-        self.file.swmr_mode = True
-        self.steps = 0
-        self.closed = False
 
     # ------------------------------------------------------------------------------------------
     def record(self, time_ms: float, values: Mapping[str, np.ndarray]) -> None:
+        if self.failure is not None:
+            return
         row = len(self._time)
         for name, series in self.series.items():
             series.block[row] = values[name]  # a copy, cast to the recording's dtype
@@ -102,12 +196,57 @@ class Recorder:
         for name, pose in poses.items():
             self._objects.setdefault(name, []).append(np.asarray(pose, dtype=np.float64).reshape(7))
 
+    def note_non_finite(self, step: int, time_ms: float, where: str) -> None:
+        """Keep the earliest step at which a non-finite value was seen (written as attributes at close)."""
+        if self.first_non_finite is None or step < self.first_non_finite["step"]:
+            self.first_non_finite = {"step": int(step), "time_ms": float(time_ms), "where": where}
+
+    def _scan(self, n: int) -> None:
+        """Note the first recorded step whose probe value is not finite (until one is found)."""
+        if self.first_non_finite is not None:
+            return
+        found = [(row, name) for name, s in self.series.items() if (row := _first_non_finite_row(s.block[:n])) is not None]
+        if found:
+            row, name = min(found)
+            time_ms = self._time[row]
+            step = int(round(time_ms / self._dt_ms)) if self._dt_ms else self.rows + row + 1
+            self.note_non_finite(step, time_ms, f"probe `{name}`")
+
+    def _bytes_needed(self, n: int) -> int:
+        """An upper bound of the disk space the next flush takes: new chunks, world events, metadata."""
+        touched = [(self.time, n)] + [(s.dataset, n) for s in self.series.values()]
+        need = METADATA_BYTES + 4096 * len(touched)
+        need += sum(_new_chunk_bytes(ds, self.rows, rows, ds.dtype.itemsize) for ds, rows in touched)
+        if self._events:
+            strings = sum(len(str(e[1])) + len(str(e[2])) + len(str(e[9])) for e in self._events)
+            need += 2 * _new_chunk_bytes(self.events, self.events.shape[0], len(self._events), 3 * 16 + 7 * 8) + 2 * strings + 4096 + 48 * len(self._events)
+        for name, rows in self._objects.items():
+            start = self.objects[name].shape[0] if name in self.objects else 0
+            need += 1024 * 7 * 8 * (math.ceil((start + len(rows)) / 1024) - math.ceil(start / 1024)) + 4096
+        return need
+
     def flush(self) -> None:
-        if self.closed:
+        """Append what is buffered: the disk space is allocated first; no room stops the recording
+        (``OutputError``, this block is not written, every earlier one is intact)."""
+        if self.closed or self.failure is not None:
             return
         n = len(self._time)
+        self._scan(n)
+        used = self.file.id.get_filesize()
+        need = self._bytes_needed(n)
+        problem = reserve(self._fd, used, need, self.path.parent)
+        if problem is not None:
+            self._stop(f"{os_reason(problem)}: the recording stopped at t = {self._time[0] / 1000 if n else 0:g} s ({self.rows} steps recorded, readable; {n} step(s) after them not written)", FULL_HINT)
+        try:
+            self._write(n)
+            self.file.flush()
+        except (OSError, RuntimeError) as exc:
+            self._write_failed(exc)
+        self.reserved_short = max(self.reserved_short, self.file.id.get_filesize() - used - need)
+
+    def _write(self, n: int) -> None:
         if n:
-            start = self.time.shape[0]
+            start = self.rows
             self.time.resize((start + n,))
             self.time[start:] = np.asarray(self._time)
             for series in self.series.values():
@@ -130,16 +269,80 @@ class Recorder:
             ds.resize((start + len(rows), 7))
             ds[start:] = np.stack(rows)
             rows.clear()
-        self.file.flush()
+        self.rows += n
+
+    def _stop(self, message: str, hint: str) -> None:
+        """Stop recording: drop what is buffered, keep the first failure, raise it."""
+        self._time.clear()
+        self._events.clear()
+        self._objects.clear()
+        self.failure = OutputError(message, self.path, hint)
+        raise self.failure
+
+    def _write_failed(self, exc: BaseException) -> None:
+        """A write failed inside HDF5 (the space estimate fell short, or an I/O error): HDF5 cannot close
+        this file safely any more, so its objects are abandoned (the file stays as the last flush left it)."""
+        self._broken = True
+        _ABANDONED.append(self.file)
+        for obj in (self.file, self.file.id, *(s.dataset for s in getattr(self, "series", {}).values())):
+            ctypes.pythonapi.Py_IncRef(ctypes.py_object(obj))  # never freed, so never closed again
+        self._stop(f"writing the recording failed: {_h5_reason(exc)} ({self.rows} steps recorded before; open it with h5py.File(path, 'r', swmr=True))", FULL_HINT)
+
+    def _abandon_empty(self) -> bool:
+        """Close a file that has nothing in it yet (True), or abandon it if even that fails."""
+        try:
+            self.file.close()
+            return True
+        except (OSError, RuntimeError):
+            _ABANDONED.append(self.file)
+            ctypes.pythonapi.Py_IncRef(ctypes.py_object(self.file))
+            return False
 
     def close(self, summary: Optional[Mapping[str, Any]] = None) -> None:
+        """Flush, write ``summary`` (and the first non-finite step) as attributes, close, unlock. A flush
+        that fails here raises its ``OutputError`` after the file is closed; an earlier failure is not
+        raised again (the caller had it), but goes into the summary."""
         if self.closed:
             return
-        self.flush()
+        late: Optional[OutputError] = None
+        try:
+            if self.failure is None:
+                try:
+                    self.flush()
+                except OutputError as exc:
+                    late = exc
+            if not self._broken:
+                self._finish(summary)
+        finally:
+            self.closed = True
+            self.lock.release()
+        if late is not None:
+            raise late
+
+    def _finish(self, summary: Optional[Mapping[str, Any]]) -> None:
+        """The closing attributes (if there is room for them), then close the file and trim what was
+        allocated past its end."""
+        attrs: dict[str, str | int] = {}
         if summary:
-            self.file.attrs["summary"] = json.dumps(summary)
-        self.file.close()
-        self.closed = True
+            done = dict(summary)
+            if self.failure is not None:
+                done.update(exit_code=done.get("exit_code") or 1, recorded_steps=self.rows, error=self.failure.message)
+            attrs["summary"] = json.dumps(done)
+        if self.first_non_finite is not None:
+            attrs["first_non_finite"] = json.dumps(self.first_non_finite)
+            attrs["first_non_finite_step"] = self.first_non_finite["step"]
+        try:
+            if attrs and reserve(self._fd, self.file.id.get_filesize(), METADATA_BYTES, self.path.parent) is None:
+                for key, value in attrs.items():
+                    self.file.attrs[key] = value
+            self.file.close()
+        except (OSError, RuntimeError) as exc:
+            try:
+                self._write_failed(exc)
+            except OutputError:
+                pass
+            return
+        trim_hdf5(self.path)
 
 
 def architecture_attributes(architecture: Any, seeds: Sequence[int], dtype: Any, batch: int, noise: str, command: str = "") -> dict[str, Any]:

@@ -6,7 +6,10 @@
 Each step of dt runs from simulated time t to t + dt: input ports take their values at t (arrays,
 callables ``f(t_ms)`` or a schedule), the architecture steps, probes record the state at t + dt.
 SIGINT/SIGTERM end the run after the current step with the recording flushed and closed. A non-finite
-value stops the run with an error naming the element and the step.
+value stops the run with an error naming the element and the step: a value given to an input port is
+checked before the step it enters (naming the port and the time), a floating-point overflow or invalid
+operation raises during the step that makes it, and a NaN that appears without one (native kernels) is
+found by a check every ``check_every`` steps. The recording notes the step of the first one.
 """
 
 from __future__ import annotations
@@ -19,7 +22,7 @@ from typing import Any, Callable, Iterator, Optional, Sequence, Union
 
 import numpy as np
 
-from dfc.runtime.checkpoint import check_compatible, load_checkpoint, save_checkpoint
+from dfc.runtime.checkpoint import CheckpointError, check_compatible, load_checkpoint, save_checkpoint
 from dfc.runtime.recording import Recorder
 from dfc.runtime.schedule import Schedule
 from dfc.units import parse_duration_ms
@@ -90,6 +93,7 @@ class Simulator:
             raise KeyError(f"`{port}` is not an input port; ports: {', '.join(sorted(ports)) or 'none'}")
         self.inputs[port] = source
         if not callable(source):
+            self._check_input(port, source, self.time_ms)
             self.stepper.set_input(port, source)
 
     def read(self, element: str, output: Optional[str] = None) -> np.ndarray:
@@ -112,7 +116,21 @@ class Simulator:
     def _apply_inputs(self, time_ms: float) -> None:
         for port, source in self.inputs.items():
             if callable(source):
-                self.stepper.set_input(port, source(time_ms))
+                value = source(time_ms)
+                self._check_input(port, value, time_ms)
+                self.stepper.set_input(port, value)
+
+    def _check_input(self, port: str, value: Any, time_ms: float) -> None:
+        """A value for an input port must be finite: the step it would enter is not taken."""
+        where = non_finite_at(value)
+        if where is not None:
+            step = self.stepper.step_index + 1
+            self._note(step, time_ms, f"input port `{port}`")
+            raise SimulationError(f"input port `{port}` was given {where} for step {step} (t = {time_ms / 1000:g} s); the step was not taken")
+
+    def _note(self, step: int, time_ms: float, where: str) -> None:
+        if self.recorder is not None:
+            self.recorder.note_non_finite(step, time_ms, where)
 
     def _record(self) -> None:
         if self.recorder is None:
@@ -155,8 +173,24 @@ class Simulator:
         """The first element whose state, output or input is not finite."""
         for element, output in self._checked():
             if not np.isfinite(self.stepper.read(element, output)).all():
-                return f"{element}" + ("" if output in ("activation", "output") else f" ({output})")
+                return _named(element, output)
         return None
+
+    def _diverged(self) -> str:
+        """The element a step that raised a floating-point error made non-finite. The error may come from
+        an intermediate (a convolution, a sigmoid) before any state is written, so the step is finished
+        with errors ignored (the run stops anyway) and the element holding a non-finite value named;
+        failing that, the element with the largest magnitude, which is the one running away."""
+        where = self._non_finite()
+        if where is None:
+            with np.errstate(all="ignore"):
+                self.stepper.step()
+            self.stepper.step_index -= 1  # the failed step is not counted as done
+            where = self._non_finite()
+        if where is None:
+            largest = max(self._checked(), key=lambda pair: float(np.max(np.abs(self.stepper.read(*pair)), initial=0.0)), default=None)
+            where = _named(*largest) if largest is not None else "an intermediate value"
+        return where
 
     def _checked(self) -> list[tuple[str, str]]:
         """The (element, output) pairs the stepper has, found once (a failed lookup costs a KeyError)."""
@@ -202,11 +236,14 @@ class Simulator:
                     with np.errstate(over="raise", invalid="raise", divide="raise"):
                         self.stepper.step()
                 except FloatingPointError as exc:
-                    where = self._non_finite() or "an intermediate value"
-                    raise SimulationError(f"non-finite value in `{where}` at step {self.stepper.step_index + 1} (t = {self.time_ms / 1000:g} s): {exc}") from None
+                    step, time_ms = self.stepper.step_index + 1, self.time_ms + self.dt_ms
+                    where = self._diverged()
+                    self._note(step, time_ms, f"`{where}`")
+                    raise SimulationError(f"non-finite value in `{where}` at step {step} (t = {time_ms / 1000:g} s): {exc}") from None
                 if self.stepper.step_index % self.check_every == 0 and not self._all_finite():
                     where = self._non_finite()
                     if where:
+                        self._note(self.stepper.step_index, self.time_ms, f"`{where}`")
                         raise SimulationError(f"non-finite value in `{where}` found at step {self.stepper.step_index} (t = {self.time_ms / 1000:g} s)")
                 if self.stepper.step_index % self.every == 0:
                     self._record()
@@ -241,7 +278,36 @@ class Simulator:
         save_checkpoint(path, self.stepper.state_dict(), {"architecture": arch.name, "time_ms": self.time_ms, "inputs": sorted(self.inputs)})
 
     def load_state(self, path: str | Path) -> None:
+        """Continue from a checkpoint; ``CheckpointError`` (naming the file) if it is damaged or does not
+        fit this architecture."""
         state, _ = load_checkpoint(path)
-        check_compatible(state, self.stepper.state_dict())
-        self.stepper.load_state_dict(state)
+        check_compatible(state, self.stepper.state_dict(), path)
+        try:
+            self.stepper.load_state_dict(state)
+        except (KeyError, TypeError, ValueError, IndexError, AttributeError, OverflowError) as exc:
+            raise CheckpointError(f"the checkpoint's state does not load ({type(exc).__name__}: {str(exc)[:160]}); its noise state or seeds are damaged", path) from None
+
+
+def _named(element: str, output: str) -> str:
+    return element + ("" if output in ("activation", "output") else f" ({output})")
+
+
+def non_finite_at(value: Any) -> Optional[str]:
+    """None if every number of ``value`` is finite, else what is wrong (``NaN at [3]``). A sum is tested
+    first (one pass); a sum that overflowed only leads to the exact test."""
+    array = np.asarray(value)
+    if array.dtype.kind not in "fc":
+        return None
+    with np.errstate(all="ignore"):
+        if np.isfinite(np.add.reduce(array, axis=None)):
+            return None
+    bad = ~np.isfinite(array)
+    if not bad.any():
+        return None
+    index = np.unravel_index(int(np.argmax(bad)), array.shape) if array.ndim else ()
+    first = array[index] if array.ndim else array[()]
+    kind = "NaN" if np.isnan(first) else "an infinity"
+    count = int(bad.sum())
+    at = f" at {list(map(int, index))}" if array.ndim else ""
+    return f"{kind}{at}" + (f" ({count} non-finite values)" if count > 1 else "")
 

@@ -4,20 +4,20 @@ from __future__ import annotations
 
 import csv
 import datetime as _dt
+import io
 import json
-import os
 from pathlib import Path
 from typing import Any, Literal, Mapping, Optional
 
+from dfc.runtime.files import file_digest, replace_atomically
 from dfc.sweep.metrics import compute_metrics
 from dfc.sweep.spec import Sweep, settings_of
 
 
 def write_json(path: Path, data: Mapping[str, Any]) -> dict[str, Any]:
-    """Write JSON atomically: a temporary file, then a rename."""
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(data, indent=2, default=_json_default) + "\n")
-    os.replace(tmp, path)
+    """Write JSON atomically: a temporary file (synced), then a rename; ``OSError`` on a full disk."""
+    text = (json.dumps(data, indent=2, default=_json_default) + "\n").encode()
+    replace_atomically(path, lambda stream: stream.write(text))
     return dict(data)
 
 
@@ -42,13 +42,41 @@ def run_state(directory: Path, settings: Mapping[str, Any]) -> tuple[State, Opti
     if record is not None and record.get("status") == "done":
         if not same_settings(record.get("settings"), settings):
             return "stale", record
-        h5 = directory / "run.h5"
-        expected = record.get("files", {}).get("run.h5", {}).get("bytes")
-        if h5.is_file() and h5.stat().st_size == expected:
-            return "done", record
-        return "todo", None
+        return ("done", record) if recording_intact(directory / "run.h5", record) else ("todo", None)
     failed = _read_json(directory / "failed.json")
     return ("failed", failed) if failed is not None and same_settings(failed.get("settings"), settings) else ("todo", None)
+
+
+def recording_record(path: Path) -> dict[str, Any]:
+    """What ``done.json`` keeps of a run's recording: its size and checksum."""
+    return {"bytes": path.stat().st_size, "checksum": _digest(path)}
+
+
+def recording_intact(path: Path, record: Mapping[str, Any]) -> bool:
+    """The recording is the one ``done.json`` describes: same size and checksum (records written before
+    checksums were kept: same size)."""
+    files = record.get("files")
+    expected = files.get("run.h5") if isinstance(files, dict) else None
+    if not isinstance(expected, dict):
+        return False
+    try:
+        if path.stat().st_size != expected.get("bytes"):
+            return False
+        return "checksum" not in expected or _digest(path) == expected["checksum"]
+    except OSError:
+        return False
+
+
+_DIGESTS: dict[tuple[str, int, int, int], str] = {}
+"""Checksums computed by this process, by (path, inode, size, mtime): a sweep checks each run twice."""
+
+
+def _digest(path: Path) -> str:
+    stat = path.stat()
+    key = (str(path.resolve()), stat.st_ino, stat.st_size, stat.st_mtime_ns)
+    if key not in _DIGESTS:
+        _DIGESTS[key] = file_digest(path)
+    return _DIGESTS[key]
 
 
 def same_settings(a: Any, b: Any) -> bool:
@@ -109,12 +137,11 @@ def write_summary(sweep: Sweep, out: Path) -> list[dict[str, Any]]:
     rows = summary_rows(sweep, out)
     table = [{c: row.get(c) for c in columns} for row in rows]
     write_json(out / "summary.json", {"name": sweep.name, "spec": str(sweep.file), "columns": columns, "rows": table})
-    tmp = out / "summary.csv.tmp"
-    with tmp.open("w", newline="") as stream:
-        writer = csv.writer(stream)
-        writer.writerow(columns)
-        writer.writerows([[_cell(row.get(c)) for c in columns] for row in table])
-    os.replace(tmp, out / "summary.csv")
+    text = io.StringIO(newline="")
+    writer = csv.writer(text)
+    writer.writerow(columns)
+    writer.writerows([[_cell(row.get(c)) for c in columns] for row in table])
+    replace_atomically(out / "summary.csv", lambda stream: stream.write(text.getvalue().encode()))
     return table
 
 

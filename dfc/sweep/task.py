@@ -13,7 +13,8 @@ from dfc.lang.diagnostics import DiagnosticError, Diagnostics, Location, did_you
 from dfc.lang.overrides import COMMAND_LINE
 from dfc.runtime.job import Job
 from dfc.sweep.metrics import compute_metrics
-from dfc.sweep.outputs import now, write_json
+from dfc.runtime.files import os_reason
+from dfc.sweep.outputs import now, recording_record, write_json
 from dfc.sweep.spec import PRESET_AXIS, WORLD_AXIS, Metric, Run, Sweep, is_file_option, resolve_world, settings_of
 from dfc.units import format_duration
 
@@ -84,12 +85,15 @@ def run_task(task: Task) -> dict[str, Any]:
 
     os.environ["OPENBLAS_NUM_THREADS"] = "1"
     directory = task.directory
-    directory.mkdir(parents=True, exist_ok=True)
-    for name in ("done.json", "failed.json", "run.h5"):
-        (directory / name).unlink(missing_ok=True)
     record = base_record(task)
     record["worker"] = f"{socket.gethostname()}:{os.getpid()}"
     began = time.perf_counter()
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+        for name in ("done.json", "failed.json", "run.h5"):
+            (directory / name).unlink(missing_ok=True)
+    except OSError as exc:
+        return _failed(task, record, f"{directory}: error: cannot prepare the run's directory: {os_reason(exc)}", began)
     try:
         try:
             prepared = prepare(task.job, Diagnostics())
@@ -112,10 +116,14 @@ def run_task(task: Task) -> dict[str, Any]:
             record["world"] = dict(session.attached.world.status().counters)
         record["metrics"] = compute_metrics(job.record, {k: Metric(**v) for k, v in task.metrics.items()})
         record["metric_specs"] = task.metrics
-        record["files"] = {"run.h5": {"bytes": job.record.stat().st_size}}
-        return write_json(directory / "done.json", {**record, "status": "done", "finished": now()})
+        record["files"] = {"run.h5": recording_record(job.record)}
+        done = {**record, "status": "done", "finished": now()}
     except Exception as exc:  # noqa: BLE001 - a bug must not stop the other runs
         return _failed(task, record, f"internal error: {type(exc).__name__}: {exc} (a bug in dfc; please report it)", began)
+    try:
+        return write_json(directory / "done.json", done)
+    except OSError as exc:
+        return _failed(task, record, f"{directory / 'done.json'}: error: cannot write it: {os_reason(exc)}", began)
 
 
 def _check_probes(task: Task, prepared: Any) -> None:
@@ -155,4 +163,8 @@ def _failed(task: Task, record: dict[str, Any], message: str, began: float) -> d
 
     if not record["wall_seconds"]:
         record["wall_seconds"] = time.perf_counter() - began
-    return write_json(task.directory / "failed.json", {**record, "status": "failed", "message": message, "finished": now()})
+    failed = {**record, "status": "failed", "message": message, "finished": now()}
+    try:
+        return write_json(task.directory / "failed.json", failed)
+    except OSError as exc:  # e.g. the disk that filled up: the sweep still reports the run
+        return {**failed, "message": f"{message}\n{task.directory / 'failed.json'}: error: cannot write it: {os_reason(exc)}"}

@@ -119,8 +119,9 @@ def unknown_probe(probe: str, nodes: dict[str, Any]) -> None:
     raise fail(f"--probe {probe}: the architecture has no element `{element}`; {hint}")
 
 
-def time_option(option: str, value: Optional[str], unit: str) -> Optional[float]:
-    """The time an option gives, in ms (None if not given); a user error with the fix if it has no unit.
+def time_option(option: str, value: Optional[str], unit: str, code: int = 2) -> Optional[float]:
+    """The time an option gives, in ms (None if not given); a user error (exit ``code``) with the fix if it
+    has no unit.
 
     ``unit`` is what a bare number most likely meant (s for a run's duration, ms for dt), so that
     ``--duration 2`` is answered with "write `2 s` or `2000 ms`"."""
@@ -134,9 +135,9 @@ def time_option(option: str, value: Optional[str], unit: str) -> Optional[float]
         try:
             number = float(value)
         except ValueError:
-            raise fail(f"{option} {value}: {exc}", 2) from None
+            raise fail(f"{option} {value}: {exc}", code) from None
         other = f"{number * 1000:g} ms" if unit == "s" else f"{number / 1000:g} s"
-        raise fail(f"{option} {value}: a time needs its unit: write `{number:g} {unit}` or `{other}`", 2) from None
+        raise fail(f"{option} {value}: a time needs its unit: write `{number:g} {unit}` or `{other}`", code) from None
 
 
 class _progress:

@@ -94,7 +94,7 @@ def plot(
     from dfc.viz.plots import plot_learning, plot_probes
     from dfc.viz.run import Run
 
-    times = [time_option("--at", t, "s") for t in at or []]
+    times = [time_option("--at", t, "s", code=1) for t in at or []]
     out = output or Path(run_file.stem + ".png")
     if out.suffix.lower() not in (".png", ".svg", ".pdf"):
         raise fail(f"cannot write `{out.name}`: the figure must end in .png, .svg or .pdf")

@@ -12,7 +12,9 @@ learning record: the forward-model error of every goal over time, from its ``err
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import Optional, Sequence
 
 import matplotlib
@@ -25,7 +27,8 @@ from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from dfc.adapters.world import EVENT_KINDS  # noqa: E402
-from dfc.viz.run import RecordingError, Run, events_as_rows  # noqa: E402
+from dfc.lang.diagnostics import DiagnosticError  # noqa: E402
+from dfc.viz.run import RecordingError, Run, events_as_rows, network_from_text  # noqa: E402
 from dfc.viz.vocabulary import dims  # noqa: E402
 
 KINDS = ("auto", "timecourse", "heatmap", "snapshot", "learning")
@@ -81,12 +84,50 @@ def plot_probes(run: Run, probes: Optional[Sequence[str]] = None, kind: str = "a
     return out
 
 
-def _colorbar(row: Figure, image: object, axes: list[Axes]) -> None:
+QUANTITIES = {
+    ("field", "sigmoid"): "f(u), output",
+    ("field", "activation"): "u, activation",
+    ("field", "input"): "input to u",
+    ("memory_trace", "activation"): "memory trace",
+    ("slow_boost", "activation"): "slow boost level",
+    ("iterative_boost", "activation"): "boost ramp level",
+    ("hebbian", "weights"): "weight",
+    ("hebbian", "to_pre"): "output to pre",
+    ("hebbian", "to_post"): "output to post",
+    ("input_port", "output"): "port value",
+    ("output_port", "output"): "port value",
+}
+"""What a probe of (element kind, output) holds, as the colour bar and the value axis say it."""
+
+
+def quantity(run: Run, name: str) -> str:
+    """What probe ``name`` recorded: ``f(u), output`` for a field's default output (its sigmoid), ``u,
+    activation`` for ``u:activation``, … (``value`` when the recorded architecture cannot be read)."""
+    element, _, output = name.partition(":")
+    kind = _kinds(str(run.attrs.get("architecture") or ""), run.name).get(element)
+    if kind is None:
+        return "value"
+    default = {"field": "sigmoid", "hebbian": "to_pre"}.get(kind, "activation" if kind in ("memory_trace", "slow_boost", "iterative_boost") else "output")
+    return QUANTITIES.get((kind, output or default), f"{output or default}")
+
+
+@lru_cache(maxsize=4)
+def _kinds(text: str, name: str) -> dict[str, str]:
+    """Element path -> kind, of an architecture's YAML text (empty when it cannot be read)."""
+    if not text.strip():
+        return {}
+    try:
+        return {path: e.kind for path, e in network_from_text(text, name).architecture.elements.items()}
+    except (DiagnosticError, ValueError, OSError):
+        return {}
+
+
+def _colorbar(row: Figure, image: object, axes: list[Axes], label: str) -> None:
     """A colour bar in the right margin, so that the time axes of all rows line up."""
     left = max(ax.get_position().x1 for ax in axes) + 0.012
     bottom = min(ax.get_position().y0 for ax in axes)
     top = max(ax.get_position().y1 for ax in axes)
-    row.colorbar(image, cax=row.add_axes((left, bottom, 0.012, top - bottom)), label="value")
+    row.colorbar(image, cax=row.add_axes((left, bottom, 0.012, top - bottom)), label=label)
 
 
 def snapshot_steps(run: Run, at_ms: Sequence[float]) -> list[int]:
@@ -130,7 +171,7 @@ def _timecourse(row: Figure, run: Run, name: str, instance: Optional[int], _step
         ax.plot(run.time_s, data.reshape(data.shape[0], -1).max(axis=1), lw=1.2, color="#1f4e79")
     ax.set_title(_title(run, name, instance, instance is not None), loc="left", fontsize=10)
     ax.set_xlabel("time (s)")
-    ax.set_ylabel("value" if not shape else "max over cells")
+    ax.set_ylabel(quantity(run, name) if not shape else f"max over cells:\n{quantity(run, name)}", fontsize=9)
     ax.grid(alpha=0.3)
     _mark_events(ax, events_as_rows(run), lines=True)
     _time_limits(ax, run)
@@ -155,7 +196,7 @@ def _heatmap(row: Figure, run: Run, name: str, instance: Optional[int], _steps: 
     t = run.time_s
     half = (t[1] - t[0]) / 2 if len(t) > 1 else 0.5 * run.attrs.get("dt_ms", 1.0) / 1000.0
     image = ax.imshow(data.T, aspect="auto", origin="lower", cmap=cmap, norm=norm, extent=(t[0] - half, t[-1] + half, -0.5, data.shape[1] - 0.5), interpolation="antialiased")
-    _colorbar(row, image, [ax])
+    _colorbar(row, image, [ax], quantity(run, name))
     ax.set_title(_title(run, name, instance, True), loc="left", fontsize=10)
     ax.set_xlabel("time (s)")
     ax.set_ylabel("cell")
@@ -180,7 +221,7 @@ def _snapshot(row: Figure, run: Run, name: str, instance: Optional[int], steps: 
             ax.plot(np.arange(shape[0]), profile, color=cmap(i / max(1, len(steps) - 1)), lw=1.2, label=f"t = {run.time_s[step]:g} s")
         ax.set_title(_title(run, name, instance, True), loc="left", fontsize=10)
         ax.set_xlabel("cell")
-        ax.set_ylabel("value")
+        ax.set_ylabel(quantity(run, name), fontsize=9)
         ax.grid(alpha=0.3)
         ax.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=8, frameon=False)
         return [ax]
@@ -193,7 +234,7 @@ def _snapshot(row: Figure, run: Run, name: str, instance: Optional[int], steps: 
         ax.set_title(f"t = {run.time_s[step]:g} s", fontsize=9)
         ax.set_xlabel("cell (dim 0)")
     axes[0].set_ylabel("cell (dim 1)")
-    _colorbar(row, image, axes)
+    _colorbar(row, image, axes, quantity(run, name) + (" (max over dims 2+)" if len(shape) > 2 else ""))
     suffix = "  · max over dims 2+" if len(shape) > 2 else ""
     row.suptitle(_title(run, name, instance, True) + suffix, x=MARGINS["left"] / row.get_figure().get_figwidth(), ha="left", fontsize=10)
     return axes
@@ -226,11 +267,14 @@ def plot_learning(run: Run, width: float = WIDTH) -> RunFigure:
     axes = figure.subplots(2 if phases else 1, 1, sharex=True, squeeze=False, height_ratios=[3, 2] if phases else None)[:, 0]
     ax = axes[0]
     goals: dict[tuple[str, float], list[tuple[float, float]]] = {}
+    angles: dict[tuple[str, float], float] = {}
     for r in errors:
-        goals.setdefault((r["object"], round(r["field_position"], 1)), []).append((r["time_ms"] / 1000.0, r["value"]))
-    for (obj, position), points in sorted(goals.items()):
+        goal = (r["object"], round(r["field_position"], 1))
+        goals.setdefault(goal, []).append((r["time_ms"] / 1000.0, r["value"]))
+        angles.setdefault(goal, r["goal_angle"])
+    for goal, points in sorted(goals.items()):
         t, v = zip(*points)
-        ax.plot(t, v, marker="o", ms=3, lw=1.2, label=f"{obj or 'goal'} @ {position:g}")
+        ax.plot(t, v, marker="o", ms=3, lw=1.2, label=goal_label(*goal, angles[goal]))
     _mark_events(ax, [r for r in rows if r["kind"] == "goal_discovered"], lines=True)
     ax.set_title(f"{run.name}: forward-model error per goal", loc="left", fontsize=10)
     ax.set_ylabel("error")
@@ -249,6 +293,13 @@ def plot_learning(run: Run, width: float = WIDTH) -> RunFigure:
         panels["phase"], kinds["phase"] = [below], "timecourse"
     axes[-1].set_xlabel("time (s)")
     return RunFigure(figure, panels, kinds)
+
+
+def goal_label(obj: str, position: float, angle: float = math.nan) -> str:
+    """``cube, goal at field position 35 (angle -12°)``: which goal a curve is, in the words of the paper
+    (the goal's position in the goal field, 0-99; its angle, when the world gave it)."""
+    text = f"{obj or 'goal'}, goal at field position {position:g}"
+    return text + (f" (angle {math.degrees(angle):.0f}°)" if math.isfinite(angle) else "")
 
 
 PHASE_PROBES = {"explore": "tab:blue", "exploit": "tab:red"}

@@ -65,7 +65,7 @@ def test_plot_at_without_a_unit_is_a_user_error_with_the_fix(tmp_path: Path) -> 
     record = tmp_path / "run.h5"
     assert cli("run", str(FIELD_2D), "--steps", "3", "--record", str(record), "-q").returncode == 0
     done = cli("plot", str(record), "--at", "2", "-o", str(tmp_path / "x.png"))
-    assert done.returncode == 2 and done.stderr.strip() == "error: --at 2: a time needs its unit: write `2 s` or `2000 ms`", done.stderr
+    assert done.returncode == 1 and done.stderr.strip() == "error: --at 2: a time needs its unit: write `2 s` or `2000 ms`", done.stderr
 
 
 ARCHITECTURE = """\

@@ -10,8 +10,9 @@ from matplotlib import image as mpimg
 from typer.testing import CliRunner
 
 from dfc.cli.main import app
-from dfc.viz.plots import events_timeline, plot_learning, plot_probes
+from dfc.viz.plots import events_timeline, plot_learning, plot_probes, quantity
 from dfc.viz.run import RecordingError, Run
+from viz_helpers import dfc_cli
 
 runner = CliRunner()
 
@@ -22,7 +23,7 @@ def test_auto_picks_timecourse_heatmap_and_snapshots(recording: Path):
     assert plot.kinds == {"intention": "timecourse", "cos": "timecourse", "perception": "heatmap", "memory": "heatmap", "space": "snapshot", "weights:weights": "snapshot"}
 
     (course,) = plot.panels["intention"]
-    assert course.get_xlabel() == "time (s)" and course.get_ylabel() == "value"
+    assert course.get_xlabel() == "time (s)" and course.get_ylabel() == "f(u), output", "a field's default probe is its sigmoid output"
     (line,) = course.get_lines()
     np.testing.assert_allclose(line.get_ydata(), run.values("intention"))
     np.testing.assert_allclose(line.get_xdata(), run.time_ms / 1000)
@@ -32,6 +33,7 @@ def test_auto_picks_timecourse_heatmap_and_snapshots(recording: Path):
     (picture,) = heat.get_images()
     assert picture.get_array().shape == (60, run.steps)
     np.testing.assert_allclose(picture.get_array(), run.values("perception").T)
+    assert picture.colorbar.ax.get_ylabel() == "f(u), output"
     left, right, _, top = picture.get_extent()
     assert left < 0.02 and right == pytest.approx(1.5, abs=0.01) and top == 59.5
 
@@ -41,6 +43,9 @@ def test_auto_picks_timecourse_heatmap_and_snapshots(recording: Path):
     assert [im.get_array().shape for ax in frames for im in ax.get_images()] == [(40, 60)] * 5
     np.testing.assert_allclose(frames[-1].get_images()[0].get_array(), run.values("space")[-1].T)
     assert frames[-1].get_title() == "t = 1.5 s"
+    assert frames[-1].get_images()[0].colorbar.ax.get_ylabel() == "f(u), output"
+    colour_bars = {name: axes[-1].get_images()[0].colorbar.ax.get_ylabel() for name, axes in plot.panels.items() if axes[-1].get_images()}
+    assert colour_bars == {"perception": "f(u), output", "memory": "memory trace", "space": "f(u), output", "weights:weights": "weight"}
 
 
 def test_snapshots_at_the_asked_times(recording: Path):
@@ -55,7 +60,7 @@ def test_snapshots_at_the_asked_times(recording: Path):
 def test_a_timecourse_of_a_field_is_its_maximum(recording: Path):
     run = Run.open(recording)
     (ax,) = plot_probes(run, ["memory"], kind="timecourse").panels["memory"]
-    assert ax.get_ylabel() == "max over cells"
+    assert ax.get_ylabel() == "max over cells:\nmemory trace"
     np.testing.assert_allclose(ax.get_lines()[0].get_ydata(), run.values("memory").max(axis=1))
 
 
@@ -104,8 +109,8 @@ def test_a_batch_has_one_line_per_instance_or_the_chosen_one(batch_recording: Pa
 def test_learning_draws_the_error_of_every_goal(world_recording: Path, recording: Path):
     (ax,) = plot_learning(Run.open(world_recording)).panels["learning"]
     lines = {line.get_label(): line for line in ax.get_lines()}
-    assert set(lines) == {"cube @ 40", "cube @ 75"}
-    assert list(lines["cube @ 40"].get_ydata()) == [0.9, 0.5]
+    assert set(lines) == {"cube, goal at field position 40 (angle 17°)", "cube, goal at field position 75 (angle -57°)"}
+    assert list(lines["cube, goal at field position 40 (angle 17°)"].get_ydata()) == [0.9, 0.5]
     assert ax.get_ylabel() == "error" and ax.get_xlabel() == "time (s)"
     with pytest.raises(RecordingError, match="no `error` world events"):
         plot_learning(Run.open(recording))
@@ -163,3 +168,14 @@ def test_learning_shows_explore_and_exploit_when_recorded(tmp_path: Path, world_
     np.testing.assert_allclose(lines["exploit"].get_ydata(), np.linspace(0.0, 1.0, steps))
     assert below.get_xlabel() == "time (s)" and figure.panels["learning"][0].get_xlabel() == ""
     assert set(plot_learning(Run.open(world_recording)).panels) == {"learning"}  # without them: one panel
+
+
+def test_what_a_probe_holds_is_named_by_its_element_and_output(tmp_path: Path):
+    """u (no output named): the field's sigmoid output f(u); u:activation: the activation u."""
+    out = tmp_path / "wm.h5"
+    done = dfc_cli("run", "examples/working_memory.yaml", "--steps", "20", "--record", str(out), "--probe", "memory", "--probe", "memory:activation", "--probe", "cue", "-q")
+    assert done.returncode == 0, done.stderr
+    plot = plot_probes(Run.open(out))
+    labels = {name: axes[0].get_images()[0].colorbar.ax.get_ylabel() for name, axes in plot.panels.items()}
+    assert labels == {"memory": "f(u), output", "memory:activation": "u, activation", "cue": "port value"}
+    assert quantity(Run.open(out), "nowhere") == "value"

@@ -246,6 +246,12 @@ class LearningConfig:
     """One DMP (and one model pair) per goal; the architecture has 20 DMP neurons."""
     match_tolerance: float = 3.0
     """A goal is known when a learned goal lies within this many cells on both the goal and the object axis."""
+    exploit_tolerance: float = 5.0
+    """An exploitation trains the nearest learned goal within this many cells of the architecture's current-goal
+    peak. Wider than ``match_tolerance``: two goals 4–8 cells apart are two goals for the world but one merged peak,
+    midway, in the architecture's goal fields (σ 3), which then designates neither within 3 cells, so every exploit
+    pose was rejected and the LC stayed phasic with the arm at rest (measured: seed 3, cube, baseline; goals at 33.9
+    and 40.0, peak at 37). See docs/architecture.md §5."""
     motion_threshold: float = 0.02
     """An object moved when |dx| or |dy| exceeds this (m), as perception_system.py."""
     models: ModelConfig = field(default_factory=ModelConfig)

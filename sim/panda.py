@@ -367,7 +367,8 @@ class PandaWorld:
         falls back on the other. None when neither designates a learned goal."""
         goals = self._skills.goals
         goal_cell = peak_cell(self._commands["current_goal"], ON)
-        trained = None if goal_cell is None else self._skills.find(goal_cell[1], goal_cell[0])
+        tolerance = self.config.learning.exploit_tolerance
+        trained = None if goal_cell is None else self._skills.find(goal_cell[1], goal_cell[0], tolerance)
         dmp_cell = peak_cell(self._commands["dmp_neurons"], ON)
         executed = goals[dmp_cell[0]] if dmp_cell is not None and dmp_cell[0] < len(goals) else trained
         if executed is None:

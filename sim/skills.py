@@ -48,9 +48,9 @@ class SkillLibrary:
     def full(self) -> bool:
         return len(self.goals) >= self._config.max_goals
 
-    def find(self, colour_code: float, field_position: float) -> LearnedGoal | None:
-        """The nearest learned goal within the match tolerance on both axes, if any."""
-        tolerance = self._config.match_tolerance
+    def find(self, colour_code: float, field_position: float, tolerance: float | None = None) -> LearnedGoal | None:
+        """The nearest learned goal within ``tolerance`` (default: the match tolerance) on both axes, if any."""
+        tolerance = self._config.match_tolerance if tolerance is None else tolerance
         matches = [
             goal for goal in self.goals
             if abs(goal.colour_code - colour_code) < tolerance and abs(goal.field_position - field_position) < tolerance

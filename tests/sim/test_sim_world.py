@@ -110,6 +110,22 @@ def test_learning_flow_discovery_then_exploitation(open_world):
     assert world.status().counters["exploitations"] == 2
 
 
+def test_an_exploitation_between_goals_trains_the_nearest_within_the_exploit_tolerance(open_world):
+    """Two goals a few cells apart merge into one peak midway in the architecture's fields: that peak, 4.5 cells
+    from the learned goal (beyond the 3-cell match tolerance), still designates it; 7.5 cells away does not."""
+    driver = open_world(objects=["cube"])
+    driver.push(*push_through(CUBE_XY, (1.0, 0.0)))
+    (learned,) = driver.world.learned_goals
+    assert learned.field_position == pytest.approx(37.5, abs=1.0)
+    cube_x, cube_y = driver.world.object_poses()["cube"][:2]
+    driver.exploit((cube_x + 0.04, cube_y), goal_cell=(round(learned.field_position) - 5, 24), dmp_index=None)
+    assert driver.of_kind("action_start")[-1].detail == "exploit dmp 0"
+    driver.standing.update(current_goal=gauss2d((100, 100), round(learned.field_position) - 8, 24))
+    driver.tick(motor_command=driver.motor_bump(cube_x + 0.04, cube_y))
+    driver.idle(200)
+    assert driver.world.status().counters["rejected_poses"] == 1
+
+
 def test_an_exploit_pose_without_a_learned_goal_is_rejected(open_world):
     driver = open_world(objects=["cube"])
     driver.standing.update(exploit=np.array(1.0))

@@ -173,34 +173,67 @@ def _figures(doc: Document, groups: list[Group], out: Path) -> None:
         doc.add(Figure(file, f"{title} (the paper's Fig. `{paper}`); dashed: the end T of the test interval."))
 
 
+def set_times(group: Group) -> list[stats.LearningTime]:
+    """Per run, the time until all its goals are learned: the largest learning time of its goals (censored if that
+    one is); runs where no goal's LP exceeded 0.01 are left out."""
+    out = []
+    for run in group.done:
+        times = [stats.learning_time(run.time_s, c, group.end_s) for g in group.goals if (c := column(run, g)) is not None]
+        defined = [lt for lt in times if lt.time_s is not None]
+        if defined:
+            out.append(max(defined, key=lambda lt: lt.time_s))
+    return out
+
+
+CLAIMS = (  # the paper's comparisons of learning times between settings (section "Influence of inhibition and persistence")
+    ("cube", "error_inhibition", "baseline", ">", "an increase in the learning time for the cube"),
+    ("cylinder", "error_inhibition", "baseline", ">", "an increase for the cylinder (≈ 250 s)"),
+    ("ball", "error_inhibition", "baseline", "<", "a shorter learning time for the ball under inhibition"),
+    ("ball", "persistence", "baseline", "<", "the ball's learning time reduced by persistence compared to baseline"),
+    ("ball", "persistence", "error_inhibition", ">", "but increased compared to inhibition"),
+)
+
+
+def _cell(lts: list[stats.LearningTime]) -> str:
+    values = [lt.time_s for lt in lts if lt.time_s is not None]
+    censored = sum(lt.censored for lt in lts)
+    return f"{stats.mean_sd(values).text(0)} (n = {len(values)}" + (f", {censored} censored)" if censored else ")")
+
+
 def _learning_times(doc: Document, groups: list[Group], findings: list[str]) -> None:
     doc.add(Heading(2, "Learning times"))
     doc.add(Para("The learning time of a goal in a run: the last time t ≤ T at which its LP exceeds 0.01 (the paper: "
                  "\"the time spent until the activation of the learning progress falls below 0.01\"). Cells: mean ± sd (s) "
                  "over the runs where the LP exceeded 0.01, the count of those runs (n) and, among them, those still above "
-                 "0.01 at T (censored: their time is only a lower bound and enters as T)."))
+                 "0.01 at T (censored: their time is only a lower bound and enters as T). *All goals*: per run the largest "
+                 "of its goals' learning times (the time until the set is learned)."))
     goals = max((g.goals for g in groups), key=len)
     rows = []
     for group in groups:
         cells = []
         for name in group.goals:
-            lts = group.times[name]
-            values = [lt.time_s for lt in lts if lt.time_s is not None]
-            censored = sum(lt.censored for lt in lts)
-            text = f"{stats.mean_sd(values).text(0)} (n = {len(values)}" + (f", {censored} censored)" if censored else ")")
             paper = PAPER_LEARNING_S.get((group.setting, group.object, name))
-            cells.append(text + (f"; paper ≈ {paper}" if paper else ""))
-        interval = f"[0, {group.end_s:g}]" + (" (run shorter than the paper's interval)" if group.clipped else "") if group.end_s else "–"
+            cells.append(_cell(group.times[name]) + (f"; paper ≈ {paper}" if paper else ""))
         cells += ["–"] * (len(goals) - len(cells))
-        rows.append([SETTING_TITLES.get(group.setting, group.setting), group.object, group.n(), interval, *cells])
-    doc.add(Table(["setting", "object", "N", "interval T (s)", *goals], rows))
-    longest = {(g.setting, g.object): max((lt.time_s for n in g.goals for lt in g.times[n] if lt.time_s is not None), default=None) for g in groups}
-    base = {o: t for (s, o), t in longest.items() if s == "baseline" and t is not None}
-    if {"ball", "cube"} <= set(base) or {"ball", "cylinder"} <= set(base):
-        others = [base[o] for o in ("cube", "cylinder") if o in base]
-        verdict = "agrees" if base.get("ball", 0) > max(others) else "differs"
-        findings.append(f"Baseline: the ball takes longest to learn in the paper (≈ 6000 s); here its longest learning time is "
-                        f"{base['ball']:.0f} s against {max(others):.0f} s for the cube/cylinder: {verdict}.")
+        interval = f"[0, {group.end_s:g}]" + (" (run shorter than the paper's interval)" if group.clipped else "") if group.end_s else "–"
+        rows.append([SETTING_TITLES.get(group.setting, group.setting), group.object, group.n(), interval, *cells, _cell(set_times(group))])
+    doc.add(Table(["setting", "object", "N", "interval T (s)", *goals, "all goals"], rows))
+    mean = {(g.object, g.setting): (stats.mean_sd([lt.time_s for lt in set_times(g)]).mean, g.n(), sum(lt.censored for lt in set_times(g)))
+            for g in groups}
+    for obj, a, b, relation, text in CLAIMS:
+        (ta, na, ca), (tb, nb, cb) = mean.get((obj, a), (None, "0", 0)), mean.get((obj, b), (None, "0", 0))
+        if ta is None or tb is None:
+            continue
+        holds = ta > tb if relation == ">" else ta < tb
+        note = f" ({ca + cb} of these runs censored: lower bounds)" if ca + cb else ""
+        findings.append(f"Learning time of all goals, {obj}: {SETTING_TITLES[a]} {ta:.0f} s (N = {na}) against "
+                        f"{SETTING_TITLES[b]} {tb:.0f} s (N = {nb}){note}; the paper reports {text}: {'agrees' if holds else 'differs'}.")
+    base = {o: t for (o, s), (t, _, _) in mean.items() if s == "baseline" and t is not None}
+    if "ball" in base and ({"cube", "cylinder"} & set(base)):
+        others = max(t for o, t in base.items() if o in ("cube", "cylinder"))
+        verdict = "agrees" if base["ball"] > others else "differs"
+        findings.append(f"Baseline: the paper's ball is the hardest to learn (≈ 6000 s); here all its goals take {base['ball']:.0f} s "
+                        f"on average against at most {others:.0f} s for the cube/cylinder: {verdict}.")
 
 
 def _tests(doc: Document, groups: list[Group], findings: list[str]) -> None:

@@ -56,15 +56,20 @@ def test_learning_times_match_the_recordings(report, sweeps):
     md = (report / "report.md").read_text()
     manifest = json.loads((sweeps["progress"] / "manifest.json").read_text())
     for title, preset in (("Baseline", "baseline"), ("Error inhibition", "error_inhibition")):
-        times = []
+        times, all_goals = [], []
         for run_id, entry in manifest["runs"].items():
             if entry["values"]["preset"] == preset:
-                t, lp = lp_from_h5(sweeps["progress"] / run_id / "run.h5", 75, 24)
-                times.append(t[np.flatnonzero(lp > 0.01)[-1]])
+                last = []
+                for goal_row in (75, 50, 25, 10):  # the script's four goals
+                    t, lp = lp_from_h5(sweeps["progress"] / run_id / "run.h5", goal_row, 24)
+                    last.append(t[np.flatnonzero(lp > 0.01)[-1]] if (lp > 0.01).any() else -1.0)
+                times.append(last[0])
+                all_goals.append(max(last))
         row = table_rows(md, title)[0]
         assert row[1:3] == ["cube", "2/2"]
         expected = f"{np.mean(times):.0f} ± {np.std(times, ddof=1):.0f} (n = 2"
         assert row[4].startswith(expected), (row[4], expected)
+        assert row[-1].startswith(f"{np.mean(all_goals):.0f} ± {np.std(all_goals, ddof=1):.0f} (n = 2"), (row[-1], all_goals)
 
 
 def test_time_course_mann_whitney_matches_scipy_on_the_recordings(report, sweeps):

@@ -28,14 +28,13 @@ import re
 from dataclasses import dataclass, field
 from typing import Any, Optional
 
-import numpy as np
-
-from dfc.compiler.kernels import centre_value, dense_kernel, kernel_terms
+from dfc.compiler.kernels import centre_value, kernel_terms
 from dfc.graph.network import Network, Node, Signal
-from dfc.io.cosivina_source import gauss_taps, kernel_range, plain
+from dfc.io import cosivina_export_kernels as kx
+from dfc.io.cosivina_source import plain
 from dfc.lang.diagnostics import Diagnostics, Location
 from dfc.lang.model import Step
-from dfc.lang.schema import DogKernel, ExpSigmoid, GaussKernel
+from dfc.lang.schema import ExpSigmoid
 
 Size = tuple[int, int]
 PRE, FIELDS, LATE = 0, 1, 2  # phases of the COSIVINA step order
@@ -363,69 +362,55 @@ class _Exporter:
 
     # -- kernels ---------------------------------------------------------------------------------
     def convolve(self, source: Out, kernels: list, border: str, shape: tuple[int, ...], label: str, locations: tuple = ()) -> Optional[Out]:
-        """Σ_k (w_k * source) as one COSIVINA Gauss kernel per part (summed when several); on a 0-D
-        value, dfc's centre value (or whole sum) of the kernels as a ScaleInput."""
+        """Σ_k (w_k * source) as one COSIVINA element (a SumInputs of several where needed)."""
+        outs = self.kernel_outputs(source, kernels, border, shape, label, locations)
+        if not outs:
+            return None
         size = cos_size(shape)
+        return outs[0] if len(outs) == 1 else self.add(label, "SumInputs", {"size": list(size)}, outs, size)
+
+    def kernel_outputs(self, source: Out, kernels: list, border: str, shape: tuple[int, ...], label: str, locations: tuple = (), global_amplitude: float = 0.0) -> Optional[list[Out]]:
+        """Elements whose outputs sum to Σ_k (w_k * source) + g Σ_cells source (``cosivina_export_kernels``
+        chooses them: KernelFFT, LateralInteractions or one Gauss kernel per part). On a 0-D value a
+        kernel is dfc's centre value (or whole sum), a ScaleInput."""
+        size = cos_size(shape)
+        outs: list[Out] = []
         if not shape:
-            total = sum(centre_value(kernel_terms(k, [], border), border) for k in kernels)
-            return self.scale(label, source, size, total)
+            if kernels:
+                outs.append(self.scale(label, source, size, sum(centre_value(kernel_terms(k, [], border), border) for k in kernels)))
+            return outs + self.global_term(source, global_amplitude, label)
         if border not in ("zero", "cyclic"):
             self.error(f"convolves with the border `{border}`; COSIVINA's kernels are circular or zero-padded", hint="use `border: zero` or `cyclic`")
             return None
-        parts = []
+        circular, parts, ok = border == "cyclic", [], True
         for k, spec in enumerate(kernels):
-            where = locations[k] if k < len(locations) else None
-            if isinstance(spec, GaussKernel):
-                if spec.discretization == "cedar" and any(s != 0 for s in spec.shift):
-                    self.error("has a Gauss kernel with a `shift`; COSIVINA's kernels are centred", where)
-                    continue
-                parts.append((spec, ""))
-            elif isinstance(spec, DogKernel):
-                for name, part in (("exc", spec.excitatory), ("inh", spec.inhibitory)):
-                    parts.append((GaussKernel(kind="gauss", amplitude=part.amplitude, sigma=part.sigma, normalize=part.normalize, limit=part.limit), f", {name}"))
-            else:
-                self.error(f"has a `{spec.kind}` kernel; COSIVINA's kernels are Gaussians (GaussKernel1D/2D)", where, hint="approximate it by `gauss` or `dog` kernels")
-        source = self.sized(source, size, label)
-        outs = []
-        for k, (spec, suffix) in enumerate(parts):
-            param = self.gauss_param(spec, shape, border == "cyclic")
-            if param is not None:
-                name = label if len(parts) == 1 else f"{label} ({k + 1}{suffix})"
-                outs.append(self.add(name, "GaussKernel1D" if len(shape) == 1 else "GaussKernel2D", param, [source], size))
-        if len(outs) != len(parts) or not outs:
+            try:
+                parts += kx.gauss_parts([spec], shape, circular)
+            except kx.Unexpressible as exc:
+                self.error(str(exc), locations[k] if k < len(locations) else None, exc.hint)
+                ok = False
+        if not ok:
             return None
-        return outs[0] if len(outs) == 1 else self.add(label, "SumInputs", {"size": list(size)}, outs, size)
+        source = self.sized(source, size, label)
+        whole = kx.kernel_fft(parts, shape, circular, global_amplitude) if parts else None
+        whole = whole or (kx.lateral_interactions(parts, shape, circular, global_amplitude) if parts and global_amplitude else None)
+        if whole is not None:
+            return [self.add(label, whole[0], whole[1], [source], size)]
+        for k, part in enumerate(parts):
+            try:
+                cls, param = kx.gauss_kernel(part, shape, circular)
+            except kx.Unexpressible as exc:
+                self.error(str(exc), hint=exc.hint)
+                return None
+            outs.append(self.add(label if len(parts) == 1 else f"{label} ({k + 1}{part.name})", cls, param, [source], size))
+        return outs + self.global_term(source, global_amplitude, label)
 
-    def gauss_param(self, spec: GaussKernel, shape: tuple[int, ...], circular: bool) -> Optional[dict[str, Any]]:
-        """COSIVINA's parameters for a dfc Gauss kernel on ``shape``, with the same taps on every offset
-        that reaches a cell (checked)."""
-        ndim = len(shape)
-        sigma = list(spec.sigma) * ndim if len(spec.sigma) == 1 else list(spec.sigma)
-        amplitude, normalized, cutoff = spec.amplitude, spec.normalize, spec.limit
-        if spec.discretization == "cedar":
-            halves = [(math.ceil(spec.limit * s) | 1) // 2 for s in sigma]  # Cedar: ceil(limit sigma) cells, made odd
-            caps = [(n - 1) // 2 if circular else n - 1 for n in shape]
-            if circular and any(m > cap for m, cap in zip(halves, caps)):
-                self.error(f"a cyclic kernel of {2 * max(halves) + 1} cells on {list(shape)} cells wraps onto itself in dfc; COSIVINA cuts a circular kernel at half the field",
-                           hint="a smaller `limit` or `sigma`, or `discretization: cosivina`")
-                return None
-            want = [min(m, cap) for m, cap in zip(halves, caps)]
-            cutoff = _cutoff(sigma, want, caps)
-            if cutoff is None:
-                self.error(f"no single COSIVINA cutoffFactor gives dfc's windows ({', '.join(str(2 * m + 1) for m in halves)} cells) for sigma {sigma}",
-                           hint="use one sigma for every dimension, or `discretization: cosivina`")
-                return None
-            if normalized and any(m > cap for m, cap in zip(halves, caps)):  # COSIVINA would normalise the capped window
-                sums = [float(np.exp(-(np.arange(-m, m + 1) ** 2) / (2.0 * s**2)).sum()) for s, m in zip(sigma, halves)]
-                amplitude, normalized = amplitude / math.prod(sums), False
-        param: dict[str, Any] = {"size": list(cos_size(shape))}
-        if ndim == 1:
-            param |= {"sigma": plain(sigma[0]), "amplitude": plain(amplitude), "circular": circular}
-        else:
-            param |= {"sigmaY": plain(sigma[0]), "sigmaX": plain(sigma[1]), "amplitude": plain(amplitude), "circularY": circular, "circularX": circular}
-        param |= {"normalized": normalized, "cutoffFactor": plain(cutoff)}
-        _check_taps(spec, shape, circular, sigma, amplitude, normalized, cutoff)
-        return param
+    def global_term(self, source: Out, amplitude: float, label: str) -> list[Out]:
+        """g Σ_cells source as a SumDimension to (1, 1), which its reader broadcasts."""
+        if not amplitude:
+            return []
+        param = {"sumDimensions": [1, 2], "size": [1, 1], "amplitude": plain(amplitude), "dimensionOrder": [1, 2]}
+        return [self.add(label.split(" -> ")[0] + " global", "SumDimension", param, [source], (1, 1))]
 
     # -- fields ----------------------------------------------------------------------------------
     def field_element(self, node: Node) -> None:
@@ -458,14 +443,7 @@ class _Exporter:
             w.inputs.append(out)
         own = Out(node.id, "output", size)
         lateral_at = node.element.kernel_locations.get("lateral", ()) if node.element else ()
-        if s.lateral:
-            out = self.convolve(own, list(s.lateral), s.border, shape, f"{node.id} -> {node.id}", lateral_at)
-            if out is not None:
-                w.inputs.append(out)
-        if s.global_inhibition:
-            dims = [1, 2]
-            param = {"sumDimensions": dims, "size": [1, 1], "amplitude": plain(s.global_inhibition), "dimensionOrder": [1, 2]}
-            w.inputs.append(self.add(f"{node.id} global", "SumDimension", param, [own], (1, 1)))
+        w.inputs += self.kernel_outputs(own, list(s.lateral), s.border, shape, f"{node.id} -> {node.id}", lateral_at, s.global_inhibition) or []
         if s.noise.strength:
             noise = self.add(f"{node.id} noise", "NormalNoise", {"size": list(size), "amplitude": plain(s.noise.strength)}, [], size)
             if s.noise.kernel is not None:
@@ -475,41 +453,3 @@ class _Exporter:
             self.notes.append(f"noise of '{node.id}': NormalNoise of amplitude {s.noise.strength:g} (the same variance, other random numbers)")
 
 
-def _cutoff(sigma: list[float], want: list[int], caps: list[int]) -> Optional[float]:
-    """A cutoffFactor c with min(ceil(sigma c), cap) == want on every axis (COSIVINA's computeKernelRange)."""
-    def fits(c: float) -> bool:
-        return all(min(math.ceil(s * c), cap) == w for s, w, cap in zip(sigma, want, caps))
-
-    for s, w in zip(sigma, want):
-        c = w / s
-        for _ in range(4):
-            if fits(c):
-                return c
-            c = math.nextafter(c, math.inf if any(math.ceil(x * c) < y for x, y in zip(sigma, want)) else 0.0)
-    return None
-
-
-def _check_taps(spec: GaussKernel, shape: tuple[int, ...], circular: bool, sigma: list[float], amplitude: float, normalized: bool, cutoff: float) -> None:
-    """COSIVINA's kernel (computeKernelRange and gauss, as ``cosivina_source`` samples them) must equal
-    dfc's on every offset that reaches a cell; a difference is a bug of this module."""
-    want, lows = dense_kernel(kernel_terms(spec, list(shape), "cyclic" if circular else "zero"))
-    got, got_lows = np.array(amplitude), []
-    for s, n in zip(sigma, shape):
-        right, left = kernel_range((amplitude != 0) * s, cutoff, n, circular)
-        got = np.multiply.outer(got, gauss_taps(np.arange(-left, right + 1), s, normalized))
-        got_lows.append(-left)
-    a, b = _reachable(want, lows, shape), _reachable(got, got_lows, shape)
-    if np.abs(a - b).max() > 1e-12 * max(float(np.abs(a).max()), 1e-300):
-        raise AssertionError(f"the COSIVINA kernel written for {spec} on {list(shape)} differs from dfc's (a bug of dfc's COSIVINA export)")
-
-
-def _reachable(taps: np.ndarray, lows: list[int] | tuple[int, ...], shape: tuple[int, ...]) -> np.ndarray:
-    """The kernel on the offsets -(n-1) .. n-1 of each axis (the others never reach a cell), zeros where it has no tap."""
-    out = np.zeros([2 * n - 1 for n in shape])
-    src, dst = [], []
-    for lo, m, n in zip(lows, taps.shape, shape):
-        first, last = max(lo, -(n - 1)), min(lo + m - 1, n - 1)
-        src.append(slice(first - lo, max(last - lo + 1, first - lo)))
-        dst.append(slice(first + n - 1, max(last + n, first + n - 1)))
-    out[tuple(dst)] = taps[tuple(src)]
-    return out

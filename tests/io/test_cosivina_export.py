@@ -164,7 +164,8 @@ def test_presets_import_again_to_the_same_activations(name: str, tmp_path: Path)
     assert {"NeuralField", "GaussKernel1D", "GaussStimulus1D", "SumInputs"} <= {e["class"] for e in shared}
     for e in shared:  # the presets' format: the same parameters per class, flags as 0/1, inputs null/object/list
         assert set(e["param"]) == keys[e["class"]], e
-        assert e["nInputs"] == len(inputs_of(e)) and all(v in (0, 1) for k, v in e["param"].items() if k.startswith(("circular", "normalized")))
+        flags = [np.ravel(v).tolist() for k, v in e["param"].items() if k.startswith(("circular", "normalized"))]
+        assert e["nInputs"] == len(inputs_of(e)) and all(f in (0, 1) and not isinstance(f, bool) for flag in flags for f in flag), e
     assert written["nElements"] == len(written["elements"]) and written["elementLabels"] == [e["label"] for e in written["elements"]]
 
 
@@ -203,7 +204,7 @@ elements:
     sigmoid: {kind: exp, beta: 2}
     lateral: {kind: dog, excitatory: {amplitude: 3, sigma: 1.5}, inhibitory: {amplitude: -1.5, sigma: 4}}
     global_inhibition: -0.05
-  c: {kind: field, shape: [16], tau: 8 ms, resting_level: -2, sigmoid: {kind: exp, beta: 2}, lateral: {kind: gauss, amplitude: 2, sigma: 8}}
+  c: {kind: field, shape: [16], tau: 8 ms, resting_level: -2, sigmoid: {kind: exp, beta: 2}, lateral: {kind: gauss, amplitude: 2, sigma: 8}, global_inhibition: -0.02}
   r: {kind: field, shape: [16], tau: 12 ms, resting_level: -2, sigmoid: {kind: exp, beta: 2}, border: cyclic, lateral: {kind: gauss, amplitude: 1, sigma: 2}}
   v: {kind: field, shape: [12, 16], tau: 10 ms, resting_level: -2, sigmoid: {kind: exp, beta: 2}, lateral: {kind: gauss, amplitude: 2, sigma: [1.5, 2.5]}, global_inhibition: -0.01}
   w: {kind: field, shape: [16, 12], tau: 10 ms, resting_level: -2, sigmoid: {kind: exp, beta: 3}}
@@ -244,8 +245,13 @@ couplings:
   - {from: a, to: q}
   - {from: q, to: r}
   - {from: w, to: r, kernel: {kind: gauss, sigma: 1}, projection: {mapping: [0, drop]}, gain: 0.05}
+  - from: w
+    to: w
+    border: cyclic
+    kernel: [{kind: gauss, sigma: 2, amplitude: 1, limit: 20, discretization: cosivina}, {kind: gauss, sigma: 4, amplitude: -0.5, limit: 20, discretization: cosivina}]
 """
 """Every exportable construct: a dog, a Cedar window COSIVINA would cap (c), cyclic and per-axis kernels,
+lateral kernels with global inhibition (LateralInteractions1D/2D), a whole-ring kernel (KernelFFT),
 a 0-D node's kernel and self-inhibition, sums, means, expansions, a transpose, a product, a shaped boost
 summed, field -> field couplings both ways, `activation` read, `starts_silent` on an element and on a
 coupling. h = -2, beta = 2, so that a wrong value on step 1 (f(h) = 0.018) shows."""
@@ -309,7 +315,11 @@ def test_step_order_and_kernel_parameters(tmp_path: Path) -> None:
     first_field = min(i for i, e in enumerate(elements) if e["class"] == "NeuralField")
     last_field = max(i for i, e in enumerate(elements) if e["class"] == "NeuralField")
     assert at["q"] > last_field and at["v -> n (projection)"] > last_field  # starts_silent
-    assert all(at[k] < first_field for k in ("a -> a", "v -> v", "p", "pj", "a global", "c -> r"))
+    assert all(at[k] < first_field for k in ("a -> a (1, exc)", "v -> v", "p", "pj", "a global", "c -> r", "w -> w"))
+    classes = {k: by[k]["class"] for k in ("a -> a (1, exc)", "c -> c", "r -> r", "v -> v", "w -> w", "n -> n", "a global")}
+    assert classes == {"a -> a (1, exc)": "GaussKernel1D", "c -> c": "LateralInteractions1D", "r -> r": "GaussKernel1D", "v -> v": "LateralInteractions2D",
+                       "w -> w": "KernelFFT", "n -> n": "ScaleInput", "a global": "SumDimension"}
+    assert by["v -> v"]["param"]["amplitudeGlobal"] == -0.01 and "v global" not in by
     assert by["c -> r"]["class"] == "ScaleInput"  # c is stepped before r: read through an identity
     assert {"label": "r", "component": "output"} in inputs_of(by["c"])  # r is stepped after c: read directly
     assert by["c -> a"]["input"] == {"label": "c", "component": "activation"} and by["s1"]["input"] is None
@@ -318,7 +328,7 @@ def test_step_order_and_kernel_parameters(tmp_path: Path) -> None:
     assert np.ceil(1.5 * hat[0]["cutoffFactor"]) == 4 and np.ceil(4 * hat[1]["cutoffFactor"]) == 10  # Cedar: 9 and 21 cells
     capped = by["c -> c"]["param"]
     taps = np.exp(-np.arange(-20, 21) ** 2 / (2 * 8.0**2))  # dfc's 41-cell window; COSIVINA caps it at 31
-    assert capped["normalized"] == 0 and capped["amplitude"] == pytest.approx(2 / taps.sum(), rel=1e-15)
+    assert capped["normalized"] == 0 and capped["amplitudeExc"] == pytest.approx(2 / taps.sum(), rel=1e-15) and capped["amplitudeGlobal"] == -0.02
 
 
 def test_noise_is_exported_and_imported_back(tmp_path: Path) -> None:

@@ -74,4 +74,6 @@ def test_a_missing_c_compiler_is_a_warning_unless_required(tmp_path: Path) -> No
 
 def test_nothing_is_said_when_everything_is_there(tmp_path: Path) -> None:
     done = prereqs(tmp_path)
-    assert done.returncode == 0 and done.stderr == "" and done.stdout == ""
+    compiler = any(shutil.which(name) for name in COMPILERS)  # optional: without one, only the warning
+    assert done.returncode == 0 and done.stdout == ""
+    assert done.stderr == "" if compiler else done.stderr.startswith("warning: no C compiler")

@@ -207,7 +207,14 @@ elements:
   c: {kind: field, shape: [16], tau: 8 ms, resting_level: -2, sigmoid: {kind: exp, beta: 2}, lateral: {kind: gauss, amplitude: 2, sigma: 8}, global_inhibition: -0.02}
   r: {kind: field, shape: [16], tau: 12 ms, resting_level: -2, sigmoid: {kind: exp, beta: 2}, border: cyclic, lateral: {kind: gauss, amplitude: 1, sigma: 2}}
   v: {kind: field, shape: [12, 16], tau: 10 ms, resting_level: -2, sigmoid: {kind: exp, beta: 2}, lateral: {kind: gauss, amplitude: 2, sigma: [1.5, 2.5]}, global_inhibition: -0.01}
-  w: {kind: field, shape: [16, 12], tau: 10 ms, resting_level: -2, sigmoid: {kind: exp, beta: 3}}
+  w:
+    kind: field
+    shape: [16, 12]
+    tau: 10 ms
+    resting_level: -2
+    sigmoid: {kind: exp, beta: 3}
+    lateral: {kind: dog, excitatory: {amplitude: 2, sigma: 1.5}, inhibitory: {amplitude: -1, sigma: 3}}
+    global_inhibition: -0.005
   n: {kind: field, tau: 10 ms, resting_level: -1, sigmoid: {kind: exp, beta: 2}, lateral: {kind: gauss, amplitude: 1.5, sigma: 2}, global_inhibition: -0.3}
   k: {kind: field, shape: [12], tau: 10 ms, resting_level: -2, sigmoid: {kind: exp, beta: 2}}
   g: {kind: gain, factor: 0.7}
@@ -320,6 +327,8 @@ def test_step_order_and_kernel_parameters(tmp_path: Path) -> None:
     assert classes == {"a -> a (1, exc)": "GaussKernel1D", "c -> c": "LateralInteractions1D", "r -> r": "GaussKernel1D", "v -> v": "LateralInteractions2D",
                        "w -> w": "KernelFFT", "n -> n": "ScaleInput", "a global": "SumDimension"}
     assert by["v -> v"]["param"]["amplitudeGlobal"] == -0.01 and "v global" not in by
+    hat2 = by["w -> w (2)"]["param"]  # the 2-D dog with global inhibition: one LateralInteractions2D
+    assert by["w -> w (2)"]["class"] == "LateralInteractions2D" and (hat2["amplitudeExc"], hat2["amplitudeInh"], hat2["sigmaInhY"]) == (2, 1, 3)
     assert by["c -> r"]["class"] == "ScaleInput"  # c is stepped before r: read through an identity
     assert {"label": "r", "component": "output"} in inputs_of(by["c"])  # r is stepped after c: read directly
     assert by["c -> a"]["input"] == {"label": "c", "component": "activation"} and by["s1"]["input"] is None

@@ -215,7 +215,7 @@ class _Exporter:
         for n in self.net.nodes.values():
             if n.dynamic and n.kind != "field":
                 self.node = n
-                self.error(f"COSIVINA has no element for a `{n.kind}`", hint="the exportable kinds: field, gauss_input, boost, gain, projection, convolution, sum, product, ports")
+                self.error(f"COSIVINA has no element for `{n.kind}`", hint="the exportable kinds: field, gauss_input, boost, gain, projection, convolution, sum, product, ports")
         for nid in self.net.order:
             node = self.net.nodes[nid]
             if node.dynamic:
@@ -246,7 +246,7 @@ class _Exporter:
         handler = getattr(self, f"_{kind}", None)
         if handler is None:
             hint = "make the two sizes equal, or resample outside dfc" if kind == "resize" else ""
-            self.error(f"COSIVINA has no element for a `{kind}`", hint=hint)
+            self.error(f"COSIVINA has no element for `{kind}`", hint=hint)
             return None
         out = handler(node, label)
         if out is not None and node.starts_silent and out.label not in self.rows.get(node.label, []):

@@ -377,7 +377,7 @@ REFUSED = {
     "shift": (HEAD + _field(", lateral: {kind: gauss, sigma: 2, shift: 1}"), 4, ["`shift`", "centred"]),
     "3-D": (HEAD + _field(shape="[4, 4, 4]"), 4, ["3 dimensions", "at most 2"]),
     "resize": (HEAD + _field() + _field(name="v", shape="[10]") + "  rs: {kind: resize, shape: [10]}\ncouplings:\n  - {from: u, to: rs}\n  - {from: rs, to: v}\n",
-               6, ["`rs`", "no element for a `resize`"]),
+               6, ["`rs`", "no element for `resize`"]),
     "initial": (HEAD + _field(", initial: 1"), 4, ["initial activation", "start at h"]),
     "switch": (HEAD + _field() + "  b: {kind: boost, amplitude: 1}\n" + _field(name="n", shape="[]") + "couplings:\n  - {from: b, to: u}\n  - {from: n, to: b, slot: switch}\n",
                5, ["`b`", "switch", "constant"]),

@@ -5,7 +5,9 @@ queued to this thread and done between two chunks, so the step, the world and th
 ever touched by one thread. A chunk is as many steps as take ≈ ``CHUNK_SECONDS`` (at ``speed`` × real
 time, at most as many as are due by the wall clock). Between chunks, when the page has drawn the last
 frame (``want_frame``) and ``1 / refresh`` seconds have passed, the asked-for channels are copied
-(``Snapshots``) and given to ``publish``; the server encodes and sends them on its own thread.
+(``Snapshots``), encoded here (``frames.encode``, ≈ 1 ms for curiosity's 67 drawable elements) and given
+to ``publish``, which hands the bytes to the server's thread. (Encoding there would cost more: each of
+its NumPy calls would wait for this thread to let go of the GIL.)
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ import time
 from dataclasses import asdict
 from typing import Any, Callable, Optional
 
-from dfc.live.frames import Shown, Snapshots, shown_elements
+from dfc.live.frames import Shown, Snapshots, encode, shown_elements
 from dfc.live.tuning import Tuning, carry_state, retuned
 
 CHUNK_SECONDS = 0.01
@@ -43,8 +45,10 @@ class LiveRun:
         self.snapshots = Snapshots(self.shown)
         self.wanted: tuple[tuple[str, str], ...] = ()
         self.tuning = Tuning.of(prepared.architecture)
-        self.publish: Callable[[dict[str, Any], dict[Any, Any]], None] = lambda header, arrays: None
+        self.publish: Callable[[dict[str, Any], bytes], None] = lambda header, message: None
         self.frames = 0
+        self.resets = 0
+        self.frame_seconds = 0.0  # spent by this thread taking and encoding frames
         self.rate = 0.0  # steps/s over the last chunks
         self._commands: "queue.SimpleQueue[tuple[str, Any]]" = queue.SimpleQueue()
         self._frame_wanted = threading.Event()
@@ -53,7 +57,6 @@ class LiveRun:
         self._dirty = True
         self._last_frame = 0.0
         self._step_seconds = 1e-3
-        self._events_sent = 0
         self._anchor = (time.perf_counter(), self.sim.step_index)
         self._started = time.perf_counter()
         self._thread = threading.Thread(target=self._main, name="dfc-live-simulation", daemon=True)
@@ -75,8 +78,9 @@ class LiveRun:
         self._frame_wanted.set()
 
     def want_frame(self) -> None:
-        """The page has drawn the last frame: the next one may be taken."""
+        """The page has drawn the last frame: the next one may be taken (the thread wakes for it)."""
         self._frame_wanted.set()
+        self._commands.put(("wake", None))
 
     def set_parameter(self, key: str, value: float) -> None:
         """Compile the run again with ``key = value`` and go on from the current state (blocks ≈ one compile).
@@ -121,7 +125,8 @@ class LiveRun:
         world = self.attached.world.status().counters if self.attached is not None else None
         return {
             "step": self.sim.step_index, "t_ms": self.sim.step_index * self.dt_ms, "total": self.total, "state": self.state,
-            "message": self.message, "rate": self.rate, "speed": self.speed, "frames": self.frames, "world": world,
+            "message": self.message, "rate": self.rate, "speed": self.speed, "frames": self.frames, "frame_seconds": self.frame_seconds, "world": world,
+            "events": len(self.attached.events) if self.attached is not None else 0, "resets": self.resets,
             "changed": dict(self.tuning.changed), "recording": str(self.job.record) if self.recorder is not None else None,
         }
 
@@ -151,7 +156,7 @@ class LiveRun:
             self._do(name, value)
 
     def _do(self, name: str, value: Any) -> None:
-        self._dirty = True
+        self._dirty = self._dirty or name != "wake"
         if name == "run" and self.state in ("paused", "running"):
             self.state, self.message = "running", ""
             self._reanchor()
@@ -231,7 +236,7 @@ class LiveRun:
         except Exception as exc:  # noqa: BLE001 - e.g. the physics server died
             self.state, self.message = "failed", f"error: the reset failed: {type(exc).__name__}: {exc}"
             return
-        self._events_sent = 0
+        self.resets += 1
         if self.state in ("ended", "failed"):
             self.state = "paused"
         self._reanchor()
@@ -264,16 +269,17 @@ class LiveRun:
         self._dirty = False
         self._last_frame = now
         arrays = self.snapshots.take(self.sim.stepper, self.wanted)
-        header = {"type": "frame", **self.status(), "events": self._new_events()}
+        header = {"type": "frame", **self.status()}
+        message = encode(header, arrays)
         self.frames += 1
-        self.publish(header, arrays)
+        self.frame_seconds += time.perf_counter() - now
+        self.publish(header, message)
 
-    def _new_events(self) -> list[dict[str, Any]]:
+    def events(self, first: int = 0) -> list[dict[str, Any]]:
+        """The world's events from number ``first`` on (``status()["events"]`` counts them), as JSON values."""
         if self.attached is None:
             return []
-        events = self.attached.events[self._events_sent :]
-        self._events_sent += len(events)
-        return [{k: _plain(v) for k, v in asdict(e).items()} for e in events]
+        return [{k: _plain(v) for k, v in asdict(e).items()} for e in self.attached.events[first:]]
 
     def _close_recording(self) -> None:
         if self.recorder is not None:

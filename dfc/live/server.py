@@ -2,15 +2,16 @@
 
     GET /                 the page (static/index.html, live.js, live.css: no external resource)
     GET /api/info         the architecture: modules, drawable elements, parameters, world, refresh rate
-    GET /api/state        the run now: step, time, state, steps/s, world counters, changed parameters
+    GET /api/state        the run now: step, time, state, steps/s, world counters and events, changed parameters
+    GET /api/events       ?from=N: the world's events from number N on
     GET /api/diagram      ?module=PATH: the module's diagram as SVG (no module: the overview, modules collapsed)
-    GET /ws               frames to the page (binary, ``dfc.live.frames.encode``); commands from it (JSON):
+    GET /ws               frames to the page (binary, ``dfc.live.frames.encode``, encoded by the simulation thread); commands from it (JSON):
                           {"cmd": "run"|"pause"|"reset"}, {"cmd": "step", "value": n}, {"cmd": "speed", "value": x|null},
                           {"cmd": "subscribe", "wanted": [[element, "u"|"f"], ...]}, {"cmd": "ack"} (frame drawn),
                           {"cmd": "set", "key": k, "value": v}, {"cmd": "revert"}
 
-A page gets the next frame only after it has acknowledged the last one, so a slow page lowers its own
-frame rate and never builds a queue. Encoding happens on the server's thread, not the simulation's.
+A page gets a frame only while fewer than ``IN_FLIGHT`` frames it was sent are not yet acknowledged
+(drawn, or dropped for a newer one), so a slow page lowers its own frame rate and never builds a queue.
 """
 
 from __future__ import annotations
@@ -25,17 +26,19 @@ from typing import Any, Callable
 
 from aiohttp import WSMsgType, web
 
-from dfc.live.frames import encode
 from dfc.live.runner import LiveRun
 
 STATIC = Path(__file__).with_name("static")
+IN_FLIGHT = 2
+"""Frames a page may have on its way and not yet drawn: two hide the round trip (page -> server -> simulation
+thread -> page) behind the drawing of the previous frame."""
 
 
 class LiveServer:
     def __init__(self, live: LiveRun, world: str = ""):
         self.live = live
         self.world = world
-        self.clients: dict[web.WebSocketResponse, bool] = {}  # socket -> waiting for its ack
+        self.clients: dict[web.WebSocketResponse, int] = {}  # socket -> frames sent and not yet acknowledged
         self.loop: asyncio.AbstractEventLoop | None = None
         self.diagrams: dict[str, str] = {}
         self.work = ThreadPoolExecutor(max_workers=1, thread_name_prefix="dfc-live-work")  # compiles, diagrams
@@ -46,6 +49,7 @@ class LiveServer:
         app.router.add_get("/api/info", self.info)
         app.router.add_get("/api/state", self.state)
         app.router.add_get("/api/diagram", self.diagram)
+        app.router.add_get("/api/events", self.events)
         app.router.add_get("/ws", self.socket)
         app.router.add_get("/favicon.ico", self.icon)
         app.router.add_static("/static/", STATIC)
@@ -71,6 +75,13 @@ class LiveServer:
     async def state(self, request: web.Request) -> web.Response:
         return web.json_response(self.live.status())
 
+    async def events(self, request: web.Request) -> web.Response:
+        try:
+            first = max(0, int(request.query.get("from", "0")))
+        except ValueError:
+            return web.Response(status=400, text="?from= takes a number")
+        return web.json_response({"from": first, "resets": self.live.resets, "events": self.live.events(first)})
+
     async def diagram(self, request: web.Request) -> web.Response:
         module = request.query.get("module", "")
         if module and module not in self.live.architecture.modules:
@@ -94,7 +105,7 @@ class LiveServer:
     async def socket(self, request: web.Request) -> web.WebSocketResponse:
         ws = web.WebSocketResponse(max_msg_size=1 << 20)
         await ws.prepare(request)
-        self.clients[ws] = False
+        self.clients[ws] = 0
         self.live.want_frame()
         try:
             async for message in ws:
@@ -109,7 +120,7 @@ class LiveServer:
             data = json.loads(text)
             cmd = data.get("cmd")
             if cmd == "ack":
-                self.clients[ws] = False
+                self.clients[ws] = max(0, self.clients.get(ws, 1) - 1)
                 self.live.want_frame()
             elif cmd == "subscribe":
                 self.live.subscribe([(e, c) for e, c in data.get("wanted", [])])
@@ -144,20 +155,18 @@ class LiveServer:
             if not ws.closed:
                 await ws.send_str(text)
 
-    def broadcast(self, header: dict[str, Any], arrays: dict[Any, Any]) -> None:
-        """On the server's loop: encode one frame, send it to every page that has drawn the last one."""
-        ready = [ws for ws, waiting in self.clients.items() if not waiting and not ws.closed]
-        if not ready:
-            return
-        message = encode(header, arrays)
-        for ws in ready:
-            self.clients[ws] = True
+    def broadcast(self, message: bytes) -> None:
+        """On the server's loop: send one frame to every page that has drawn the last one."""
+        for ws in [ws for ws, sent in self.clients.items() if sent < IN_FLIGHT and not ws.closed]:
+            self.clients[ws] += 1
             asyncio.ensure_future(_send(ws, message))
+        if any(sent < IN_FLIGHT for sent in self.clients.values()):
+            self.live.want_frame()
 
-    def publish(self, header: dict[str, Any], arrays: dict[Any, Any]) -> None:
-        """From the simulation thread."""
+    def publish(self, header: dict[str, Any], message: bytes) -> None:
+        """From the simulation thread: an encoded frame."""
         if self.loop is not None:
-            self.loop.call_soon_threadsafe(self.broadcast, header, arrays)
+            self.loop.call_soon_threadsafe(self.broadcast, message)
 
 
 async def _send(ws: web.WebSocketResponse, message: bytes) -> None:

@@ -110,7 +110,7 @@ def test_the_diagram_selects_plots_and_opens_modules(browser):
         server.stop()
 
 
-def test_a_world_shows_its_counters_and_events(browser):
+def test_a_world_shows_its_counters_and_events_to_every_page(browser):
     world = f"{ROOT / 'examples' / 'worlds' / 'pointer.py'}:make_world"
     with served(POINTER, "--world", world, "--speed", "max", "--world-option", "period_ms=500") as server:
         page = open_page(browser, server)
@@ -119,7 +119,17 @@ def test_a_world_shows_its_counters_and_events(browser):
         counters = page.locator("#counters").inner_text()
         assert "jumps" in counters and "hits" in counters
         assert "respawn" in page.locator("#events").inner_text()
-        assert page.problems == []
+        page.locator("#pause").click()
+        page.wait_for_function("dfcLive.state === 'paused'", timeout=30_000)
+        count = server.state()["events"]
+        page.wait_for_function(f"document.querySelectorAll('#events li').length === {count}", timeout=30_000)
+        later = open_page(browser, server)  # a page opened later lists the events from the start
+        later.wait_for_function(f"document.querySelectorAll('#events li').length === {count}", timeout=30_000)
+        later.locator("#reset").click()
+        page.wait_for_function("document.querySelectorAll('#events li').length === 0", timeout=30_000)
+        assert server.state()["world"]["jumps"] == 0
+        assert page.problems == [] and later.problems == []
+        later.close()
         page.close()
         out = server.stop()
     assert "stopped at step" in out

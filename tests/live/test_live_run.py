@@ -35,9 +35,9 @@ class Frames:
         live.publish = self.publish
         self.live = live
 
-    def publish(self, header: dict, arrays: dict) -> None:
+    def publish(self, header: dict, message: bytes) -> None:
         with self.arrived:
-            self.items.append((header, arrays))
+            self.items.append(decode(message))
             self.arrived.notify_all()
 
     def next(self, where=lambda header: True, timeout: float = 30.0) -> tuple[dict, dict]:

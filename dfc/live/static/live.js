@@ -6,9 +6,10 @@
   const U = '#1f77b4', F = '#e67e22';
   const VIRIDIS = ['#440154', '#482878', '#3e4989', '#31688e', '#26828e', '#1f9e89', '#35b779', '#6ece58', '#b5de2b', '#fde725'];
   const LUT = colourTable(VIRIDIS);
+  const LUT32 = new Uint32Array(LUT.buffer), LEVELS = new Uint32Array(256);
   const TRACE_MS = 20000;
-  const live = window.dfcLive = { frames: 0, step: 0, state: '', last: {}, info: null, module: null, channel: {} };
-  let socket = null, pending = null, drawing = false, panels = {}, info = null, drawn = [];
+  const live = window.dfcLive = { frames: 0, step: 0, state: '', last: {}, info: null, module: null, channel: {}, events: 0, fetchingEvents: false, resets: 0 };
+  let socket = null, pending = null, drawing = false, panels = {}, info = null, drawn = [], watcher = null;
 
   function colourTable(stops) {
     const rgb = stops.map((h) => [1, 3, 5].map((i) => parseInt(h.slice(i, i + 2), 16)));
@@ -54,9 +55,17 @@
     const plots = $('plots');
     plots.innerHTML = '';
     panels = {};
+    if (watcher) { watcher.disconnect(); }
+    watcher = new IntersectionObserver((entries) => entries.forEach((entry) => {
+      const p = panels[entry.target.dataset.element];
+      if (!p) { return; }
+      p.visible = entry.isIntersecting;
+      if (p.visible && live.last[p.info.id]) { paint(p, live.last[p.info.id], live.t); }
+    }), { rootMargin: '200px' });
     info.elements.filter((e) => path === '' ? e.module === '' : inModule(e.module, path)).forEach((e) => {
       panels[e.id] = makePanel(e);
       plots.appendChild(panels[e.id].root);
+      watcher.observe(panels[e.id].root);
     });
     showParameters(path);
     showDiagram(path);
@@ -73,7 +82,7 @@
     h.title = e.id + (e.description ? ' — ' + e.description : '') + ' (click: show in the diagram)';
     h.addEventListener('click', () => select(e.id, false));
     root.appendChild(h);
-    const panel = { root: root, info: e, value: h.children[2], lo: null, hi: null, trace: [] };
+    const panel = { root: root, info: e, value: h.children[2], lo: null, hi: null, trace: [], visible: false };
     if (e.shape.length === 2) {
       if (!live.channel[e.id]) { live.channel[e.id] = 'u'; }
       if (e.channels.length > 1) {
@@ -87,6 +96,7 @@
       panel.canvas = document.createElement('canvas'); panel.canvas.className = 'map';
       panel.canvas.width = e.shape[1] > 128 ? Math.ceil(e.shape[1] / Math.ceil(e.shape[1] / 128)) : e.shape[1];
       panel.canvas.height = e.shape[0] > 128 ? Math.ceil(e.shape[0] / Math.ceil(e.shape[0] / 128)) : e.shape[0];
+      panel.canvas.style.aspectRatio = panel.canvas.width + ' / ' + panel.canvas.height;
       const bar = document.createElement('div'); bar.className = 'bar';
       bar.innerHTML = '<span></span><canvas width="1" height="256"></canvas><span></span>';
       const g = bar.children[1].getContext('2d'), img = g.createImageData(1, 256);
@@ -97,7 +107,7 @@
       root.appendChild(box);
     } else {
       panel.canvas = document.createElement('canvas');
-      panel.canvas.width = 460; panel.canvas.height = e.shape.length ? 190 : 120;
+      panel.canvas.width = 320; panel.canvas.height = 190;
       root.appendChild(panel.canvas);
       const legend = document.createElement('div'); legend.className = 'legend';
       legend.innerHTML = (e.shape.length ? '' : 'last 20 s · ') + '<i style="background:' + U + '"></i>u' + (e.channels.length > 1 ? '<i style="background:' + F + '"></i>f(u)' : '');
@@ -230,42 +240,49 @@
   function draw() {
     drawing = false;
     if (!pending) { return; }
+    const began = performance.now();
     const [header, arrays] = decode(pending);
     pending = null;
     status(header);
+    live.t = header.t_ms;
     Object.entries(arrays).forEach(([id, channels]) => {
       const p = panels[id];
       live.last[id] = channels;
       if (!p) { return; }
-      if (p.info.shape.length === 2) { drawMap(p, channels); } else if (p.info.shape.length === 1) { drawCurve(p, channels); } else { drawTrace(p, channels, header.t_ms); }
+      if (!p.info.shape.length) { record(p, channels, header.t_ms); }
+      if (p.visible) { paint(p, channels, header.t_ms); }  // a panel out of sight is drawn when it comes into view
     });
     live.frames += 1;
+    live.drawMs = (live.drawMs || 0) + performance.now() - began;
     drawn.push(performance.now());
     while (drawn.length && drawn[0] < performance.now() - 2000) { drawn.shift(); }
     send({ cmd: 'ack' });
+  }
+
+  function paint(p, channels, t) {
+    if (p.info.shape.length === 2) { drawMap(p, channels); } else if (p.info.shape.length === 1) { drawCurve(p, channels); } else { drawTrace(p, t); }
   }
 
   function sticky(p, lo, hi, span) {
     if (p.lo === null) { p.lo = lo; p.hi = hi; }
     p.lo = lo < p.lo ? lo : p.lo + (lo - p.lo) * 0.03;
     p.hi = hi > p.hi ? hi : p.hi + (hi - p.hi) * 0.03;
-    if (p.hi - p.lo < span) { const m = (p.hi + p.lo) / 2; p.lo = m - span / 2; p.hi = m + span / 2; }
+    if (p.hi - p.lo < span) { p.hi = p.lo + span; }  // a flat field sits at the bottom of its range
   }
 
   function drawMap(p, channels) {
     const ch = channels[live.channel[p.info.id] || 'u'];
     if (!ch || !ch.data) { return; }
     const [rows, cols] = ch.shape, g = p.canvas.getContext('2d');
-    if (p.canvas.width !== cols || p.canvas.height !== rows) { p.canvas.width = cols; p.canvas.height = rows; }
+    if (p.canvas.width !== cols || p.canvas.height !== rows) { p.canvas.width = cols; p.canvas.height = rows; p.canvas.style.aspectRatio = cols + ' / ' + rows; }
     const lo = ch.lo === null ? 0 : ch.lo, hi = ch.hi === null ? lo : ch.hi;
     sticky(p, lo, hi, live.channel[p.info.id] === 'f' ? 1 : 0.5);
-    const img = p.image && p.image.width === cols ? p.image : (p.image = g.createImageData(cols, rows));
-    const a = (hi - lo) / 255 / (p.hi - p.lo), b = (lo - p.lo) / (p.hi - p.lo), out = img.data, q = ch.data;
-    for (let i = 0; i < q.length; i++) {
-      let k = Math.round((q[i] * a + b) * 255);
-      k = k < 0 ? 0 : k > 255 ? 255 : k;
-      out[4 * i] = LUT[4 * k]; out[4 * i + 1] = LUT[4 * k + 1]; out[4 * i + 2] = LUT[4 * k + 2]; out[4 * i + 3] = 255;
-    }
+    const img = p.image && p.image.width === cols && p.image.height === rows ? p.image : (p.image = g.createImageData(cols, rows));
+    // a uint8 level q stands for lo + q (hi - lo) / 255: its colour on the page's range, once per level
+    const a = (hi - lo) / 255 / (p.hi - p.lo), b = (lo - p.lo) / (p.hi - p.lo), levels = LEVELS;
+    for (let q = 0; q < 256; q++) { let k = Math.round((q * a + b) * 255); k = k < 0 ? 0 : k > 255 ? 255 : k; levels[q] = LUT32[k]; }
+    const out = p.pixels && p.pixels.buffer === img.data.buffer ? p.pixels : (p.pixels = new Uint32Array(img.data.buffer)), q = ch.data;
+    for (let i = 0; i < q.length; i++) { out[i] = levels[q[i]]; }
     g.putImageData(img, 0, 0);
     p.barHi.textContent = p.hi.toFixed(2); p.barLo.textContent = p.lo.toFixed(2);
     p.value.textContent = 'max ' + hi.toFixed(2);
@@ -273,18 +290,18 @@
 
   function axes(g, p, w, h) {
     g.clearRect(0, 0, w, h);
-    g.font = '18px Helvetica, Arial, sans-serif'; g.fillStyle = '#6b7280'; g.strokeStyle = '#e5e7eb'; g.lineWidth = 1;
+    g.font = '13px Helvetica, Arial, sans-serif'; g.fillStyle = '#6b7280'; g.strokeStyle = '#e5e7eb'; g.lineWidth = 1;
     const y = (v) => h - 6 - (v - p.lo) / (p.hi - p.lo) * (h - 12);
     [p.lo, 0, p.hi].forEach((v, i) => {
       if (i === 1 && (v <= p.lo || v >= p.hi)) { return; }
-      g.beginPath(); g.moveTo(48, y(v)); g.lineTo(w, y(v)); g.stroke();
+      g.beginPath(); g.moveTo(40, y(v)); g.lineTo(w, y(v)); g.stroke();
       g.fillText(v.toFixed(i === 1 ? 0 : 1), 2, Math.min(Math.max(y(v) + 6, 16), h - 2));
     });
     return y;
   }
 
   function line(g, values, x, y, colour) {
-    g.strokeStyle = colour; g.lineWidth = 2.5; g.beginPath();
+    g.strokeStyle = colour; g.lineWidth = 2; g.beginPath();
     for (let i = 0; i < values.length; i++) { if (i) { g.lineTo(x(i), y(values[i])); } else { g.moveTo(x(i), y(values[i])); } }
     g.stroke();
   }
@@ -296,26 +313,31 @@
     u.forEach((v) => { if (v < lo) { lo = v; } if (v > hi) { hi = v; } });
     sticky(p, Math.min(lo, f ? 0 : lo), Math.max(hi, f ? 1 : hi), 1);
     const g = p.canvas.getContext('2d'), w = p.canvas.width, h = p.canvas.height;
-    const y = axes(g, p, w, h), x = (i) => 50 + i / Math.max(u.length - 1, 1) * (w - 54);
+    const y = axes(g, p, w, h), x = (i) => 42 + i / Math.max(u.length - 1, 1) * (w - 46);
     if (f) { line(g, f, x, y, F); }
     line(g, u, x, y, U);
     p.value.textContent = 'max u ' + hi.toFixed(2);
   }
 
-  function drawTrace(p, channels, t) {
+  function record(p, channels, t) {
     const u = channels.u ? channels.u.value : null, f = channels.f ? channels.f.value : null;
     if (u === null || u === undefined) { return; }
     if (p.trace.length && t < p.trace[p.trace.length - 1][0]) { p.trace = []; }
-    p.trace.push([t, u, f]);
+    p.trace.push([t, u, f === undefined ? null : f]);
     while (p.trace.length && p.trace[0][0] < t - TRACE_MS) { p.trace.shift(); }
+  }
+
+  function drawTrace(p, t) {
+    if (!p.trace.length) { return; }
+    const [, u, f] = p.trace[p.trace.length - 1];
     let lo = Infinity, hi = -Infinity;
     p.trace.forEach((s) => { lo = Math.min(lo, s[1], s[2] === null ? s[1] : 0); hi = Math.max(hi, s[1], s[2] === null ? s[1] : 1); });
     sticky(p, lo, hi, 1);
     const g = p.canvas.getContext('2d'), w = p.canvas.width, h = p.canvas.height;
-    const y = axes(g, p, w, h), t0 = t - TRACE_MS, x = (i) => 50 + (p.trace[i][0] - t0) / TRACE_MS * (w - 54);
-    if (f !== null && f !== undefined) { line(g, p.trace.map((s) => s[2]), x, y, F); }
+    const y = axes(g, p, w, h), t0 = t - TRACE_MS, x = (i) => 42 + (p.trace[i][0] - t0) / TRACE_MS * (w - 46);
+    if (f !== null) { line(g, p.trace.map((s) => s[2]), x, y, F); }
     line(g, p.trace.map((s) => s[1]), x, y, U);
-    p.value.textContent = 'u ' + u.toFixed(2) + (f !== null && f !== undefined ? ' · f ' + f.toFixed(2) : '');
+    p.value.textContent = 'u ' + u.toFixed(2) + (f !== null ? ' · f ' + f.toFixed(2) : '');
   }
 
   function status(s) {
@@ -323,7 +345,7 @@
     $('step-count').textContent = s.step + (s.total ? ' / ' + s.total : '');
     $('time').textContent = (s.t_ms / 1000).toFixed(2) + ' s';
     const rtf = s.rate * info.dt_ms / 1000;
-    $('rate').textContent = s.state === 'running' ? Math.round(s.rate).toLocaleString() + ' steps/s · ×' + rtf.toFixed(1) + ' real time possible' : '';
+    $('rate').textContent = s.state === 'running' ? Math.round(s.rate).toLocaleString() + ' steps/s (' + rtf.toFixed(1) + '× real time at most)' : '';
     $('fps').textContent = drawn.length > 1 ? (drawn.length / 2).toFixed(0) + ' frames/s' : '';
     const state = $('state'); state.textContent = s.state; state.className = 'state ' + s.state;
     const m = $('message'); m.textContent = s.message || ''; m.className = s.message && s.message.indexOf('error') >= 0 ? 'error' : '';
@@ -335,14 +357,25 @@
         $('counters').appendChild(name); $('counters').appendChild(value);
       });
     }
-    if (s.step === 0 && s.events.length === 0 && s.state !== 'running') { $('events').innerHTML = ''; }
-    s.events.forEach((e) => {
-      const li = document.createElement('li'); li.className = 'kind-' + e.kind;
-      const where = e.field_position !== null ? ' @ field position ' + e.field_position.toFixed(0) : '';
-      li.textContent = (e.time_ms / 1000).toFixed(2) + ' s  ' + e.kind.replace(/_/g, ' ') + (e.object ? ' ' + e.object : '') + where + (e.detail ? ' · ' + e.detail : '');
-      $('events').insertBefore(li, $('events').firstChild);
-    });
+    if (s.resets !== live.resets) { live.resets = s.resets; live.events = 0; $('events').innerHTML = ''; }
+    if (s.events > live.events && !live.fetchingEvents) { fetchEvents(); }
     while ($('events').children.length > 300) { $('events').removeChild($('events').lastChild); }
+  }
+
+  function fetchEvents() {
+    live.fetchingEvents = true;
+    fetch('/api/events?from=' + live.events).then((r) => r.json()).then((data) => {
+      live.fetchingEvents = false;
+      if (data.from !== live.events || data.resets !== live.resets) { return; }
+      data.events.forEach((e) => {
+        const li = document.createElement('li'); li.className = 'kind-' + e.kind;
+        const where = e.field_position !== null ? ' @ field position ' + e.field_position.toFixed(0) : '';
+        li.textContent = (e.time_ms / 1000).toFixed(2) + ' s  ' + e.kind.replace(/_/g, ' ') + (e.object ? ' ' + e.object : '') + where + (e.detail ? ' · ' + e.detail : '');
+        $('events').insertBefore(li, $('events').firstChild);
+      });
+      live.events += data.events.length;
+      while ($('events').children.length > 300) { $('events').removeChild($('events').lastChild); }
+    }, () => { live.fetchingEvents = false; });
   }
 
   let noticeTimer = null;
@@ -368,6 +401,7 @@
         notice(m.text, m.level === 'error');
         return;
       }
+      if (pending) { send({ cmd: 'ack' }); }  // dropped for this newer one
       pending = event.data;
       if (!drawing) { drawing = true; requestAnimationFrame(draw); }
     };
@@ -377,7 +411,7 @@
   $('run').addEventListener('click', () => send({ cmd: 'run' }));
   $('pause').addEventListener('click', () => send({ cmd: 'pause' }));
   $('step').addEventListener('click', () => send({ cmd: 'step', value: Math.max(1, parseInt($('step-n').value, 10) || 1) }));
-  $('reset').addEventListener('click', () => { Object.values(panels).forEach((p) => { p.trace = []; p.lo = p.hi = null; }); $('events').innerHTML = ''; send({ cmd: 'reset' }); });
+  $('reset').addEventListener('click', () => { Object.values(panels).forEach((p) => { p.trace = []; p.lo = p.hi = null; }); send({ cmd: 'reset' }); });
   $('speed').addEventListener('change', () => send({ cmd: 'speed', value: $('speed').value === 'max' ? null : +$('speed').value }));
   $('fit').addEventListener('click', () => { $('diagram').classList.toggle('actual'); });
   $('revert').addEventListener('click', () => { send({ cmd: 'revert' }); });

@@ -31,6 +31,7 @@ def report_command(
     sweeps: list[Path] = typer.Argument(..., help="sweep output directories (out/sweeps/<name>) or compact results (experiments/results/<name>)"),
     out: Optional[Path] = typer.Option(None, "--out", "-o", help="report directory (default out/report); with --compact the parent of the compact results (default experiments/results)"),
     compact: bool = typer.Option(False, "--compact", help="write each sweep's compact results into OUT/<name>/ instead of a report"),
+    markdown: Optional[Path] = typer.Option(None, "--markdown", help="write the Markdown here instead of OUT/report.md (figure links relative to it), e.g. docs/results.md"),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress line"),
 ) -> None:
     """Write report.md, report.html and PNG figures beside the paper's Results from sweeps (raw or compact)."""
@@ -54,13 +55,13 @@ def report_command(
         raise typer.Exit(0)
     target = out if out is not None else Path("out") / "report"
     try:
-        path = build_report(sweeps, target, progress, warn=lambda text: print(text, file=sys.stderr))
+        path = build_report(sweeps, target, progress, warn=lambda text: print(text, file=sys.stderr), markdown_path=markdown)
     except ReportInputError as exc:
         print(str(exc), file=sys.stderr)
         raise typer.Exit(1) from None
     except OSError as exc:
         raise fail(f"cannot write the report in {target}: {exc}") from None
-    print(f"report: {path} and {path.with_suffix('.html')}", file=sys.stderr)
+    print(f"report: {path} and {target / 'report.html'}", file=sys.stderr)
 
 
 def register(app: typer.Typer) -> None:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 from pathlib import Path
 from typing import Callable, Optional
 
@@ -30,9 +31,10 @@ def kind(sweep: SweepData) -> str:
 
 
 def build_report(directories: list[Path], out: Path, progress_line: Optional[Callable[[str, str, int, int], None]] = None,
-                 warn: Callable[[str], None] = print) -> Path:
+                 warn: Callable[[str], None] = print, markdown_path: Optional[Path] = None) -> Path:
     """Read every sweep directory (skipping, with a warning, those that are not sweeps) and write the report into
-    ``out``; returns the path of report.md. Raises ReportInputError when no directory could be read."""
+    ``out`` (report.html, the figures, and report.md unless ``markdown_path`` puts it elsewhere, its figure links
+    relative to it); returns the Markdown's path. Raises ReportInputError when no directory could be read."""
     sweeps = []
     for directory in directories:
         try:
@@ -55,9 +57,12 @@ def build_report(directories: list[Path], out: Path, progress_line: Optional[Cal
     if "other" in by_kind:
         _others(doc, by_kind["other"], out)
     _agreement(doc, findings)
-    (out / "report.md").write_text(markdown(doc) + "\n")
+    md = out / "report.md" if markdown_path is None else markdown_path
+    md.parent.mkdir(parents=True, exist_ok=True)
+    figures = os.path.relpath(out.resolve(), md.parent.resolve())
+    md.write_text(markdown(doc, "" if figures == "." else Path(figures).as_posix()) + "\n")
     (out / "report.html").write_text(write_html(doc, out))
-    return out / "report.md"
+    return md
 
 
 def _inputs(doc: Document, sweeps: list[SweepData]) -> None:

@@ -228,12 +228,39 @@ def _learning_times(doc: Document, groups: list[Group], findings: list[str]) -> 
         note = f" ({ca + cb} of these runs censored: lower bounds)" if ca + cb else ""
         findings.append(f"Learning time of all goals, {obj}: {SETTING_TITLES[a]} {ta:.0f} s (N = {na}) against "
                         f"{SETTING_TITLES[b]} {tb:.0f} s (N = {nb}){note}; the paper reports {text}: {'agrees' if holds else 'differs'}.")
+    for group in groups:
+        _plateau(group, findings)
     base = {o: t for (o, s), (t, _, _) in mean.items() if s == "baseline" and t is not None}
     if "ball" in base and ({"cube", "cylinder"} & set(base)):
         others = max(t for o, t in base.items() if o in ("cube", "cylinder"))
         verdict = "agrees" if base["ball"] > others else "differs"
         findings.append(f"Baseline: the paper's ball is the hardest to learn (≈ 6000 s); here all its goals take {base['ball']:.0f} s "
                         f"on average against at most {others:.0f} s for the cube/cylinder: {verdict}.")
+
+
+def _plateau(group: Group, findings: list[str]) -> None:
+    """A finding when goals whose LP exceeded 0.01 are still above it at T (their LP at T: the median)."""
+    at_end, never = [], []
+    for run in group.done:
+        inside = np.flatnonzero(run.time_s <= (group.end_s or np.inf) + 1e-9)
+        for goal in group.goals:
+            c = column(run, goal)
+            if c is None or not len(inside):
+                continue
+            if (c[inside] > stats.LEARNED_BELOW).any():
+                at_end.append(float(c[inside[-1]]))
+            else:
+                never.append(goal)
+    above = [v for v in at_end if v > stats.LEARNED_BELOW]
+    where = f"Learning times, {SETTING_TITLES.get(group.setting, group.setting)} {group.object} (N = {group.n()})"
+    if above:
+        findings.append(f"{where}: {len(above)} of the {len(at_end)} goals whose LP exceeded 0.01 are still above 0.01 at "
+                        f"T = {group.end_s:g} s (median LP at T {np.median(above):.3f}), so their learning time is censored; "
+                        "the paper reads its learning times within these intervals.")
+    if never:
+        counts = ", ".join(f"{g} in {never.count(g)}" for g in dict.fromkeys(never))
+        findings.append(f"{where}: goals whose LP never exceeded 0.01 within [0, T] (no learning time): {counts} of the "
+                        f"{len(group.done)} runs.")
 
 
 def _tests(doc: Document, groups: list[Group], findings: list[str]) -> None:

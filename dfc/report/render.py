@@ -52,7 +52,8 @@ class Document:
         self.blocks.extend(blocks)
 
 
-def markdown(doc: Document) -> str:
+def markdown(doc: Document, figures: str = "") -> str:
+    """The Markdown text; ``figures``: the figures' directory relative to the Markdown file ("" = beside it)."""
     out = [f"# {doc.title}", ""]
     for b in doc.blocks:
         if isinstance(b, Heading):
@@ -67,7 +68,7 @@ def markdown(doc: Document) -> str:
             out += ["| " + " | ".join(_cell(c) for c in row) + " |" for row in b.rows]
             out.append("")
         else:
-            out += [f"![{b.caption}]({b.file})", "", f"*{b.caption}*", ""]
+            out += [f"![{b.caption}]({figures + '/' if figures else ''}{b.file})", "", f"*{b.caption}*", ""]
     return "\n".join(out)
 
 

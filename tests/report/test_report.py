@@ -142,6 +142,9 @@ def test_the_command_line_reports_compacts_and_skips_what_is_not_a_sweep(sweeps,
     assert result.exit_code == 0 and (tmp_path / "report" / "report.html").is_file()
     assert "nothing: warning: neither a sweep's output" in result.output and "(skipped)" in result.output
     assert re.search(r"read .*smoke: 2 runs", result.output)
+    result = dfc("report", tmp_path / "results" / "smoke", "-o", tmp_path / "docs" / "results", "--markdown", tmp_path / "docs" / "results.md", "-q")
+    assert result.exit_code == 0 and "](results/habituation.png)" in (tmp_path / "docs" / "results.md").read_text()
+    assert (tmp_path / "docs" / "results" / "habituation.png").is_file() and not (tmp_path / "docs" / "results" / "report.md").exists()
     result = dfc("report", tmp_path / "nothing", "-o", tmp_path / "none")
     assert result.exit_code == 1 and "none of the directories given" in result.output and "Traceback" not in result.output
 

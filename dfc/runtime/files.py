@@ -52,6 +52,8 @@ WRITABLE_HINT = "write it to a directory you can write to, on a disk with free s
 def check_writable(path: Path, what: str) -> None:
     """``FileError`` unless ``path`` can be created or replaced (its directory exists or can be made,
     and is writable): checked before a run so it does not fail at its end."""
+    if path.parent.exists() and not path.parent.is_dir():
+        raise FileError(f"cannot write the {what} here: {path.parent} is a file, not a directory", path, WRITABLE_HINT)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
@@ -118,7 +120,7 @@ class OutputLock:
                 raise FileError(
                     f"another process (pid {holder}) is writing this {what}; a second writer would mix the two runs",
                     target,
-                    f"wait for it to finish (or stop it), or write to another file",
+                    "wait for it to finish (or stop it), or write to another file",
                 ) from None
             if _same_file(fd, self.path):  # not a lock file its previous holder has just removed
                 break

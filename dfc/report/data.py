@@ -159,6 +159,17 @@ def goal_lp(lp_field: Any, goal: Goal) -> np.ndarray:
     return np.asarray(window, dtype=np.float32).reshape(steps, -1).max(axis=1)
 
 
+def goals_lp(lp_field: Any, goals: list[Goal], block: int = 256) -> np.ndarray:
+    """(T, G) :func:`goal_lp` of every goal, reading the field ``block`` steps at a time (each step once)."""
+    steps = lp_field.shape[0]
+    out = np.zeros((steps, len(goals)), np.float32)
+    for start in range(0, steps, block):
+        chunk = np.asarray(lp_field[start : start + block])
+        for j, goal in enumerate(goals):
+            out[start : start + len(chunk), j] = goal_lp(chunk, goal)
+    return out
+
+
 def per_second(time_s: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Series at 1-s resolution: a recording every 1 s or slower is kept as it is; a faster one is reduced to the
     maximum over each second (bin k holds the samples with k - 1 < t <= k, at time k)."""
@@ -241,8 +252,8 @@ def _read_recording(run: RunData, path: Path) -> None:
         run.events = [_event(e) for e in rows]
         run.goals = goals_from_events(run.events)
         probes = f["probes"]
-        if LP_PROBE in probes and run.goals:
-            lp = np.stack([goal_lp(probes[LP_PROBE], g) for g in run.goals], axis=1)
+        if LP_PROBE in probes:
+            lp = goals_lp(probes[LP_PROBE], run.goals)
         else:
             lp = np.zeros((len(raw_time), len(run.goals)), np.float32)
         run.time_s, run.lp = per_second(raw_time, lp)

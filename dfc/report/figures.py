@@ -103,15 +103,18 @@ def incremental_timecourse(path: Path, runs: Sequence[dict]) -> None:
 
 
 def mean_sd_curves(curves: Sequence[np.ndarray]) -> tuple[np.ndarray, np.ndarray, Optional[int]]:
-    """Mean and sd (ddof 0) across runs of curves of possibly different lengths (padded with NaN)."""
+    """Mean and sample sd (ddof 1; 0 where one run covers the time) across runs of curves of possibly different
+    lengths (each time over the runs that reach it)."""
     length = max((len(c) for c in curves), default=0)
     if not length:
         return np.zeros(0), np.zeros(0), None
     stack = np.full((len(curves), length), np.nan)
     for i, c in enumerate(curves):
         stack[i, : len(c)] = c
-    with np.errstate(invalid="ignore"):
-        return np.nanmean(stack, axis=0), np.nanstd(stack, axis=0), length
+    count = np.sum(~np.isnan(stack), axis=0)
+    mean = np.nanmean(stack, axis=0)
+    squares = np.nansum((stack - mean) ** 2, axis=0)
+    return mean, np.sqrt(np.where(count > 1, squares / np.maximum(count - 1, 1), 0.0)), length
 
 
 def goal_histogram(path: Path, positions: dict[str, list[float]], marks: dict[str, float]) -> None:

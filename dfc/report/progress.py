@@ -285,7 +285,8 @@ def _tests(doc: Document, groups: list[Group], findings: list[str]) -> None:
                        "`scipy.stats` defaults (exact for small untied samples, else normal with tie and continuity corrections)."]))
     doc.add(Para("Reading A is the test of the learning order across runs (each run counts once) and the one we read the "
                  "results by; reading B is our guess at the paper's computation (its sample grows with T, so its p-values "
-                 "reach the paper's magnitudes, but they compare LP levels along time, not orders across runs)."))
+                 "can go far below the per-run bounds, as the paper's do; but they compare LP levels along time, and "
+                 "successive seconds are not independent samples)."))
     rows = []
     for group in groups:
         cells = []

@@ -10,7 +10,7 @@ import pytest
 from scipy import stats as sps
 
 from dfc.report import stats
-from dfc.report.data import Goal, goal_lp, goals_from_events, per_second
+from dfc.report.data import Goal, goal_lp, goals_from_events, goals_lp, per_second
 
 
 def test_mean_sd_is_numpy_mean_and_sample_sd_of_the_defined_values():
@@ -98,3 +98,22 @@ def test_per_second_keeps_1s_recordings_and_takes_the_max_of_faster_ones():
     assert t.tolist() == [1, 2, 3] and v.tolist() == [1, 2, 3]
     t, v = per_second(np.arange(1, 21) * 0.1, np.arange(20.0).reshape(20, 1))
     assert t.tolist() == [1.0, 2.0] and v[:, 0].tolist() == [9.0, 19.0]
+
+
+def test_goals_lp_reads_the_field_in_blocks_with_the_same_result():
+    rng = np.random.default_rng(1)
+    field = rng.random((37, 100, 100)).astype(np.float32)
+    goals = [Goal("a", "cube", 10.0, 24.0, 0.0), Goal("b", "cube", 99.0, 1.0, 0.0), Goal("c", "x", 50.0, None, 0.0)]
+    both = goals_lp(field, goals, block=8)
+    assert both.shape == (37, 3)
+    for j, goal in enumerate(goals):
+        assert both[:, j].tolist() == goal_lp(field, goal).tolist()
+    assert goals_lp(field, []).shape == (37, 0)
+
+
+def test_mean_sd_curves_use_the_runs_that_reach_each_time():
+    from dfc.report.figures import mean_sd_curves
+
+    mean, sd, length = mean_sd_curves([np.array([1.0, 2.0, 3.0]), np.array([3.0, 4.0])])
+    assert length == 3 and mean.tolist() == [2.0, 3.0, 3.0]
+    assert sd.tolist() == pytest.approx([np.std([1, 3], ddof=1), np.std([2, 4], ddof=1), 0.0])

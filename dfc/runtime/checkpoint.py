@@ -160,7 +160,7 @@ def load_checkpoint(path: str | Path) -> tuple[dict[str, Any], dict[str, Any]]:
         reason = "an empty file" if path.stat().st_size == 0 else f"not an intact .npz ({exc})"
         raise CheckpointError(f"{reason}: the checkpoint is cut short, damaged, or not a checkpoint", path) from None
     except Exception as exc:  # noqa: BLE001 - whatever the zip or npy parser says about foreign bytes
-        raise CheckpointError(f"cannot read the checkpoint: {type(exc).__name__}: {str(exc)[:200]}", path) from None
+        raise CheckpointError(f"damaged, or not a checkpoint ({type(exc).__name__}: {str(exc)[:200]})", path) from None
     info = _meta(arrays, path)
     buffers = _buffers(arrays, path)
     try:

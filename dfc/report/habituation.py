@@ -42,7 +42,9 @@ def section(doc: Document, sweeps: list[SweepData], out: Path, findings: list[st
             group = [r for s in sweeps for r in s.runs if _object(s, r) == obj and r.setting == preset]
             value = stats.mean_sd([r.metrics.get(metric) for r in group if r.status == "done"])
             means[(obj, preset)], sds[(obj, preset)], counts[(obj, preset)] = value.mean, value.sd, value.n
-            cells.append(f"{value.text(2)} (N = {sum(r.status == 'done' for r in group)}/{len(group)})")
+            done = sum(r.status == "done" for r in group)
+            defined = "" if value.n == done else f"defined in {value.n}, "
+            cells.append(f"{value.text(2)} ({defined}N = {done}/{len(group)})")
         r = stats.ratio(means.get((obj, "slow_habituation")), means.get((obj, "fast_habituation")))
         paper = PAPER_RATIO.get(obj)
         rows.append([obj, *cells, "–" if r is None else f"{r:.2f}", "–" if paper is None else f"{paper:.2f}"])

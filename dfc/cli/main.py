@@ -5,8 +5,17 @@ from __future__ import annotations
 import importlib
 
 import typer
+from typer.core import TyperOption
 
 import dfc
+
+
+def _flag_type(self: TyperOption, ctx) -> "str | None":
+    """A flag takes no value, so ``--help`` shows no type for it (typer would show ``<bool>``)."""
+    return None if self.is_flag else _option_type(self, ctx)
+
+
+_option_type, TyperOption.display_type_rich = TyperOption.display_type_rich, _flag_type
 
 app = typer.Typer(
     name="dfc",

@@ -268,7 +268,8 @@ def _tests(doc: Document, groups: list[Group], findings: list[str]) -> None:
     n = PAPER_RUNS
     paper_values = [p for ps in PAPER_MWU.values() for p in ps]
     exact = stats.mwu_exact_p_values(n, n)
-    matched = sum(stats.printed_match(p, exact) for p in paper_values)
+    matches = [p for p in paper_values if stats.printed_match(p, exact)]
+    listed = f" ({', '.join(f'{p:g}' for p in matches)})" if matches else ""
     below = [p for p in paper_values if p < stats.mwu_min_p_normal(n, n)]
     doc.add(Para(
         f"The paper tests \"the distribution\" of each goal \"from t = [0, T]\" over {n} runs per object and setting, and "
@@ -276,7 +277,7 @@ def _tests(doc: Document, groups: list[Group], findings: list[str]) -> None:
         f"Mann–Whitney U test cannot go below {stats.mwu_min_p_normal(n, n):.2g} with the normal approximation "
         f"(complete separation, continuity correction; what `scipy.stats.mannwhitneyu` uses at {n} vs {n}) nor below "
         f"{stats.mwu_min_p_exact(n, n):.2g} exactly (2 / C({2 * n}, {n})). {len(below)} of the paper's {len(paper_values)} values "
-        f"are below the first bound, and {matched} of {len(paper_values)} equal an exact p-value of {n} vs {n} untied values "
+        f"are below the first bound, and {len(matches)} of {len(paper_values)}{listed} equal an exact p-value of {n} vs {n} untied values "
         "to their printed digits. So the paper's samples were not 20 untied per-run values per goal: they were larger "
         "(values along time) or heavily tied (ties shrink the variance of U). We therefore report two readings:"))
     doc.add(Bullets([f"**Reading {key} ({label})**: {text}." for key, label, _, text in READINGS]

@@ -22,13 +22,25 @@ def print_diagnostics(items: Iterable[Diagnostic], stream=None) -> None:
         print(d.format(), file=out)
 
 
-def fail(message: str, code: int = 1) -> "typer.Exit":
-    print(f"error: {message}", file=sys.stderr)
+def fail(message: str, code: int = 1, where: object = None, hint: str = "") -> "typer.Exit":
+    """Print ``[WHERE: ]error: message`` (and the hint) to stderr; return the Exit to raise."""
+    print(f"{f'{where}: ' if where else ''}error: {message}" + (f"\n    hint: {hint}" if hint else ""), file=sys.stderr)
     return typer.Exit(code)
 
 
+def internal_error(exc: BaseException) -> "typer.Exit":
+    """A bug in dfc: its type and message (no traceback) and where to report it; exit code 3."""
+    print(f"internal error: {type(exc).__name__}: {exc}\n    this is a bug in dfc; please report it with the file that caused it", file=sys.stderr)
+    return typer.Exit(3)
+
+
 def guarded(action: Callable[[Diagnostics], T], diagnostics: Optional[Diagnostics] = None, show_warnings: bool = True) -> T:
-    """Run ``action``; diagnostics go to stderr; errors exit 1 (an internal error exits 3, without a traceback)."""
+    """Run ``action``; diagnostics go to stderr; errors exit 1 (an internal error exits 3, without a traceback).
+
+    User errors: ``DiagnosticError`` (``FILE:LINE:COL: error: ...``), an operating-system error on a named
+    file (``FILE: error: Permission denied``, ``No space left on device``), and running out of memory
+    (an architecture larger than the machine). Anything else is a bug: ``internal error``.
+    """
     diag = diagnostics if diagnostics is not None else Diagnostics()
     try:
         result = action(diag)
@@ -37,9 +49,14 @@ def guarded(action: Callable[[Diagnostics], T], diagnostics: Optional[Diagnostic
         raise typer.Exit(1) from None
     except (typer.Exit, KeyboardInterrupt):
         raise
+    except MemoryError:
+        raise fail("out of memory", hint="the architecture needs more memory than this machine has: check the shapes (cells per element) and --batch") from None
+    except OSError as exc:
+        if exc.filename is None or not exc.strerror:
+            raise internal_error(exc) from None
+        raise fail(exc.strerror, where=exc.filename, hint="check the path, its permissions and the free disk space") from None
     except Exception as exc:  # noqa: BLE001 - the CLI never shows a traceback to a user
-        print(f"internal error: {type(exc).__name__}: {exc}\n    this is a bug in dfc; please report it with the file that caused it", file=sys.stderr)
-        raise typer.Exit(3) from None
+        raise internal_error(exc) from None
     if show_warnings:
         print_diagnostics([d for d in diag.sorted() if d.severity == "warning"], sys.stderr)
     return result

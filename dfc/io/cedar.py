@@ -29,6 +29,7 @@ import dfc
 from dfc.io.cedar_data import SavedSlot, read_data
 from dfc.io.cedar_graph import End, Graph, Node
 from dfc.io.cedar_json import CedarImportError, Group, Step, read_architecture
+from dfc.io.checked import out_of_range
 from dfc.io.cedar_params import Params, number
 from dfc.io.cedar_steps import CLASSES, PLUGINS, Built, Context, is_plugin, plugin_settings
 from dfc.io.cedar_time import Timing, resolve_timing
@@ -327,6 +328,9 @@ def _validate(main: Path) -> None:
     try:
         build_network(dfc.load(main, diagnostics=diag), diag)
     except DiagnosticError as exc:
+        user = out_of_range(exc.diagnostics, str(main.parent), "OUTPUT")
+        if user:
+            raise CedarImportError(f"{user}\n  (the names are those of the generated dfc files; the table of `dfc import-cedar` maps them to Cedar steps)") from None
         errors = [d.format() for d in exc.diagnostics.sorted() if d.severity == "error"][:8]
         raise CedarImportError("the generated dfc files do not validate (a bug in the importer; please report it):\n  " + "\n  ".join(errors)) from None
 

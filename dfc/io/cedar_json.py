@@ -12,10 +12,11 @@ its connectors (``Habbit.external input 28``).
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterator, Optional
+
+from dfc.io.jsontext import parse_json_text, read_json
 
 
 class CedarImportError(ValueError):
@@ -108,21 +109,12 @@ class Group:
 
 def parse_json(text: str, where: str) -> Any:
     """JSON with duplicate keys kept (``Obj``); a syntax error (e.g. a truncated file) names the spot."""
-    try:
-        return json.loads(text, object_pairs_hook=Obj)
-    except json.JSONDecodeError as exc:
-        raise CedarImportError(
-            f"{where}: not valid JSON at line {exc.lineno}, column {exc.colno}: {exc.msg} (is the file truncated?)"
-        ) from None
+    return parse_json_text(text, where, CedarImportError, object_pairs_hook=Obj)
 
 
 def read_architecture(path: Path) -> Group:
     """Parse a Cedar architecture file into its root ``Group``."""
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise CedarImportError(f"cannot read {path}: {exc}") from None
-    doc = parse_json(text, str(path))
+    doc = read_json(path, CedarImportError, object_pairs_hook=Obj)
     if not isinstance(doc, Obj):
         raise CedarImportError(f"{path}: a Cedar architecture is a JSON object with `steps`, `connections`, ...")
     meta = doc.get("meta")

@@ -6,10 +6,12 @@ vector is ``""``. A missing key takes Cedar's constructor default. Every error n
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Any, Optional
 
 from dfc.io.cedar_json import CedarImportError, Obj, Step, items_of
+from dfc.lang.schema import MAX_CELLS
 
 UINT_MAX = 4294967295
 
@@ -33,10 +35,10 @@ class Params:
             raise self.error(f"missing parameter `{key}`")
         try:
             result = float(value)
-        except (TypeError, ValueError):
-            raise self.error(f"parameter `{key}` = {value!r} is not a number") from None
+        except (TypeError, ValueError, OverflowError):
+            raise self.error(f"parameter `{key}` = {_short(value)} is not a number") from None
         if not math.isfinite(result):
-            raise self.error(f"parameter `{key}` = {value!r} is not finite")
+            raise self.error(f"parameter `{key}` = {_short(value)} is not finite")
         return result
 
     def count(self, key: str, default: int, obj: Optional[Obj] = None) -> int:
@@ -60,20 +62,25 @@ class Params:
             return []
         items = value if isinstance(value, list) else [value]
         try:
-            return [float(x) for x in items]
-        except (TypeError, ValueError):
-            raise self.error(f"parameter `{key}` = {value!r} is not a list of numbers") from None
+            numbers = [float(x) for x in items]
+        except (TypeError, ValueError, OverflowError):
+            raise self.error(f"parameter `{key}` = {_short(value)} is not a list of numbers") from None
+        if not all(math.isfinite(x) for x in numbers):
+            raise self.error(f"parameter `{key}` = {_short(value)} holds a value that is not finite")
+        return numbers
 
     def sizes(self, dim_key: str = "dimensionality", sizes_key: str = "sizes", default_dim: int = 2) -> list[int]:
         """The shape of a field-like step: ``sizes`` checked against ``dimensionality``; [] for 0-D."""
         dim = self.count(dim_key, default_dim)
+        if dim > 3:
+            raise self.error(f"dimensionality {dim} is not supported (dfc elements have at most 3 dimensions)")
         sizes = self.vector(sizes_key, [50.0] * dim)
         if dim == 0:
             return []
         if len(sizes) != dim or any(s < 1 or not s.is_integer() for s in sizes):
             raise self.error(f"`{sizes_key}` = {[_g(s) for s in sizes]} does not give {dim} whole sizes >= 1 for dimensionality {dim}")
-        if dim > 3:
-            raise self.error(f"dimensionality {dim} is not supported (dfc elements have at most 3 dimensions)")
+        if math.prod(sizes) > MAX_CELLS:
+            raise self.error(f"`{sizes_key}` = {[_g(s) for s in sizes]}: more than dfc's limit of {MAX_CELLS:,} cells per element")
         return [int(s) for s in sizes]
 
     def text(self, key: str, default: str, obj: Optional[Obj] = None) -> str:
@@ -81,6 +88,11 @@ class Params:
         if not isinstance(value, str):
             raise self.error(f"parameter `{key}` must be a string")
         return value
+
+
+def _short(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
 
 
 def _g(x: float) -> Any:
@@ -139,8 +151,29 @@ def kernels(p: Params, value: Any, ndim: int, what: str) -> list[dict[str, Any]]
         label = f"{what} kernel {index} ({cls.rsplit('.', 1)[-1]})"
         if not isinstance(params, Obj):
             raise p.error(f"{label} is not an object")
-        out.append(kernel(p, cls, params, max(ndim, 1), label))
+        out.append(_valid_kernel(p, kernel(p, cls, params, max(ndim, 1), label), label))
     return out
+
+
+@functools.cache
+def _kernel_adapter() -> Any:
+    from pydantic import TypeAdapter
+
+    from dfc.lang.schema import KernelSpec
+
+    return TypeAdapter(KernelSpec)
+
+
+def _valid_kernel(p: Params, spec: dict[str, Any], label: str) -> dict[str, Any]:
+    """``spec`` if dfc accepts it as a kernel, else an error naming the Cedar step (a huge sigma, ...)."""
+    from pydantic import ValidationError
+
+    try:
+        _kernel_adapter().validate_python(spec)
+    except ValidationError as exc:
+        problems = "; ".join(f"{'.'.join(str(x) for x in e['loc'][1:]) or 'kernel'}: {e['msg'].removeprefix('Value error, ')}" for e in exc.errors())
+        raise p.error(f"{label}: {problems}") from None
+    return spec
 
 
 def kernel(p: Params, cls: str, params: Obj, dims: int, label: str) -> dict[str, Any]:

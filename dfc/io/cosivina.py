@@ -33,6 +33,7 @@ from typing import Any
 
 import yaml
 
+from dfc.io.checked import out_of_range
 from dfc.io.cosivina_mapping import Mapper, Row
 from dfc.io.cosivina_source import CosivinaImportError, plain, read_simulator
 from dfc.io.names import sanitize
@@ -105,6 +106,9 @@ def write_checked(text: str, out: Path) -> list[str]:
         try:
             build_network(load(temporary, [], [], diag), diag)
         except DiagnosticError as exc:
+            user = out_of_range(exc.diagnostics, str(temporary), str(out))
+            if user:
+                raise CosivinaImportError(user) from None
             raise GeneratedInvalid("the generated YAML does not validate:\n" + "\n".join(d.format() for d in exc.diagnostics.sorted())) from None
         os.replace(temporary, out)
     finally:

@@ -13,6 +13,8 @@ from typing import Any, Optional
 
 import numpy as np
 
+from dfc.io.jsontext import read_json
+
 Size = tuple[int, int]
 
 
@@ -146,16 +148,7 @@ def custom_pattern(e: CosElement) -> np.ndarray:
 
 def read_simulator(path: Path) -> tuple[float, float, list[CosElement]]:
     """(deltaT, tZero, elements) of a COSIVINA JSON file; every structural problem is an error."""
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise CosivinaImportError(f"cannot read {path}: {getattr(exc, 'strerror', None) or exc}") from None
-    try:
-        document = json.loads(text)
-    except json.JSONDecodeError as exc:
-        ends_early = exc.pos >= len(text.rstrip()) or not text.rstrip().endswith(("}", "]"))
-        hint = " (the file ends early: truncated?)" if ends_early else ""
-        raise CosivinaImportError(f"{path}: not valid JSON at line {exc.lineno}, column {exc.colno}: {exc.msg}{hint}") from None
+    document = read_json(Path(path), CosivinaImportError)
     sim = document.get("simulator") if isinstance(document, dict) else None
     if not isinstance(sim, dict):
         raise CosivinaImportError(f"{path}: no `simulator` object at the top level (is this a COSIVINA settings file?)")
@@ -182,17 +175,22 @@ def _read_element(index: int, item: Any) -> CosElement:
     if not isinstance(item, dict) or not isinstance(item.get("label"), str) or not item["label"]:
         raise CosivinaImportError(f"element #{index + 1}: needs a non-empty `label`")
     label, cls = item["label"], item.get("class")
-    if cls not in DEFAULTS:
+    if not isinstance(cls, str) or cls not in DEFAULTS:
         raise CosivinaImportError(f"element '{label}' (#{index + 1}): unknown COSIVINA class {json.dumps(cls)}; supported: {', '.join(sorted(DEFAULTS))}")
     given = item.get("param") or {}
     if not isinstance(given, dict):
         raise CosivinaImportError(f"element '{label}' ({cls}): `param` must be an object")
     raw_inputs = item.get("input") or []
+    if not isinstance(raw_inputs, (dict, list)):
+        raise CosivinaImportError(f"element '{label}' ({cls}): `input` must be a list of {{\"label\": ..., \"component\": ...}} objects, not {json.dumps(raw_inputs)}")
     inputs = []
     for spec in [raw_inputs] if isinstance(raw_inputs, dict) else raw_inputs:
         if not isinstance(spec, dict) or not isinstance(spec.get("label"), str):
             raise CosivinaImportError(f"element '{label}' ({cls}): every input needs a `label`")
-        inputs.append((spec["label"], spec.get("component") or ""))
+        component = spec.get("component") or ""
+        if not isinstance(component, str):
+            raise CosivinaImportError(f"element '{label}' ({cls}): the `component` of input '{spec['label']}' must be a name such as \"output\", not {json.dumps(component)}")
+        inputs.append((spec["label"], component))
     return CosElement(index, label, cls, {**DEFAULTS[cls], **given}, inputs)
 
 

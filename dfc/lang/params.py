@@ -72,10 +72,12 @@ def _arith(op: ast.operator, a: float | Duration, b: float | Duration) -> float 
 def evaluate(expression: str, lookup: Callable[[str], Any]) -> Any:
     """The value of ``expression``; ``lookup(name)`` returns a parameter's value or raises KeyError."""
     text = expression.strip()
+    if len(text) > 500:  # hostile-input limit (docs/reliability.md)
+        raise ParameterError(f"the expression is {len(text)} characters long; dfc's limit is 500")
     try:
         tree = ast.parse(text, mode="eval")
-    except SyntaxError:
-        raise ParameterError(f"cannot read the expression `{text}`; use names, numbers and + - * /") from None
+    except (SyntaxError, ValueError, RecursionError, MemoryError):
+        raise ParameterError(f"cannot read the expression `{text[:80]}`; use names, numbers and + - * /") from None
     if isinstance(tree.body, ast.Name):
         return lookup(tree.body.id)
 
@@ -154,6 +156,8 @@ class Scope:
         if name in self._resolving:
             cycle = " -> ".join(self._resolving[self._resolving.index(name):] + [name])
             raise ParameterError(f"parameters refer to each other in a cycle: {cycle}")
+        if len(self._resolving) >= 100:  # hostile-input limit (docs/reliability.md)
+            raise ParameterError(f"parameters refer to parameters more than 100 levels deep (dfc's limit), from `{self._resolving[0]}`")
         self._resolving.append(name)
         try:
             value = self._substitute(self._raw[name])

@@ -112,8 +112,8 @@ def _per_dim_schema(item: dict[str, Any]) -> WithJsonSchema:
 PerDimFloat = Annotated[
     list[float], BeforeValidator(_as_list), Field(min_length=1, max_length=MAX_DIMENSIONS), _per_dim_schema({"type": "number"})
 ]
-PerDimPositive = Annotated[
-    list[PositiveFloat],
+PerDimPositive = Annotated[  # sigmas: positive, at most MAX_SIGMA cells
+    list[Annotated[float, AfterValidator(_positive), Field(le=MAX_SIGMA)]],
     BeforeValidator(_as_list),
     Field(min_length=1, max_length=MAX_DIMENSIONS),
     _per_dim_schema({"type": "number", "exclusiveMinimum": 0}),
@@ -206,14 +206,12 @@ def default_trace_sigmoid() -> AbsSigmoid:
 
 
 class _Window(Strict):
-    """A Gaussian's sampling window: sigma at most ``MAX_SIGMA``, the Cedar window ceil(limit * sigma)
-    at most ``MAX_KERNEL_CELLS`` cells (COSIVINA's is capped at the field size)."""
+    """A Gaussian's sampling window: the Cedar window ceil(limit * sigma) at most ``MAX_KERNEL_CELLS``
+    cells (COSIVINA's is capped at the field size)."""
 
     @model_validator(mode="after")
     def _bounded_window(self) -> "_Window":
         sigma = max(self.sigma)
-        if sigma > MAX_SIGMA:
-            raise ValueError(f"sigma {sigma:g} exceeds dfc's limit of {MAX_SIGMA:g} cells")
         if getattr(self, "discretization", "cedar") == "cedar" and self.limit * sigma > MAX_KERNEL_CELLS:
             raise ValueError(
                 f"the window limit * sigma = {self.limit * sigma:g} cells exceeds dfc's limit of {MAX_KERNEL_CELLS:,} cells; "

@@ -27,7 +27,7 @@ from dfc.lang.diagnostics import Diagnostics, Location
 
 DataPath = tuple[Any, ...]
 
-MAX_FILE_BYTES = 8_000_000  # an architecture of 1000 elements is ~100 KB
+MAX_FILE_BYTES = 2_000_000  # the paper's architecture is 112 KB in 15 files; 2 MB validate in seconds
 MAX_DEPTH = 100  # levels of nested mappings and lists
 MAX_ALIAS_VALUES = 100_000  # values reached through `*alias` references, counted with repetition
 MAX_DIGITS = 100  # digits of an integer or a float (a float64 has 17 significant digits)
@@ -41,9 +41,16 @@ class LimitError(yaml.YAMLError):
         self.message, self.hint, self.mark = message, hint, mark
 
 
-class _Loader(yaml.SafeLoader):
-    """SafeLoader resolving plain scalars by the YAML 1.2 core schema: null, bool, int, float, else str;
-    composing at most ``MAX_DEPTH`` levels (PyYAML's composer recurses once per level)."""
+def _too_deep(mark: Any) -> LimitError:
+    return LimitError(f"the document nests deeper than {MAX_DEPTH} levels (dfc's limit)", "flatten the structure; architectures nest a few levels deep", mark)
+
+
+class _Loader(yaml.CSafeLoader if yaml.__with_libyaml__ else yaml.SafeLoader):  # type: ignore[misc]
+    """SafeLoader resolving plain scalars by the YAML 1.2 core schema: null, bool, int, float, else str.
+
+    libyaml parses and composes when PyYAML has it (5-10 times faster than PyYAML's Python parser, and
+    limited to 1000 levels itself); PyYAML's composer, which recurses once per level, stops at ``MAX_DEPTH``.
+    """
 
     _depth = 0
 
@@ -51,11 +58,7 @@ class _Loader(yaml.SafeLoader):
         self._depth += 1
         try:
             if self._depth > MAX_DEPTH:
-                raise LimitError(
-                    f"the document nests deeper than {MAX_DEPTH} levels (dfc's limit)",
-                    "flatten the structure; architectures nest a few levels deep",
-                    self.peek_event().start_mark,
-                )
+                raise _too_deep(self.peek_event().start_mark)
             return super().compose_node(parent, index)
         finally:
             self._depth -= 1
@@ -143,6 +146,14 @@ _Loader.add_constructor("tag:yaml.org,2002:int", _construct_int)
 _Loader.add_constructor("tag:yaml.org,2002:float", _construct_float)
 
 
+_SCALARS = {
+    "tag:yaml.org,2002:null": lambda loader, node: None,
+    "tag:yaml.org,2002:bool": _construct_bool,
+    "tag:yaml.org,2002:int": _construct_int,
+    "tag:yaml.org,2002:float": _construct_float,
+}
+
+
 @dataclass
 class SourceMap:
     """Where each value (and each mapping key) of a YAML document was written."""
@@ -185,6 +196,15 @@ def _mark_location(file: str, mark: Any) -> Location:
 _COLLECTION_TAGS = ("tag:yaml.org,2002:map", "tag:yaml.org,2002:seq")
 
 
+def _bad_character(file: str, text: str, character: Any, position: int) -> tuple[str, Location, str]:
+    code = character if isinstance(character, int) else ord(str(character)[:1] or "?")
+    return (
+        f"the character U+{code:04X} is not allowed in YAML",
+        _text_location(file, text, position),
+        "remove it; inside double quotes it can be written as an escape such as \\x07",
+    )
+
+
 def _too_large(name: str, size: int) -> tuple[str, Location, str]:
     return (
         f"the file is {size / 1e6:.1f} MB; dfc reads files of at most {MAX_FILE_BYTES / 1e6:.1f} MB",
@@ -211,25 +231,27 @@ def read_yaml(text: str, file: str, diagnostics: Diagnostics) -> tuple[Any, Sour
         return None, source
     try:
         loader = _Loader(text)
-    except yaml.reader.ReaderError as exc:  # a character YAML does not allow, anywhere in the text
-        diagnostics.error(
-            f"the character U+{exc.character:04X} is not allowed in YAML",
-            _text_location(file, text, exc.position),
-            hint="remove it; inside double quotes it can be written as an escape such as \\x07",
-        )
+    except yaml.reader.ReaderError as exc:  # PyYAML's reader checks every character first
+        diagnostics.error(*_bad_character(file, text, exc.character, exc.position))
         return None, source
     try:
         root = loader.get_single_node()
+    except yaml.reader.ReaderError as exc:  # libyaml's, while parsing: its position counts UTF-8 bytes
+        position = len(text.encode("utf-8")[: exc.position].decode("utf-8", errors="ignore"))
+        diagnostics.error(*_bad_character(file, text, exc.character, position))
+        return None, source
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         where = Location(file, mark.line + 1, mark.column + 1) if mark else Location(file)
         line = text.splitlines()[mark.line] if mark and mark.line < len(text.splitlines()) else ""
-        hint = "check indentation and quoting near this line"
+        hint, message = "check indentation and quoting near this line", ""
         if "${" in line and "{" in line.replace("${", ""):
             hint = 'inside a flow mapping `{...}` quote parameter references: gain: "${name}"'
+        elif "nesting depth" in str(exc.problem):
+            message, hint = _too_deep(None).message, _too_deep(None).hint
         elif "mapping values are not allowed" in str(exc.problem):
             hint = 'a ": " inside a plain text starts a new key; put the text in quotes'
-        diagnostics.error(f"YAML syntax error: {exc.problem or exc}", where, hint=hint)
+        diagnostics.error(message or f"YAML syntax error: {exc.problem or exc}", where, hint=hint)
         return None, source
     except LimitError as exc:
         diagnostics.error(exc.message, _mark_location(file, exc.mark), hint=exc.hint)
@@ -249,6 +271,8 @@ def read_yaml(text: str, file: str, diagnostics: Diagnostics) -> tuple[Any, Sour
     def build(node: yaml.Node, path: DataPath) -> Any:
         nonlocal aliased
         source.values[path] = _location(file, node)
+        if len(path) > MAX_DEPTH:
+            raise _too_deep(node.start_mark)
         if id(node) in inside:
             raise LimitError("an alias (`*name`) refers to a value that contains it", "an alias must refer to a value defined outside it", node.start_mark)
         if id(node) in seen:
@@ -270,7 +294,10 @@ def read_yaml(text: str, file: str, diagnostics: Diagnostics) -> tuple[Any, Sour
             finally:
                 inside.discard(id(node))
         try:
-            return loader.construct_object(node, deep=True)
+            if node.tag == "tag:yaml.org,2002:str":
+                return node.value
+            constructor = _SCALARS.get(node.tag)
+            return constructor(loader, node) if constructor else loader.construct_object(node, deep=True)
         except yaml.constructor.ConstructorError as exc:
             diagnostics.error(f"cannot read value: {exc.problem}", _location(file, node))
             return None

@@ -33,7 +33,7 @@ from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError,
 
 from dfc.lang.diagnostics import Diagnostics, DiagnosticError, Location
 from dfc.lang.errors import validation_diagnostics
-from dfc.lang.schema import MAX_SIGMA, Duration, PerDimBool, PerDimFloat, PerDimPositive
+from dfc.lang.schema import Duration, PerDimBool, PerDimFloat, PerDimPositive
 from dfc.lang.yamlsource import MAX_FILE_BYTES, read_yaml_file
 
 MAX_EVENTS = 1_000_000  # intervals of one schedule, repeats included: far beyond a day of 1 s events
@@ -50,12 +50,6 @@ class Bump(_Strict):
     sigma: PerDimPositive
     amplitude: float = 1.0
     cyclic: PerDimBool = Field(default_factory=lambda: [False])
-
-    @model_validator(mode="after")
-    def _bounded_sigma(self) -> "Bump":
-        if max(self.sigma) > MAX_SIGMA:
-            raise ValueError(f"sigma {max(self.sigma):g} exceeds dfc's limit of {MAX_SIGMA:g} cells")
-        return self
 
 
 class Event(_Strict):

@@ -36,7 +36,11 @@ def build_report(directories: list[Path], out: Path, progress_line: Optional[Cal
     ``out`` (report.html, the figures, and report.md unless ``markdown_path`` puts it elsewhere, its figure links
     relative to it); returns the Markdown's path. Raises ReportInputError when no directory could be read."""
     sweeps = []
-    for directory in directories:
+    seen: set[Path] = set()
+    for directory in map(Path, directories):
+        if directory.resolve() in seen:  # each directory once
+            continue
+        seen.add(directory.resolve())
         try:
             sweeps.append(load_sweep_data(directory, None if progress_line is None else (lambda run, i, n, d=directory: progress_line(str(d), run, i, n))))
         except ReportInputError as exc:

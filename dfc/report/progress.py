@@ -51,6 +51,7 @@ class Group:
     end_s: Optional[float] = None
     clipped: bool = False
     times: dict[str, list[stats.LearningTime]] = None
+    sweeps: tuple[str, ...] = ()
 
     @property
     def done(self) -> list[RunData]:
@@ -76,15 +77,18 @@ def column(run: RunData, goal: str) -> Optional[np.ndarray]:
 
 def groups_of(sweeps: list[SweepData]) -> list[Group]:
     by_key: dict[tuple[str, str], list[RunData]] = {}
+    names: dict[tuple[str, str], dict[str, None]] = {}
     for sweep in sweeps:
         for run in sweep.runs:
             obj = run.object if run.status == "done" else _planned_object(sweep, run)
             by_key.setdefault((obj, run.setting), []).append(run)
+            names.setdefault((obj, run.setting), {})[sweep.name] = None
     order = {o: i for i, o in enumerate(OBJECTS)}
     keys = sorted(by_key, key=lambda k: (SETTINGS.index(k[1]) if k[1] in SETTINGS else 9, order.get(k[0], 9), k))
     groups = []
     for obj, setting in keys:
-        group = Group(obj, setting, by_key[(obj, setting)], goal_order([r for r in by_key[(obj, setting)] if r.status == "done"]))
+        group = Group(obj, setting, by_key[(obj, setting)], goal_order([r for r in by_key[(obj, setting)] if r.status == "done"]),
+                      sweeps=tuple(names[(obj, setting)]))
         durations = [r.duration_s for r in group.done if r.duration_s]
         paper = interval_s(obj, setting)
         run_end = min(durations) if durations else None
@@ -216,8 +220,9 @@ def _learning_times(doc: Document, groups: list[Group], findings: list[str]) -> 
             cells.append(_cell(group.times[name]) + (f"; paper ≈ {paper}" if paper else ""))
         cells += ["–"] * (len(goals) - len(cells))
         interval = f"[0, {group.end_s:g}]" + (" (run shorter than the paper's interval)" if group.clipped else "") if group.end_s else "–"
-        rows.append([SETTING_TITLES.get(group.setting, group.setting), group.object, group.n(), interval, *cells, _cell(set_times(group))])
-    doc.add(Table(["setting", "object", "N", "interval T (s)", *goals, "all goals"], rows))
+        rows.append([SETTING_TITLES.get(group.setting, group.setting), group.object, group.n(), interval, *cells, _cell(set_times(group)),
+                     ", ".join(f"`{n}`" for n in group.sweeps)])
+    doc.add(Table(["setting", "object", "N", "interval T (s)", *goals, "all goals", "sweep"], rows))
     mean = {(g.object, g.setting): (stats.mean_sd([lt.time_s for lt in set_times(g)]).mean, g.n(), sum(lt.censored for lt in set_times(g)))
             for g in groups}
     for obj, a, b, relation, text in CLAIMS:

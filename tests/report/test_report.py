@@ -69,7 +69,8 @@ def test_learning_times_match_the_recordings(report, sweeps):
         assert row[1:3] == ["cube", "2/2"]
         expected = f"{np.mean(times):.0f} ± {np.std(times, ddof=1):.0f} (n = 2"
         assert row[4].startswith(expected), (row[4], expected)
-        assert row[-1].startswith(f"{np.mean(all_goals):.0f} ± {np.std(all_goals, ddof=1):.0f} (n = 2"), (row[-1], all_goals)
+        assert row[-1] == "`persistence`"
+        assert row[-2].startswith(f"{np.mean(all_goals):.0f} ± {np.std(all_goals, ddof=1):.0f} (n = 2"), (row[-2], all_goals)
 
 
 def test_time_course_mann_whitney_matches_scipy_on_the_recordings(report, sweeps):
@@ -166,3 +167,9 @@ def test_a_sweep_of_no_paper_experiment_gets_its_metrics_with_n(sweeps, tmp_path
             maxima.append(float(f["probes/u"][:].max()))
     assert "## Other sweeps" in md and "No comparison possible yet" in md
     assert table_rows(md, "`u_max`")[0][1:] == [f"{np.mean(maxima):.2f} ± {np.std(maxima, ddof=1):.2f}", "4 of 4 done (4 in the spec)"]
+
+
+def test_each_sweep_has_its_own_habituation_table_and_a_directory_given_twice_counts_once(sweeps, tmp_path):
+    build_report([sweeps["smoke"], Path(str(sweeps["smoke"]) + "/"), sweeps["progress"]], tmp_path)
+    md = (tmp_path / "report.md").read_text()
+    assert len(table_rows(md, "`smoke`")) == 1 and md.count("Sweep `smoke`") == 1 and (tmp_path / "habituation.png").is_file()

@@ -204,7 +204,24 @@ def load_sweep_data(directory: Path, progress: Optional[Callable[[str, int, int]
         runs.append(read(directory / run_id, run_id, entry, rows.get(run_id, {})))
         if progress is not None:
             progress(run_id, i + 1, len(manifest["runs"]))
+    objects = next((r.objects for r in runs if r.objects), None) or _spec_objects(manifest)
+    for run in runs:  # runs not run yet: the spec's objects (the same for every run; a grid axis overrides them)
+        run.objects = run.objects or list(objects)
     return SweepData(str(manifest.get("name") or directory.name), directory, layout, manifest, summary, runs)
+
+
+def _spec_objects(manifest: dict[str, Any]) -> list[str]:
+    """The ``objects`` of the spec the manifest names, if that file can be read from here; else none."""
+    import yaml
+
+    try:
+        spec = yaml.safe_load(Path(str(manifest.get("spec", ""))).read_text())
+    except (OSError, ValueError, yaml.YAMLError):
+        return []
+    objects = spec.get("objects") if isinstance(spec, dict) else None
+    if isinstance(objects, str):
+        objects = [o.strip() for o in objects.split(",") if o.strip()]
+    return [str(o) for o in objects] if isinstance(objects, list) else []
 
 
 def _metrics_of(row: dict[str, Any], columns: list[str]) -> dict[str, Any]:

@@ -299,6 +299,9 @@ def _tests(doc: Document, groups: list[Group], findings: list[str]) -> None:
         for key, _, sample, _ in READINGS:
             kw, _ = tests(group, sample)
             sizes = "/".join(map(str, kw.sizes))
+            if not group.done:
+                cells.append("– (no run done)")
+                continue
             cells.append(f"– ({kw.note}; n = {sizes})" if kw.p is None else f"H = {kw.statistic:.2f}, p = {stats.fmt_p(kw.p)} (n = {sizes})")
         rows.append([SETTING_TITLES.get(group.setting, group.setting), group.object, group.n(), *cells, "p < 0.01"])
     doc.add(Heading(2, "Kruskal–Wallis over the four goals"))

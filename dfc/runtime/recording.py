@@ -65,6 +65,13 @@ class OutputError(FileError):
 METADATA_BYTES = 64 * 1024
 """Disk space allocated past what a flush's chunks need: HDF5's chunk index, object headers, attributes."""
 
+AHEAD_BYTES = 4 << 20
+"""Disk space allocated at once when a flush needs more (less if the disk has less): most flushes then
+need no allocation of their own."""
+
+EVENT_DISK_BYTES = 2 * (3 * 16 + 7 * 8)
+"""An upper bound of one world event's bytes in its chunk (three variable-length strings, seven floats)."""
+
 FULL_HINT = "free space on that disk, or record elsewhere (--record PATH); fewer probes (--probe) or --every N record less"
 
 _ABANDONED: list[Any] = []
@@ -80,14 +87,15 @@ class _Series:
     block: np.ndarray
 
 
-def _new_chunk_bytes(dataset: h5py.Dataset, start: int, rows: int, itemsize: int) -> int:
+def _new_chunk_bytes(chunk_rows: int, chunk_bytes: int, start: int, rows: int) -> int:
     """Disk bytes the chunks first touched by rows [start, start + rows) take (a chunk is allocated whole,
-    once: rows = c * (k - 1) + 1 .. c * k fill chunk k)."""
-    if rows <= 0:
-        return 0
-    per_chunk = int(np.prod(dataset.chunks)) * itemsize
-    c = dataset.chunks[0]
-    return (math.ceil((start + rows) / c) - math.ceil(start / c)) * per_chunk
+    once: rows c * (k - 1) + 1 .. c * k fill chunk k)."""
+    return (math.ceil((start + rows) / chunk_rows) - math.ceil(start / chunk_rows)) * chunk_bytes if rows > 0 else 0
+
+
+def _geometry(dataset: h5py.Dataset, itemsize: int) -> tuple[int, int]:
+    """(rows per chunk, bytes per chunk) of a dataset."""
+    return dataset.chunks[0], int(np.prod(dataset.chunks)) * itemsize
 
 
 def _first_non_finite_row(block: np.ndarray) -> Optional[int]:
@@ -96,6 +104,8 @@ def _first_non_finite_row(block: np.ndarray) -> Optional[int]:
     if block.dtype.kind != "f" or not len(block):
         return None
     with np.errstate(all="ignore"):
+        if np.isfinite(np.add.reduce(block, axis=None)):
+            return None
         sums = np.add.reduce(block.reshape(len(block), -1), axis=1)
     for row in np.flatnonzero(~np.isfinite(sums)):
         if not np.isfinite(block[row]).all():
@@ -128,7 +138,8 @@ class Recorder:
         self.failure: Optional[OutputError] = None
         self.first_non_finite: Optional[dict[str, Any]] = None
         self.reserved_short = 0
-        """The most bytes a flush wrote past the space allocated for it (0: the estimate held)."""
+        """The most bytes a flush wrote past the space estimated for it (≤ 0: the estimate held)."""
+        self._reserved_end = 0
         self._broken = False
         self._dt_ms = float(attributes.get("dt_ms", 0.0) or 0.0)
         check_writable(self.path, "recording")
@@ -145,7 +156,8 @@ class Recorder:
         except OSError as exc:
             raise OutputError(f"cannot write the recording: {_h5_reason(exc)}", self.path, WRITABLE_HINT) from None
         self._fd = self.file.id.get_vfd_handle()
-        problem = reserve(self._fd, 0, METADATA_BYTES * (1 + len(probes) // 16), self.path.parent)
+        self._reserved_end = METADATA_BYTES * (1 + len(probes) // 16)
+        problem = reserve(self._fd, 0, self._reserved_end, self.path.parent)
         if problem is not None:
             if self._abandon_empty():
                 self.path.unlink(missing_ok=True)
@@ -169,11 +181,14 @@ class Recorder:
             chunk_steps = max(1, min(256, (1 << 20) // max(1, int(np.prod(shape)) * np.dtype(dtype).itemsize)))
             ds = group.create_dataset(probe_dataset_name(name), shape=(0,) + tuple(shape), maxshape=(None,) + tuple(shape), dtype=dtype, chunks=(chunk_steps,) + tuple(shape))
             self.series[name] = _Series(ds, np.empty((self.flush_every,) + tuple(shape), dtype=dtype))
+        self._chunks = [_geometry(self.time, 8)] + [_geometry(s.dataset, np.dtype(dtype).itemsize) for s in self.series.values()]
         world = self.file.create_group("world")
         self.events = world.create_dataset("events", shape=(0,), maxshape=(None,), dtype=EVENT_DTYPE, chunks=(256,))
         self._events: list[tuple] = []
+        self._event_rows = 0
         self.objects = world.create_group("objects")
         self._objects: dict[str, list[np.ndarray]] = {}
+        self._object_rows: dict[str, int] = {}
 
     # ------------------------------------------------------------------------------------------
     def record(self, time_ms: float, values: Mapping[str, np.ndarray]) -> None:
@@ -188,11 +203,15 @@ class Recorder:
             self.flush()
 
     def world_events(self, events: Iterable[Any]) -> None:
+        if self.failure is not None:
+            return
         for e in events:
             ee = tuple(e.ee_position)
             self._events.append((e.time_ms, e.kind, e.object, e.goal_angle, e.field_position, ee[0], ee[1], ee[2], e.value, e.detail))
 
     def object_poses(self, poses: Mapping[str, np.ndarray]) -> None:
+        if self.failure is not None:
+            return
         for name, pose in poses.items():
             self._objects.setdefault(name, []).append(np.asarray(pose, dtype=np.float64).reshape(7))
 
@@ -214,16 +233,26 @@ class Recorder:
 
     def _bytes_needed(self, n: int) -> int:
         """An upper bound of the disk space the next flush takes: new chunks, world events, metadata."""
-        touched = [(self.time, n)] + [(s.dataset, n) for s in self.series.values()]
-        need = METADATA_BYTES + 4096 * len(touched)
-        need += sum(_new_chunk_bytes(ds, self.rows, rows, ds.dtype.itemsize) for ds, rows in touched)
+        need = METADATA_BYTES + 4096 * len(self._chunks)
+        need += sum(_new_chunk_bytes(rows, size, self.rows, n) for rows, size in self._chunks)
         if self._events:
             strings = sum(len(str(e[1])) + len(str(e[2])) + len(str(e[9])) for e in self._events)
-            need += 2 * _new_chunk_bytes(self.events, self.events.shape[0], len(self._events), 3 * 16 + 7 * 8) + 2 * strings + 4096 + 48 * len(self._events)
+            need += _new_chunk_bytes(256, 256 * EVENT_DISK_BYTES, self._event_rows, len(self._events)) + 2 * strings + 4096 + 48 * len(self._events)
         for name, rows in self._objects.items():
-            start = self.objects[name].shape[0] if name in self.objects else 0
-            need += 1024 * 7 * 8 * (math.ceil((start + len(rows)) / 1024) - math.ceil(start / 1024)) + 4096
+            need += _new_chunk_bytes(1024, 1024 * 7 * 8, self._object_rows.get(name, 0), len(rows)) + 4096
         return need
+
+    def _reserve(self, used: int, need: int) -> Optional[OSError]:
+        """Make sure [used, used + need) is allocated: ``AHEAD_BYTES`` at once when it is not (or just
+        ``need`` if the disk has less); the error if not even that fits."""
+        if used + need <= self._reserved_end:
+            return None
+        for size in (max(need, AHEAD_BYTES), need):
+            problem = reserve(self._fd, used, size, self.path.parent)
+            if problem is None:
+                self._reserved_end = used + size
+                return None
+        return problem
 
     def flush(self) -> None:
         """Append what is buffered: the disk space is allocated first; no room stops the recording
@@ -234,7 +263,7 @@ class Recorder:
         self._scan(n)
         used = self.file.id.get_filesize()
         need = self._bytes_needed(n)
-        problem = reserve(self._fd, used, need, self.path.parent)
+        problem = self._reserve(used, need)
         if problem is not None:
             self._stop(f"{os_reason(problem)}: the recording stopped at t = {self._time[0] / 1000 if n else 0:g} s ({self.rows} steps recorded, readable; {n} step(s) after them not written)", FULL_HINT)
         try:
@@ -255,9 +284,10 @@ class Recorder:
                 ds[start:] = series.block[:n]
             self._time.clear()
         if self._events:
-            start = self.events.shape[0]
+            start = self._event_rows
             self.events.resize((start + len(self._events),))
             self.events[start:] = np.array(self._events, dtype=EVENT_DTYPE)
+            self._event_rows += len(self._events)
             self._events.clear()
         for name, rows in self._objects.items():
             if not rows:
@@ -265,9 +295,10 @@ class Recorder:
             if name not in self.objects:
                 self.objects.create_dataset(name, shape=(0, 7), maxshape=(None, 7), dtype="f8", chunks=(1024, 7))
             ds = self.objects[name]
-            start = ds.shape[0]
+            start = self._object_rows.get(name, 0)
             ds.resize((start + len(rows), 7))
             ds[start:] = np.stack(rows)
+            self._object_rows[name] = start + len(rows)
             rows.clear()
         self.rows += n
 

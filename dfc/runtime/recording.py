@@ -266,10 +266,12 @@ class Recorder:
         problem = self._reserve(used, need)
         if problem is not None:
             self._stop(f"{os_reason(problem)}: the recording stopped at t = {self._time[0] / 1000 if n else 0:g} s ({self.rows} steps recorded, readable; {n} step(s) after them not written)", FULL_HINT)
+        before = self.rows
         try:
             self._write(n)
             self.file.flush()
         except (OSError, RuntimeError) as exc:
+            self.rows = before
             self._write_failed(exc)
         self.reserved_short = max(self.reserved_short, self.file.id.get_filesize() - used - need)
 
@@ -317,7 +319,7 @@ class Recorder:
         _ABANDONED.append(self.file)
         for obj in (self.file, self.file.id, *(s.dataset for s in getattr(self, "series", {}).values())):
             ctypes.pythonapi.Py_IncRef(ctypes.py_object(obj))  # never freed, so never closed again
-        self._stop(f"writing the recording failed: {_h5_reason(exc)} ({self.rows} steps recorded before; open it with h5py.File(path, 'r', swmr=True))", FULL_HINT)
+        self._stop(f"writing the recording failed: {_h5_reason(exc)} ({self.rows} steps recorded before it, readable with h5py.File(path, 'r', swmr=True); the block being written may read as zeros)", FULL_HINT)
 
     def _abandon_empty(self) -> bool:
         """Close a file that has nothing in it yet (True), or abandon it if even that fails."""

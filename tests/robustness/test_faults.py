@@ -151,6 +151,34 @@ def test_a_disk_too_full_for_the_first_block(tmp_path):
             assert f["probes/u"].shape == (0, 100, 100) and json.loads(f.attrs["summary"])["exit_code"] == 1
 
 
+FAILING_INSIDE_HDF5 = """
+import sys
+import numpy as np
+import dfc.runtime.recording as recording
+recording.reserve = lambda *args: None  # allocate nothing ahead: the disk fills up inside HDF5's own write
+r = recording.Recorder(sys.argv[1], {"dt_ms": 1.0}, {"u": (100, 100)})
+try:
+    for i in range(1, 1000):
+        r.record(float(i), {"u": np.full((100, 100), float(i))})
+except recording.OutputError as exc:
+    print(exc.message)
+r.close(summary={"steps": i})
+print("closed")
+"""
+
+
+def test_a_write_failing_inside_hdf5_does_not_crash(tmp_path):
+    """The fallback behind the allocation: HDF5 meets the full disk itself (the segfault of the issue came
+    from closing such a file). The first error is kept, the file left alone, and the process exits cleanly."""
+    with tmpfs(tmp_path / "disk", "200k") as disk:
+        result = subprocess.run([sys.executable, "-c", FAILING_INSIDE_HDF5, str(disk / "x.h5")], capture_output=True, text=True, cwd=ROOT, timeout=120)
+        assert result.returncode == 0, (result.returncode, result.stderr)  # not -11 (segfault)
+        assert result.stdout.splitlines() == ["writing the recording failed: disk full (No space left on device) (0 steps recorded before it, readable with h5py.File(path, 'r', swmr=True); the block being written may read as zeros)", "closed"]
+        assert "Traceback" not in result.stderr
+        with h5py.File(disk / "x.h5", "r", swmr=True) as f:
+            assert f["probes/u"].ndim == 3
+
+
 def test_a_full_disk_under_a_sweep_is_one_clear_line_per_run(tmp_path):
     spec = tmp_path / "full.yaml"
     spec.write_text(f"name: full\narchitecture: {FIELD_2D}\ngrid:\n  u.resting_level: [-5, -4]\nseeds: [1]\nduration: 20 s\nprobes: [u]\nmetrics:\n  u_max: {{probe: u, stat: max}}\n")

@@ -35,7 +35,7 @@ def compile(  # noqa: A001 - the natural name for a compiler entry point
     batch: int = 1,
     seed: Optional[int] = None,
     seeds: Optional[Sequence[int]] = None,
-    noise: str = "numpy",
+    noise: str = "philox",
     convolution: Optional[str] = None,
     native: Optional[bool] = None,
 ):

@@ -99,7 +99,7 @@ def gauss_input(spec: Any) -> np.ndarray:
 class ReferenceInterpreter:
     """Steps a network element by element. Same interface as ``CompiledArchitecture``."""
 
-    def __init__(self, network: Network, dtype: Any = None, batch: int = 1, seed: Optional[int] = None, seeds: Optional[Sequence[int]] = None, noise: str = "numpy"):
+    def __init__(self, network: Network, dtype: Any = None, batch: int = 1, seed: Optional[int] = None, seeds: Optional[Sequence[int]] = None, noise: str = "philox"):
         self.network = network
         self.batch = batch
         self.dtype = np.dtype(dtype or network.architecture.dtype)

@@ -28,7 +28,7 @@ def run_command(
     every: int = typer.Option(1, "--every", min=1, help="record every N steps"),
     dtype: Optional[str] = typer.Option(None, "--dtype", help="float64 (default) or float32"),
     batch: int = typer.Option(1, "--batch", min=1, help="independent instances stepped together"),
-    noise: str = typer.Option("numpy", "--noise", help="noise generator: numpy, torch or pool (docs/semantics.md)"),
+    noise: str = typer.Option("philox", "--noise", help="noise generator: philox, numpy, torch or pool (docs/semantics.md)"),
     reference: bool = typer.Option(False, "--reference", metavar="", help="use the reference interpreter instead of the compiled step"),
     load_state: Optional[Path] = typer.Option(None, "--load-state", help="start from a checkpoint (written by --save-state)"),
     save_state: Optional[Path] = typer.Option(None, "--save-state", help="write a checkpoint at the end"),

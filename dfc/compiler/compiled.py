@@ -21,6 +21,7 @@ from dfc.compiler.cbuild import BackgroundBuild, NativeUnavailable, build_in_bac
 from dfc.compiler.convolution import Strided
 from dfc.compiler.native import NativePlan, NativeStep, closure_env, translate_step
 from dfc.graph.network import Network
+from dfc.runtime.noise import DEFAULT as NOISE_DEFAULT
 from dfc.runtime.noise import NoiseSource
 
 
@@ -285,7 +286,7 @@ def native_wanted(native: Optional[bool]) -> bool:
     return bool(native) or (native is None and os.environ.get("DFC_NATIVE", "1") != "0")
 
 
-def compile_network(network: Network, dtype: Any = None, batch: int = 1, seed: Optional[int] = None, seeds: Optional[Sequence[int]] = None, noise: str = "numpy", convolution: Optional[str] = None, native: Optional[bool] = None) -> CompiledArchitecture:
+def compile_network(network: Network, dtype: Any = None, batch: int = 1, seed: Optional[int] = None, seeds: Optional[Sequence[int]] = None, noise: str = NOISE_DEFAULT, convolution: Optional[str] = None, native: Optional[bool] = None) -> CompiledArchitecture:
     start = time.perf_counter()
     dtype_ = np.dtype(dtype or network.architecture.dtype)
     # a step that will run native kernels may use the `taps` convolution (slow as NumPy, fast as C)

@@ -11,7 +11,8 @@ written as one C function ``int kN(void **P)`` over the same buffers (native_c.p
 * ``np.maximum.reduce`` / ``np.minimum.reduce`` over axes;
 * the zero flags ``nz = x.any()`` and the ``if`` guards built from ``.any()``, flags, ``and/or/not``;
 * the pool-noise windows (noise.py; their offsets are still drawn by each element's own stream, just before
-  the kernel runs).
+  the kernel runs) and the counter-based noise (``philox``: generated inside the kernel, bit for bit the
+  numbers of the NumPy step, dfc/runtime/philox.py).
 
 The step then calls the kernels where the runs were; matrix products, FFTs, ``np.add.reduce`` (NumPy sums
 pairwise), ``tanh`` and the 0-D noise groups stay NumPy calls. The arithmetic is NumPy's: the same IEEE
@@ -33,7 +34,7 @@ from typing import Any, Optional, Union
 import numpy as np
 
 from dfc.compiler.native_c import CRenderer
-from dfc.compiler.native_ir import _BINARY, _COMPARE, _CTYPE, _MINMAX, _UNARY, Access, Any_, BoolOp, Elementwise, Flag, FlagRef, If, Item, Not, Operand, Reduce, Untranslatable
+from dfc.compiler.native_ir import _BINARY, _COMPARE, _CTYPE, _MINMAX, _UNARY, Access, Any_, BoolOp, Elementwise, Flag, FlagRef, If, Item, Not, Operand, PhiloxNoise, Reduce, Untranslatable
 from dfc.compiler.native_ir import owner as _owner
 from dfc.compiler.native_ir import squeezed
 
@@ -66,6 +67,7 @@ class Translator(CRenderer):
         self.streams: list[Any] = []
         self._pending: list[int] = []  # stream slots the run being built reads
         self.fillers: dict[str, Any] = {}  # name -> the (slot, stream) pairs whose starts it draws before a kernel
+        self.philox = False  # a kernel generates counter-based noise: the C source includes its generator
         self._label = 0
         self._loops = 0
         self._hoisted: dict[int, tuple[str, str]] = {}  # access -> (C name, "value" | "offset") in the loop being rendered
@@ -163,6 +165,8 @@ class Translator(CRenderer):
         kw = {k.arg: k.value for k in call.keywords}
         if isinstance(func, ast.Name) and hasattr(self.env.get(func.id), "pool_windows") and len(call.args) == 1 and not kw:
             return self._pool_noise(self.env[func.id].pool_windows, self._value(call.args[0]))
+        if isinstance(func, ast.Name) and hasattr(self.env.get(func.id), "philox_streams") and len(call.args) == 1 and not kw:
+            return self._philox_noise(self.env[func.id].philox_streams, self._value(call.args[0]))
         if isinstance(func, ast.Attribute) and func.attr == "fill" and len(call.args) == 1 and not kw:
             out = self._value(func.value)
             value = self._value(call.args[0])
@@ -212,6 +216,21 @@ class Translator(CRenderer):
             window = Access(window.base, window.dtype, 0, window.strides, f"(long)b{self._starts_base}[{slot}]")
             target = self._access(dst[b], tuple(shape))
             items.append(squeezed(Elementwise(tuple(shape), target, "add", [target, window])))
+        return items
+
+    def _philox_noise(self, spec: tuple, dst: Any) -> list:
+        """dst[b] += scale * xi_b, xi_b this step's numbers of instance b's counter-based stream (noise.py)."""
+        streams, shape, scale = spec
+        if not isinstance(dst, np.ndarray) or dst.shape != (len(streams),) + tuple(shape) or dst.dtype.kind != "f":
+            raise Untranslatable("noise target")
+        n = int(np.prod(shape))
+        items: list = []
+        for b, stream in enumerate(streams):
+            row = dst[b]
+            if not row.flags.c_contiguous:
+                raise Untranslatable("noise target not contiguous")
+            items.append(PhiloxNoise(self._access(stream.ctr, (4,)), self._access(row.reshape(n), (n,)), n, float(scale)))
+        self.philox = True
         return items
 
     def _checked(self, stmt: Elementwise) -> Elementwise:

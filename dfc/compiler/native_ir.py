@@ -2,7 +2,7 @@
 
 An ``Access`` is an array as C sees it (a base pointer, an offset and strides in elements over the iteration
 shape of its statement); a statement is an ``Elementwise`` ufunc/copy/fill, a ``Reduce`` (max or min over axes),
-a ``Flag`` (``nz = x.any()``) or an ``If`` whose condition is built from ``Any_``, ``FlagRef``, ``BoolOp`` and ``Not``.
+a ``Flag`` (``nz = x.any()``), a ``PhiloxNoise`` (fresh noise added into a field) or an ``If`` whose condition is built from ``Any_``, ``FlagRef``, ``BoolOp`` and ``Not``.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ _BINARY = {"add": "+", "subtract": "-", "multiply": "*", "divide": "/"}
 _COMPARE = {"greater": ">", "less": "<", "greater_equal": ">=", "less_equal": "<=", "equal": "==", "not_equal": "!="}
 _MINMAX = {"maximum": "max", "minimum": "min"}
 _UNARY = {"abs", "negative"}
-_CTYPE = {np.dtype(np.float32): "float", np.dtype(np.float64): "double", np.dtype(np.bool_): "unsigned char", np.dtype(np.uint8): "unsigned char"}
+_CTYPE = {np.dtype(np.float32): "float", np.dtype(np.float64): "double", np.dtype(np.bool_): "unsigned char", np.dtype(np.uint8): "unsigned char", np.dtype(np.uint32): "unsigned int"}
 
 
 class Untranslatable(Exception):
@@ -72,6 +72,17 @@ class Reduce:
 
 
 @dataclass
+class PhiloxNoise:
+    """dst += scale * xi over n contiguous cells, xi this step's normals of one counter-based stream, whose
+    counter ``ctr`` (key, step) the kernel advances (dfc/runtime/philox.py: dfc_noise_f, dfc_noise_d)."""
+
+    ctr: Access
+    dst: Access
+    n: int
+    scale: float
+
+
+@dataclass
 class Flag:
     name: str
     slot: int
@@ -111,7 +122,7 @@ class If:
     orelse: list
 
 
-Item = Union[Elementwise, Reduce, Flag, If]
+Item = Union[Elementwise, Reduce, Flag, If, PhiloxNoise]
 
 
 def owner(arr: np.ndarray) -> np.ndarray:

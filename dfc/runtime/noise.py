@@ -9,7 +9,11 @@ run with seed b alone draws.
 
 Generators (``method``):
 
-``numpy``  NumPy's PCG64 + ziggurat, fresh normals every step (the reference; ~9 ns per number here).
+``philox`` (the default) Philox4x32-10 + Box-Muller (dfc/runtime/philox.py), fresh normals every step:
+           the number at (element, step, cell) is a pure function of the run seed, the element's path and
+           the counter (step, cell), computed by the same float32 operations in NumPy and inside the native
+           kernels (bit-identical); a stream's state is its step count.
+``numpy``  NumPy's PCG64 + ziggurat, fresh normals every step (~9 ns per number here).
 ``torch``  torch's CPU generator (vectorised), fresh normals every step (~2.7 ns per float32 number).
 0-D elements draw their numbers in blocks of 4096 (consumed one per step), so a group of 0-D fields adds
 its noise as one vector per step; a lone 0-D element is a group of one and draws the same numbers.
@@ -26,7 +30,10 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-METHODS = ("numpy", "torch", "pool")
+from dfc.runtime import philox
+
+METHODS = ("philox", "numpy", "torch", "pool")
+DEFAULT = "philox"
 POOL_SIZE = 1 << 22
 _OFFSET_BLOCK = 4096
 
@@ -63,6 +70,45 @@ class _NumpyStream:
 
     def set_state(self, state: dict) -> None:
         self.generator.bit_generator.state = state["bit_generator"]
+
+
+class _PhiloxStream:
+    """A counter-based stream: ``ctr`` = (key0, key1, step mod 2^32, step div 2^32) as uint32, read and
+    advanced in place by both the NumPy step (``fill``) and the native kernels (dfc_noise_f / _d)."""
+
+    def __init__(self, seed: int, path: str, shape: tuple[int, ...], dtype: np.dtype):
+        self.path = path
+        self.size = _cells(shape)
+        self.ctr = np.zeros(4, np.uint32)
+        self.reseed(seed)
+
+    def reseed(self, seed: int) -> None:
+        self.ctr[:2] = element_seed_sequence(seed, self.path).generate_state(2, np.uint32)
+        self.ctr[2:] = 0
+        self.keys = philox.round_keys(self.ctr[0], self.ctr[1])
+
+    @property
+    def step(self) -> int:
+        return int(self.ctr[2]) | int(self.ctr[3]) << 32
+
+    def _advance(self, steps: int) -> int:
+        first = self.step
+        after = first + steps
+        self.ctr[2], self.ctr[3] = after & 0xFFFFFFFF, after >> 32
+        return first
+
+    def fill(self) -> np.ndarray:
+        return philox.field_normals(self.keys, self._advance(1), self.size)
+
+    def block(self, n: int) -> np.ndarray:
+        return philox.step_normals(self.keys, self._advance(n), n)
+
+    def state(self) -> dict:
+        return {"step": self.step}
+
+    def set_state(self, state: dict) -> None:
+        step = int(state["step"])
+        self.ctr[2], self.ctr[3] = step & 0xFFFFFFFF, step >> 32
 
 
 class _TorchStream:
@@ -202,7 +248,7 @@ class _GroupMember:
 class NoiseSource:
     """All noise streams of one run: ``seeds[b]`` is the seed of batch instance b."""
 
-    def __init__(self, seeds: Sequence[int], dtype: np.dtype, method: str = "numpy"):
+    def __init__(self, seeds: Sequence[int], dtype: np.dtype, method: str = DEFAULT):
         if method not in METHODS:
             raise ValueError(f"unknown noise generator {method!r}; choose one of {', '.join(METHODS)}")
         self.seeds = [int(s) for s in seeds]
@@ -239,7 +285,9 @@ class NoiseSource:
             raise ValueError(f"noise stream for `{path}` requested twice")
         streams = []
         for b, seed in enumerate(self.seeds):
-            if self.method == "numpy":
+            if self.method == "philox":
+                streams.append(_PhiloxStream(seed, path, shape, self.dtype))
+            elif self.method == "numpy":
                 streams.append(_NumpyStream(seed, path, shape, self.dtype))
             elif self.method == "torch":
                 streams.append(_TorchStream(seed, path, shape, self.dtype))
@@ -273,6 +321,8 @@ class NoiseSource:
                 np.multiply(stream.fill(), factor, out=rows[b])
             np.add(dst, tmp, out=dst)
 
+        if self.method == "philox":  # dst += factor * xi, in the native kernels: dfc/compiler/native.py
+            add.philox_streams = (streams, tuple(shape), scale)  # type: ignore[attr-defined]
         return add
 
     def _prescaled_ok(self, scale: float) -> bool:

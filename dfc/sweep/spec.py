@@ -94,7 +94,7 @@ class SweepSpec(Strict):
     duration: PositiveDuration
     dt: Optional[PositiveDuration] = None
     dtype: Optional[Literal["float64", "float32"]] = None
-    noise: Literal["numpy", "torch", "pool"] = "numpy"
+    noise: Literal["philox", "numpy", "torch", "pool"] = "philox"
     world: Optional[str] = Field(None, description="drive each run with a world, e.g. panda or replay")
     objects: Optional[list[str]] = Field(None, description="panda world: the objects, e.g. [cube, cylinder, ball]")
     options: dict[str, Any] = Field(default_factory=dict, description="world options, as --world-option")

@@ -14,7 +14,9 @@ reported, since the machine is shared):
   second from the page itself (``dfcLive.frames``), and the time the simulation thread spent taking
   and encoding frames (``frame_seconds``).
 
-The slowdown is 1 - (steps/s with the page) / (steps/s of ``dfc run``).
+The slowdown is 1 - (steps/s with the page) / (steps/s of ``dfc run``). The page's browser competes with
+the simulation for the cores (two here), so the same is measured once more without it: in one process,
+``Simulator.run`` against a ``LiveRun`` whose frames are taken as fast as they come.
 """
 
 from __future__ import annotations
@@ -114,6 +116,40 @@ def _window(live: Live, seconds: float, view: Any) -> dict[str, Optional[float]]
     }
 
 
+def in_process(rounds: int, seconds: float, refresh: float) -> dict[str, float]:
+    """The simulation thread's own cost, without a browser competing for the cores: one compiled curiosity,
+    stepped alternately by ``Simulator.run`` on this thread (as ``dfc run`` does) and by a ``LiveRun`` whose
+    frames (every drawable element, 2-D ones as u only, as the page asks for them, at ``refresh``) go to a
+    consumer that takes each one at once."""
+    from dfc.lang.diagnostics import Diagnostics
+    from dfc.live.runner import LiveRun
+    from dfc.runtime.job import Job, prepare, start
+
+    job = Job(CURIOSITY, steps=0)
+    prepared = prepare(job, Diagnostics())
+    prepared.stepper.wait_native()
+    session = start(job, prepared)
+    plain, live_rates, shares = [], [], []
+    for _ in range(rounds):
+        started, first = time.perf_counter(), session.sim.step_index
+        while time.perf_counter() - started < seconds:
+            session.sim.run(steps=50)
+        plain.append((session.sim.step_index - first) / (time.perf_counter() - started))
+        live = LiveRun(job, prepared, session, refresh_hz=refresh, speed=None)
+        live.subscribe([(s.id, c) for s in live.shown for c in (s.channels if len(s.shape) < 2 else ("u",))])
+        live.publish = lambda header, message, live=live: live.want_frame()
+        live.start()
+        time.sleep(1.0)
+        first, spent, started = live.status()["step"], live.frame_seconds, time.perf_counter()
+        time.sleep(seconds)
+        status, wall = live.status(), time.perf_counter() - started
+        live.stop()
+        live_rates.append((status["step"] - first) / wall)
+        shares.append((status["frame_seconds"] - spent) / wall)
+    run, watched = statistics.median(plain), statistics.median(live_rates)
+    return {"plain_steps_per_s": run, "live_steps_per_s": watched, "slowdown": 1.0 - watched / run, "frame_share": statistics.median(shares), "samples": {"plain": plain, "live": live_rates}}
+
+
 def measure(rounds: int = 3, seconds: float = 8.0, refresh: float = 20.0) -> dict[str, Any]:
     """Medians over ``rounds`` interleaved rounds: steps/s of the three ways, frames/s, the slowdown."""
     subprocess.run(dfc("run", str(CURIOSITY), "--steps", "5", "-q"), cwd=ROOT, capture_output=True, check=True)  # the kernels' cache
@@ -123,6 +159,7 @@ def measure(rounds: int = 3, seconds: float = 8.0, refresh: float = 20.0) -> dic
         alone.append(live_rate(refresh, seconds, page=False))
         watched.append(live_rate(refresh, seconds, page=True))
     run = statistics.median(runs)
+    thread = in_process(rounds, seconds, refresh)
 
     def median(rows: list[dict[str, Any]], key: str) -> float:
         return statistics.median(r[key] for r in rows)
@@ -132,7 +169,7 @@ def measure(rounds: int = 3, seconds: float = 8.0, refresh: float = 20.0) -> dic
         "run_steps_per_s": run, "live_steps_per_s": median(alone, "steps_per_s"), "live_page_steps_per_s": median(watched, "steps_per_s"),
         "page_frames_per_s": median(watched, "frames_per_s"), "frame_ms": median(watched, "frame_ms"), "frame_share": median(watched, "frame_share"),
         "slowdown": 1.0 - median(watched, "steps_per_s") / run, "slowdown_no_page": 1.0 - median(alone, "steps_per_s") / run,
-        "samples": {"run": runs, "live": alone, "live_page": watched},
+        "thread": thread, "samples": {"run": runs, "live": alone, "live_page": watched},
     }
 
 
@@ -148,7 +185,11 @@ def main(argv: Optional[list[str]] = None) -> dict[str, Any]:
     rows = (("dfc run (headless)", result["run_steps_per_s"], None, None), ("dfc live, no page", result["live_steps_per_s"], -result["slowdown_no_page"], None), ("dfc live + page (all fields)", result["live_page_steps_per_s"], -result["slowdown"], result["page_frames_per_s"]))
     for name, rate, change, frames in rows:
         print(f"{name:28}{rate:>10,.0f}{'' if change is None else f'{change:+.1%}':>12}{'' if frames is None else f'{frames:.1f}':>10}")
-    print(f"the simulation thread spends {result['frame_ms']:.2f} ms taking and encoding a frame: {result['frame_share']:.1%} of its time")
+    print(f"the simulation thread spends {result['frame_ms']:.2f} ms taking and encoding a frame of all 67 elements: {result['frame_share']:.1%} of its time")
+    thread = result["thread"]
+    print(f"in one process, no browser: Simulator.run {thread['plain_steps_per_s']:,.0f} steps/s, LiveRun sending every element at {result['refresh_hz']:g} Hz "
+          f"{thread['live_steps_per_s']:,.0f} steps/s ({-thread['slowdown']:+.1%}; frames {thread['frame_share']:.1%} of the time)")
+    print("samples (steps/s): " + json.dumps({k: [round(v) if isinstance(v, float) else round(v["steps_per_s"]) for v in vs] for k, vs in result["samples"].items()}))
     return result
 
 

@@ -12,6 +12,7 @@ each array's ``offset`` (from the payload's start), ``shape``, ``dtype`` ("f4" o
 from __future__ import annotations
 
 import json
+import math
 import struct
 from dataclasses import dataclass
 from typing import Any, Iterable, Optional
@@ -64,7 +65,8 @@ def channel_view(stepper: Any, shown: Shown, channel: str) -> np.ndarray:
 
 
 class Snapshots:
-    """Copies of the asked-for channels, taken by the simulation thread between two steps."""
+    """The asked-for channels, looked up once per compiled step, read by the simulation thread between two
+    steps (``take`` gives views: encode them before the next step)."""
 
     def __init__(self, shown: Iterable[Shown]):
         self.shown = {s.id: s for s in shown}
@@ -72,7 +74,8 @@ class Snapshots:
         self._stepper: Any = None
 
     def take(self, stepper: Any, wanted: Iterable[tuple[str, str]]) -> dict[tuple[str, str], np.ndarray]:
-        """(element, channel) -> a float32 copy (a 2-D one strided to ``MAX_SIDE``); unknown pairs are skipped."""
+        """(element, channel) -> the live array of instance 0 (a 2-D one strided to ``MAX_SIDE``); unknown pairs
+        are skipped."""
         if stepper is not self._stepper or not hasattr(stepper, "ns"):  # a new compiled step: its views again
             self._views, self._stepper = {}, stepper
         views = self._views
@@ -88,7 +91,7 @@ class Snapshots:
                 if view.ndim == 2:
                     view = view[:: -(-view.shape[0] // MAX_SIDE), :: -(-view.shape[1] // MAX_SIDE)]
                 views[key] = view
-            out[key] = np.array(view, dtype=np.float32)
+            out[key] = view
         return out
 
 
@@ -97,6 +100,7 @@ def encode(header: dict[str, Any], arrays: dict[tuple[str, str], np.ndarray]) ->
     scalars: dict[str, dict[str, float]] = {}
     described = []
     chunks: list[bytes] = []
+    scratch: dict[tuple[int, ...], np.ndarray] = {}
     offset = 0
     for (element, channel), value in arrays.items():
         if value.ndim == 0:
@@ -104,12 +108,11 @@ def encode(header: dict[str, Any], arrays: dict[tuple[str, str], np.ndarray]) ->
             continue
         entry: dict[str, Any] = {"id": element, "ch": channel, "shape": list(value.shape), "offset": offset}
         if value.ndim == 1:
-            data = value.astype("<f4").tobytes()
+            data = np.asarray(value, "<f4").tobytes()
             entry["dtype"] = "f4"
         else:
-            lo, hi = float(np.nanmin(value)), float(np.nanmax(value))
-            scale = 255.0 / (hi - lo) if hi > lo else 0.0
-            data = np.clip((value - lo) * scale + 0.5, 0, 255).astype(np.uint8).tobytes()
+            lo, hi = float(value.min()), float(value.max())
+            data = _levels(value, lo, hi, scratch).tobytes()
             entry.update(dtype="u1", lo=_finite(lo), hi=_finite(hi))
         described.append(entry)
         data += b"\0" * (-len(data) % 4)
@@ -118,6 +121,20 @@ def encode(header: dict[str, Any], arrays: dict[tuple[str, str], np.ndarray]) ->
     text = json.dumps({**header, "scalars": scalars, "arrays": described}, separators=(",", ":"), allow_nan=False).encode("utf-8")
     text += b" " * (-(len(text) + 4) % 4)
     return b"".join([struct.pack("<I", len(text)), text, *chunks])
+
+
+def _levels(value: np.ndarray, lo: float, hi: float, scratch: dict[tuple[int, ...], np.ndarray]) -> np.ndarray:
+    """uint8 levels q = round(255 (v - lo) / (hi - lo)), in a float32 scratch array (three passes and the
+    cast, no temporaries); a flat or non-finite array is all zeros."""
+    if not (math.isfinite(lo) and math.isfinite(hi)) or hi <= lo:
+        return np.zeros(value.shape, np.uint8)
+    buf = scratch.get(value.shape)
+    if buf is None:
+        buf = scratch[value.shape] = np.empty(value.shape, np.float32)
+    np.subtract(value, lo, out=buf, casting="unsafe")  # >= 0 (a float64 difference cast to float32 stays >= 0)
+    np.multiply(buf, np.float32(255.0 / (hi - lo)), out=buf)
+    np.add(buf, np.float32(0.5), out=buf)  # in [0.5, 255.5]: the cast truncates to 0..255
+    return buf.astype(np.uint8)
 
 
 def decode(message: bytes) -> tuple[dict[str, Any], dict[tuple[str, str], np.ndarray]]:
@@ -140,4 +157,4 @@ def decode(message: bytes) -> tuple[dict[str, Any], dict[tuple[str, str], np.nda
 
 
 def _finite(value: float) -> Optional[float]:
-    return value if np.isfinite(value) else None
+    return value if math.isfinite(value) else None

@@ -134,16 +134,23 @@ class LiveRun:
     def _main(self) -> None:
         try:
             while not self._stop:
-                self._obey(block=self.state != "running")
-                if self.state == "running" and not self._stop:
-                    steps = self._due()
-                    if steps > 0:
-                        self._advance(steps)
-                    else:
-                        self._obey(block=True, timeout=self._wait_seconds())
-                self._frame()
+                try:
+                    self._turn()
+                except Exception as exc:  # noqa: BLE001 - a bug of the view must not take the server down silently
+                    self.state, self.message = "failed", f"internal error: {type(exc).__name__}: {exc} (a bug in dfc; please report it)"
         finally:
             self._close()
+
+    def _turn(self) -> None:
+        """Obey the queued commands, run one chunk if running, hand out a frame if one is due."""
+        self._obey(block=self.state != "running")
+        if self.state == "running" and not self._stop:
+            steps = self._due()
+            if steps > 0:
+                self._advance(steps)
+            else:
+                self._obey(block=True, timeout=self._wait_seconds())
+        self._frame()
 
     def _obey(self, block: bool, timeout: Optional[float] = None) -> None:
         wait = timeout if timeout is not None else 1.0 / self.refresh_hz

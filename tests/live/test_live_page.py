@@ -29,6 +29,8 @@ def frames_later(page, count: int = 3) -> None:
 def test_the_page_draws_a_field_that_changes_between_frames(browser, file: Path, element: str):
     with served(file, "--seed", "1") as server:
         page = open_page(browser, server)
+        page.wait_for_function(f"dfcLive.last['{element}'] && dfcLive.last['{element}'].u", timeout=60_000)
+        frames_later(page, 1)
         canvas = page.locator(f'[id="panel-{element}"] canvas').first
         before = canvas.evaluate("c => c.toDataURL()")
         values = page.evaluate(f"Array.from(dfcLive.last['{element}'].u.data)")
@@ -112,7 +114,7 @@ def test_the_diagram_selects_plots_and_opens_modules(browser):
 
 def test_a_world_shows_its_counters_and_events_to_every_page(browser):
     world = f"{ROOT / 'examples' / 'worlds' / 'pointer.py'}:make_world"
-    with served(POINTER, "--world", world, "--speed", "max", "--world-option", "period_ms=500") as server:
+    with served(POINTER, "--world", world, "--speed", "10", "--world-option", "period_ms=500") as server:
         page = open_page(browser, server)
         assert page.locator("#world-box").is_visible()
         page.wait_for_function("document.querySelectorAll('#events li').length >= 3", timeout=60_000)
@@ -122,9 +124,10 @@ def test_a_world_shows_its_counters_and_events_to_every_page(browser):
         page.locator("#pause").click()
         page.wait_for_function("dfcLive.state === 'paused'", timeout=30_000)
         count = server.state()["events"]
-        page.wait_for_function(f"document.querySelectorAll('#events li').length === {count}", timeout=30_000)
+        listed = f"dfcLive.events === {count} && document.querySelectorAll('#events li').length === {min(count, 300)}"  # the newest 300
+        page.wait_for_function(listed, timeout=30_000)
         later = open_page(browser, server)  # a page opened later lists the events from the start
-        later.wait_for_function(f"document.querySelectorAll('#events li').length === {count}", timeout=30_000)
+        later.wait_for_function(listed, timeout=30_000)
         later.locator("#reset").click()
         page.wait_for_function("document.querySelectorAll('#events li').length === 0", timeout=30_000)
         assert server.state()["world"]["jumps"] == 0

@@ -69,9 +69,10 @@ def test_a_frame_survives_encoding_1d_as_float32_2d_within_a_255th_of_its_range(
     header, back = decode(encode({"step": 30}, arrays))
     assert header["step"] == 30 and set(back) == set(arrays)
     for key, value in arrays.items():
-        span = float(value.max() - value.min()) if value.ndim == 2 else 0.0
-        tolerance = span / 255 * 0.51 if value.ndim == 2 else 0.0
-        np.testing.assert_allclose(back[key], value, atol=tolerance + 1e-7, err_msg=str(key))
+        if value.ndim == 2:  # to half a level of 255 over its range
+            np.testing.assert_allclose(back[key], value, atol=float(value.max() - value.min()) / 255 * 0.51 + 1e-9, err_msg=str(key))
+        else:  # as float32
+            np.testing.assert_array_equal(back[key], np.asarray(value, np.float32), err_msg=str(key))
 
 
 def test_sliders_cover_declared_parameters_and_field_attributes_with_their_units():

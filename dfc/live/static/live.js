@@ -59,8 +59,10 @@
     watcher = new IntersectionObserver((entries) => entries.forEach((entry) => {
       const p = panels[entry.target.dataset.element];
       if (!p) { return; }
+      const was = p.visible;
       p.visible = entry.isIntersecting;
       if (p.visible && live.last[p.info.id]) { paint(p, live.last[p.info.id], live.t); }
+      if (p.visible !== was && p.info.shape.length === 2) { resubscribe(); }
     }), { rootMargin: '200px' });
     info.elements.filter((e) => path === '' ? e.module === '' : inModule(e.module, path)).forEach((e) => {
       panels[e.id] = makePanel(e);
@@ -120,12 +122,21 @@
     const out = [];
     Object.values(panels).forEach((p) => {
       const e = p.info;
-      if (e.shape.length === 2) { out.push([e.id, live.channel[e.id] || 'u']); } else { e.channels.forEach((c) => out.push([e.id, c])); }
+      if (e.shape.length === 2) {
+        if (p.visible) { out.push([e.id, live.channel[e.id] || 'u']); }  // a heatmap out of view is not sent
+      } else { e.channels.forEach((c) => out.push([e.id, c])); }
     });
     return out;
   }
 
   function subscribe() { send({ cmd: 'subscribe', wanted: wanted() }); }
+
+  let resubscribing = false;
+  function resubscribe() {  // once per animation frame, however many panels came into or out of view
+    if (resubscribing) { return; }
+    resubscribing = true;
+    requestAnimationFrame(() => { resubscribing = false; subscribe(); });
+  }
 
   function send(message) {
     if (socket && socket.readyState === WebSocket.OPEN) { socket.send(JSON.stringify(message)); }
@@ -358,6 +369,7 @@
       });
     }
     if (s.resets !== live.resets) { live.resets = s.resets; live.events = 0; $('events').innerHTML = ''; }
+    live.serverEvents = s.events;
     if (s.events > live.events && !live.fetchingEvents) { fetchEvents(); }
     while ($('events').children.length > 300) { $('events').removeChild($('events').lastChild); }
   }
@@ -366,7 +378,7 @@
     live.fetchingEvents = true;
     fetch('/api/events?from=' + live.events).then((r) => r.json()).then((data) => {
       live.fetchingEvents = false;
-      if (data.from !== live.events || data.resets !== live.resets) { return; }
+      if (data.from !== live.events || data.resets !== live.resets) { if (live.serverEvents > live.events) { fetchEvents(); } return; }
       data.events.forEach((e) => {
         const li = document.createElement('li'); li.className = 'kind-' + e.kind;
         const where = e.field_position !== null ? ' @ field position ' + e.field_position.toFixed(0) : '';
@@ -375,6 +387,7 @@
       });
       live.events += data.events.length;
       while ($('events').children.length > 300) { $('events').removeChild($('events').lastChild); }
+      if (live.serverEvents > live.events) { fetchEvents(); }  // more came while this one was on its way
     }, () => { live.fetchingEvents = false; });
   }
 

@@ -34,6 +34,7 @@ test: prereqs setup
 	$(BIN)/python -m pytest -n 2 tests
 
 bench: setup
+	$(BIN)/python -m pip install --quiet -c constraints.txt -e ".[bench]"
 	$(BIN)/python benchmarks/run.py
 
 clean:

@@ -12,9 +12,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Iterator, Optional, Sequence
 
-from dfc.sweep.outputs import State, now, run_state, write_json, write_manifest, write_summary
+from dfc.sweep.outputs import State, now, run_state, write_manifest, write_summary
 from dfc.sweep.spec import Run, Sweep, settings_of
-from dfc.sweep.task import Task, base_record, run_task, task_for
+from dfc.sweep.task import Task, base_record, run_task, task_for, write_failed
 
 
 @dataclass
@@ -120,9 +120,7 @@ def _sigterm_interrupts() -> Iterator[None]:
 
 def _lost(task: Task, exc: BaseException) -> dict[str, Any]:
     """The record of a run whose worker died (the run itself could not say why)."""
-    record = base_record(task)
-    task.directory.mkdir(parents=True, exist_ok=True)
-    return write_json(task.directory / "failed.json", {**record, "status": "failed", "message": f"the worker running it died: {type(exc).__name__}: {exc}", "finished": now()})
+    return write_failed(task, {**base_record(task), "status": "failed", "message": f"the worker running it died: {type(exc).__name__}: {exc}", "finished": now()})
 
 
 def _outcome(future: Any, task: Task, report: Optional[Report]) -> bool:

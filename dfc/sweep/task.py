@@ -163,8 +163,14 @@ def _failed(task: Task, record: dict[str, Any], message: str, began: float) -> d
 
     if not record["wall_seconds"]:
         record["wall_seconds"] = time.perf_counter() - began
-    failed = {**record, "status": "failed", "message": message, "finished": now()}
+    return write_failed(task, {**record, "status": "failed", "message": message, "finished": now()})
+
+
+def write_failed(task: Task, failed: dict[str, Any]) -> dict[str, Any]:
+    """Write a failed run's ``failed.json``; if that fails too (the disk that filled up), the record comes
+    back with why, so that the sweep still reports the run."""
     try:
+        task.directory.mkdir(parents=True, exist_ok=True)
         return write_json(task.directory / "failed.json", failed)
-    except OSError as exc:  # e.g. the disk that filled up: the sweep still reports the run
-        return {**failed, "message": f"{message}\n{task.directory / 'failed.json'}: error: cannot write it: {os_reason(exc)}"}
+    except OSError as exc:
+        return {**failed, "message": f"{failed['message']}\n{task.directory / 'failed.json'}: error: cannot write it: {os_reason(exc)}"}

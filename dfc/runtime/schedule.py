@@ -94,7 +94,8 @@ def bump_array(bump: Bump, shape: Sequence[int]) -> np.ndarray:
         d = np.arange(n) - pick(bump.center, a)
         if pick(bump.cyclic, a):
             d = np.minimum(np.abs(d), n - np.abs(d))
-        out = np.multiply.outer(out, np.exp(-(d**2) / (2 * pick(bump.sigma, a) ** 2)))
+        with np.errstate(over="ignore"):  # a centre far outside the port: d**2 = inf, exp(-inf) = 0
+            out = np.multiply.outer(out, np.exp(-(d**2) / (2 * pick(bump.sigma, a) ** 2)))
     return out
 
 

@@ -115,6 +115,14 @@ def test_architecture_other_commands(tmp_path, command, name):
     assert_user_error(run_dfc(args[0], name, *args[1:]))
 
 
+@pytest.mark.parametrize("command", [["plot"], ["inspect"], ["view"], ["sweep"], ["export-cosivina", "-o", "{tmp}/e.json"]])
+@pytest.mark.parametrize("name", ["arch_binary.yaml", "arch_billion_laughs.yaml"])
+def test_every_command_on_a_hostile_file(tmp_path, command, name):
+    """The commands reading recordings, sweep specs or architectures to export: a user error too."""
+    args = [a.replace("{tmp}", str(tmp_path)) for a in command]
+    assert_user_error(run_dfc(args[0], name, *args[1:]))
+
+
 SCHEDULES = {
     "sched_huge_count.yaml": "`every` must be a positive duration",
     "sched_huge_count_positive.yaml": "exceeds dfc's limit of 1,000,000 events",

@@ -255,6 +255,7 @@ class AttachedWorld:
         self.events: list[Any] = []
         self.world_time_ms = 0.0
         self._outputs: Any = None  # (stepper, actuator -> its live output array)
+        self._finite: dict[str, np.ndarray] = {}  # sensor -> the last value found finite
         world.reset(seed)
 
     def _call(self, method: str, *args: Any) -> Any:
@@ -298,11 +299,14 @@ class AttachedWorld:
         spec = self.world.sensors[sensor]
         if value.shape != tuple(spec.shape) or value.dtype.kind not in "biuf":
             raise WorldError(f"the `{self.bindings.world}` world's sensor `{sensor}` gave a {value.dtype.name} array of shape {list(value.shape)} at t = {self.world_time_ms / 1000:g} s; it declares shape {list(spec.shape)} of real numbers")
+        if value is self._finite.get(sensor) and not value.flags.writeable:
+            return value  # the same read-only array as last step: checked then
         bad = non_finite_at(value)
         if bad is not None:
             if self.recorder is not None:
                 self.recorder.note_non_finite(step, self.world_time_ms, f"input port `{port}` (sensor `{sensor}`)")
             raise WorldError(f"the `{self.bindings.world}` world's sensor `{sensor}` gave {bad} for input port `{port}` at t = {self.world_time_ms / 1000:g} s (step {step}); the step was not taken")
+        self._finite[sensor] = value
         return value
 
     def after_step(self, sim: Any) -> None:

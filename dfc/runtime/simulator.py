@@ -14,6 +14,7 @@ found by a check every ``check_every`` steps. The recording notes the step of th
 
 from __future__ import annotations
 
+import math
 import signal
 import threading
 from contextlib import contextmanager
@@ -24,7 +25,7 @@ import numpy as np
 
 from dfc.runtime.checkpoint import CheckpointError, check_compatible, load_checkpoint, save_checkpoint
 from dfc.runtime.recording import Recorder
-from dfc.runtime.schedule import Schedule
+from dfc.runtime.schedule import PortSchedule, Schedule
 from dfc.units import parse_duration_ms
 
 InputSource = Union[float, np.ndarray, Callable[[float], Any]]
@@ -69,6 +70,7 @@ class Simulator:
         self.probes = {name: parse_probe(name) for name in probes}
         for name, (element, output) in self.probes.items():
             stepper.read(element, output)  # fails early, naming the probe
+        self._inputs_checked: dict[str, Any] = {}
         if schedule is not None:
             for port, values in schedule.ports.items():
                 self.set_input(port, values)
@@ -92,6 +94,7 @@ class Simulator:
         if port not in ports:
             raise KeyError(f"`{port}` is not an input port; ports: {', '.join(sorted(ports)) or 'none'}")
         self.inputs[port] = source
+        self._inputs_checked.pop(port, None)
         if not callable(source):
             self._check_input(port, source, self.time_ms)
             self.stepper.set_input(port, source)
@@ -117,7 +120,9 @@ class Simulator:
         for port, source in self.inputs.items():
             if callable(source):
                 value = source(time_ms)
-                self._check_input(port, value, time_ms)
+                if value is not self._inputs_checked.get(port) or not (isinstance(source, PortSchedule) or _read_only(value)):
+                    self._check_input(port, value, time_ms)  # a schedule's or a read-only value is checked once
+                    self._inputs_checked[port] = value
                 self.stepper.set_input(port, value)
 
     def _check_input(self, port: str, value: Any, time_ms: float) -> None:
@@ -288,26 +293,29 @@ class Simulator:
             raise CheckpointError(f"the checkpoint's state does not load ({type(exc).__name__}: {str(exc)[:160]}); its noise state or seeds are damaged", path) from None
 
 
+def _read_only(value: Any) -> bool:
+    return isinstance(value, np.ndarray) and not value.flags.writeable
+
+
 def _named(element: str, output: str) -> str:
     return element + ("" if output in ("activation", "output") else f" ({output})")
 
 
 def non_finite_at(value: Any) -> Optional[str]:
-    """None if every number of ``value`` is finite, else what is wrong (``NaN at [3]``). A sum is tested
-    first (one pass); a sum that overflowed only leads to the exact test."""
-    array = np.asarray(value)
-    if array.dtype.kind not in "fc":
-        return None
-    with np.errstate(all="ignore"):
-        if np.isfinite(np.add.reduce(array, axis=None)):
+    """None if every number of ``value`` is finite, else what is wrong (``NaN at [3]``). ``isfinite``
+    raises no floating-point error and needs no ``errstate`` (≈ 2 µs for 100 values)."""
+    if isinstance(value, (int, float)):
+        if math.isfinite(value):
+            return None
+        array = np.asarray(float(value))
+    else:
+        array = np.asarray(value)
+        if array.dtype.kind not in "fc" or np.isfinite(array).all():
             return None
     bad = ~np.isfinite(array)
-    if not bad.any():
-        return None
     index = np.unravel_index(int(np.argmax(bad)), array.shape) if array.ndim else ()
     first = array[index] if array.ndim else array[()]
     kind = "NaN" if np.isnan(first) else "an infinity"
     count = int(bad.sum())
     at = f" at {list(map(int, index))}" if array.ndim else ""
     return f"{kind}{at}" + (f" ({count} non-finite values)" if count > 1 else "")
-

@@ -104,9 +104,12 @@ class OutputLock:
     the next one; the holder removes the file (while it still holds the lock) when done."""
 
     def __init__(self, target: Path, what: str = "output"):
-        import fcntl
-
         self.path = target.with_name(target.name + ".lock")
+        self.fd: Optional[int] = None
+        try:
+            import fcntl
+        except ImportError:  # not a POSIX system: no lock
+            return
         while True:
             try:
                 fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)

@@ -11,9 +11,9 @@ from typing import Any
 
 from dfc.lang.diagnostics import DiagnosticError, Diagnostics, Location, did_you_mean
 from dfc.lang.overrides import COMMAND_LINE
+from dfc.runtime.files import FileError, OutputLock, os_reason
 from dfc.runtime.job import Job
 from dfc.sweep.metrics import compute_metrics
-from dfc.runtime.files import os_reason
 from dfc.sweep.outputs import now, recording_record, write_json
 from dfc.sweep.spec import PRESET_AXIS, WORLD_AXIS, Metric, Run, Sweep, is_file_option, resolve_world, settings_of
 from dfc.units import format_duration
@@ -90,8 +90,11 @@ def run_task(task: Task) -> dict[str, Any]:
     began = time.perf_counter()
     try:
         directory.mkdir(parents=True, exist_ok=True)
+        OutputLock(directory / "run.h5", "run").release()  # another sweep running this run keeps its files
         for name in ("done.json", "failed.json", "run.h5"):
             (directory / name).unlink(missing_ok=True)
+    except FileError as exc:
+        return {**record, "status": "failed", "message": str(exc), "finished": now()}
     except OSError as exc:
         return _failed(task, record, f"{directory}: error: cannot prepare the run's directory: {os_reason(exc)}", began)
     try:

@@ -298,6 +298,25 @@ def test_a_sweep_redoes_a_damaged_recording_of_the_recorded_size(tmp_path):
         assert np.array_equal(f["probes/u"][:], u)  # the same run again
 
 
+def test_a_sweep_leaves_a_run_another_process_is_writing_alone(tmp_path):
+    from dfc.runtime.files import OutputLock
+    from dfc.sweep import load_sweep, run_sweep
+
+    spec = tmp_path / "small.yaml"
+    spec.write_text(f"name: small\narchitecture: {ROOT / 'examples' / 'habituation.yaml'}\ngrid:\n  trace.tau_build: [1 s, 4 s]\nseeds: [1]\nduration: 2 s\nprobes: [u]\n")
+    sweep, out = load_sweep(spec), tmp_path / "out"
+    busy = out / sweep.runs()[0].id
+    busy.mkdir(parents=True)
+    (busy / "run.h5").write_bytes(b"being written")
+    lock = OutputLock(busy / "run.h5")  # as a second `dfc sweep` on the same --out holds it
+    try:
+        result = run_sweep(sweep, out)
+    finally:
+        lock.release()
+    assert [r["status"] for r in result.rows] == ["pending", "done"]
+    assert (busy / "run.h5").read_bytes() == b"being written" and not (busy / "failed.json").exists()
+
+
 def test_a_nan_from_a_world_sensor_stops_the_run_naming_the_port_and_time(tmp_path):
     world = tmp_path / "nan_world.py"
     world.write_text(f'''

@@ -7,8 +7,13 @@ Sections (``--only`` picks some):
 ``field``      one 100 x 100 field with a 31 x 31 Gaussian lateral kernel: us per step, per convolution method;
 ``curiosity``  the paper's architecture: steps/s per dtype and noise generator, the reference interpreter,
                compile time, the convolution method each kernel got;
+``noise``      ns per number of each noise generator (a 100 x 100 float32 field's draw, scale and add; philox
+               in NumPy and in the C kernels) and the curiosity architecture's float32 steps/s with each;
 ``imports``    mid.json through ``dfc import-cedar`` and the two COSIVINA presets through ``dfc import-cosivina``;
 ``scene``      a workload the size of COSIVINA's scene representation (benchmarks/architectures/scene_like.yaml);
+``peer``       cosivina_python (numba, after its warm-up, and plain) against dfc float32 and float64 on three
+               COSIVINA presets, each imported with ``dfc import-cosivina``, noise as in the file and off,
+               alternating runs (benchmarks/peer.py);
 ``world``      the closed loop on the simulated Panda (ground-truth perception) and on the replay world:
                simulated seconds per wall second.
 
@@ -34,10 +39,11 @@ sys.path.insert(0, str(ROOT))
 import numpy as np  # noqa: E402
 
 import dfc  # noqa: E402
+from dfc.runtime.noise import DEFAULT as NOISE_DEFAULT  # noqa: E402
 
 SHARED = ROOT.parent / "shared"
 CURIOSITY = ROOT / "architectures" / "curiosity" / "curiosity.yaml"
-SECTIONS = ("examples", "field", "curiosity", "imports", "scene", "world")
+SECTIONS = ("examples", "field", "curiosity", "noise", "imports", "scene", "peer", "world")
 
 
 class Bench:
@@ -46,17 +52,18 @@ class Bench:
         self.repeats = repeats
         self.results: dict[str, Any] = {}
 
-    def rate(self, stepper: Any, steps: int) -> float:
-        """Steps per second: best of ``repeats`` runs of ``steps`` steps, after a warm-up."""
+    def rate(self, stepper: Any, steps: int, clock: Callable[[], float] = time.perf_counter) -> float:
+        """Steps per second: best of ``repeats`` runs of ``steps`` steps, after a warm-up (``clock``: wall time,
+        or ``time.process_time`` for this process's CPU time, which a shared machine disturbs less)."""
         steps = max(5, steps // 10) if self.quick else steps
         if hasattr(stepper, "wait_native"):
             stepper.wait_native()  # measure the kernels, not the NumPy step that runs while they are built
         stepper.run(min(steps, 20))
         best = float("inf")
         for _ in range(1 if self.quick else self.repeats):
-            start = time.perf_counter()
+            start = clock()
             stepper.run(steps)
-            best = min(best, time.perf_counter() - start)
+            best = min(best, clock() - start)
         return steps / best
 
     def record(self, section: str, row: dict[str, Any]) -> None:
@@ -137,7 +144,7 @@ def section_field(bench: Bench) -> None:
 def section_curiosity(bench: Bench) -> None:
     network = dfc.network(str(CURIOSITY))
     rows: list = []
-    for dtype, gen in (("float32", "pool"), ("float32", "torch"), ("float32", "numpy"), ("float64", "pool"), ("float64", "numpy")):
+    for dtype, gen in (("float32", "philox"), ("float32", "pool"), ("float64", "philox"), ("float64", "pool")):
         for native in (True, False):
             start = time.perf_counter()
             compiled = dfc.compile(network, dtype=dtype, noise=gen, native=native)
@@ -146,9 +153,9 @@ def section_curiosity(bench: Bench) -> None:
             kind = "native kernels" if compiled.native else "NumPy only"
             rows.append([dtype, gen, kind, rate, rate * network.dt_ms / 1000.0, compile_s])
             bench.record("curiosity", {"dtype": dtype, "noise": gen, "native": bool(compiled.native), "steps_per_s": rate, "compile_s": compile_s})
-    ref = bench.rate(dfc.ReferenceInterpreter(network, dtype="float64", noise="numpy"), 60)
-    rows.append(["float64", "numpy", "reference interpreter", ref, ref * network.dt_ms / 1000.0, 0.0])
-    bench.record("curiosity", {"dtype": "float64", "noise": "numpy", "reference_steps_per_s": ref})
+    ref = bench.rate(dfc.ReferenceInterpreter(network, dtype="float64", noise="pool"), 60)
+    rows.append(["float64", "pool", "reference interpreter", ref, ref * network.dt_ms / 1000.0, 0.0])
+    bench.record("curiosity", {"dtype": "float64", "noise": "pool", "reference_steps_per_s": ref})
     table(f"curiosity architecture ({len(network.nodes)} graph nodes; target: >= 1000 steps/s float32 with noise; compile s with the C library cached)",
           ["dtype", "noise", "step", "steps/s", "x real time", "compile s"], rows)
     first, ready = cold_start(network)
@@ -223,15 +230,76 @@ def _import(kind: str, source: Path, out: Path) -> Path:
 def section_scene(bench: Bench) -> None:
     network = dfc.network(str(ROOT / "benchmarks" / "architectures" / "scene_like.yaml"))
     rows: list = []
-    cosivina_numba = 380.0  # cosivina_python with numba on its scene representation, measured on this machine (issue 3)
-    for dtype, gen in (("float32", "pool"), ("float32", "numpy"), ("float64", "pool"), ("float64", "numpy")):
+    for dtype, gen in (("float32", "philox"), ("float32", "pool"), ("float64", "philox"), ("float64", "pool")):
         for native in (True, False):
             compiled = dfc.compile(network, dtype=dtype, noise=gen, native=native)
             rate = bench.rate(compiled, 1000)
-            rows.append([dtype, gen, "native kernels" if compiled.native else "NumPy only", rate, rate / cosivina_numba])
-            bench.record("scene", {"dtype": dtype, "noise": gen, "native": bool(compiled.native), "steps_per_s": rate, "vs_cosivina_numba": rate / cosivina_numba})
-    table("scene-representation-sized workload (targets: >= 4x cosivina_python-numba's ~380 steps/s in float32, >= 2x in float64)",
-          ["dtype", "noise", "step", "steps/s", "x cosivina-numba"], rows)
+            rows.append([dtype, gen, "native kernels" if compiled.native else "NumPy only", rate])
+            bench.record("scene", {"dtype": dtype, "noise": gen, "native": bool(compiled.native), "steps_per_s": rate})
+    table("six 2-D fields, the size of COSIVINA's scene representation (benchmarks/architectures/scene_like.yaml; the peer itself: section peer)",
+          ["dtype", "noise", "step", "steps/s"], rows)
+
+
+def section_peer(bench: Bench) -> None:
+    """cosivina_python measured in this run (benchmarks/peer.py): never a figure from elsewhere."""
+    import peer
+
+    if not peer.PEER.is_dir():
+        print(f"\n## peer: {peer.PEER} not found (cosivina_python beside the repository); section skipped")
+        return
+    with tempfile.TemporaryDirectory() as tmp:
+        rows, warm, notes = peer.measure(bench.quick, bench.repeats, Path(tmp), lambda row: bench.record("peer", row))
+    for note in notes:
+        print(f"\nnote: {note}")
+    table("cosivina_python numba: its warm-up (numba compiles on the first 20 steps; s)", ["preset", "variant", "numba warm-up s", "plain first 20 steps s"], warm)
+    table(f"the peer in this run: steps/s (CPU time), dfc (noise {NOISE_DEFAULT}) vs cosivina_python, alternating runs, best of {1 if bench.quick else bench.repeats} "
+          "(targets: >= 6x numba float32, >= 3x float64)",
+          ["preset", "variant", "dfc float32", "dfc float64", "cosivina numba", "cosivina plain", "float32 / numba", "float64 / numba"], rows)
+
+
+def section_noise(bench: Bench) -> None:
+    """What fresh noise costs: each generator's adder on one 100 x 100 float32 field (draw, scale, add: ns
+    per number), philox also in the C kernels, and the curiosity architecture's native float32 step with each."""
+    from dfc.runtime import philox
+    from dfc.runtime.noise import METHODS, NoiseSource
+
+    rows: list = []
+    cells, calls = 100 * 100, 20 if bench.quick else 400
+    dst = np.zeros((1, 100, 100), np.float32)
+    for method in METHODS:
+        add = NoiseSource([1], np.float32, method).adder("u", (100, 100), 0.1)
+        rows.append([method, "NumPy step", _ns_per_number(lambda: add(dst), calls, cells, bench.repeats)])
+    try:
+        lib = philox.probe_library()
+        ctr, flat = np.array([1, 2, 0, 0], np.uint32), dst.reshape(-1)
+        rows.append(["philox", "C kernels", _ns_per_number(lambda: lib.dfc_noise_f_n(ctr.ctypes.data, flat.ctypes.data, cells, 0.1), calls * 5, cells, bench.repeats)])
+    except Exception as exc:  # noqa: BLE001 - no compiler: the NumPy rows stand alone
+        rows.append(["philox", f"C kernels unavailable: {exc}", ""])
+    for row in rows:
+        bench.record("noise", {"generator": row[0], "where": row[1], "ns_per_number": row[2]})
+    table("noise: ns per number, CPU time (one 100 x 100 float32 field: draw, scale and add)", ["generator", "where", "ns/number"], rows)
+    network = dfc.network(str(CURIOSITY))
+    compiled = {g: dfc.compile(network, dtype="float32", noise=g) for g in METHODS}
+    best = {g: 0.0 for g in METHODS}
+    for _ in range(1 if bench.quick else bench.repeats):  # alternating generators: a drifting machine slows each alike
+        for g, c in compiled.items():
+            best[g] = max(best[g], bench.rate(c, 300, time.process_time))
+    rows = [[g, best[g], best[g] / best["pool"], best[g] / best["numpy"]] for g in METHODS]
+    for g in METHODS:
+        bench.record("noise", {"curiosity_float32_steps_per_s": best[g], "generator": g})
+    table("noise: curiosity float32, native kernels, CPU time (targets for philox: >= 95 % of pool, >= 4x numpy)",
+          ["generator", "steps/s", "x pool", "x numpy"], rows)
+
+
+def _ns_per_number(call: Callable[[], Any], calls: int, cells: int, repeats: int) -> float:
+    call()
+    best = float("inf")
+    for _ in range(max(1, repeats)):
+        start = time.process_time()
+        for _ in range(calls):
+            call()
+        best = min(best, time.process_time() - start)
+    return best / calls / cells * 1e9
 
 
 def section_world(bench: Bench) -> None:
@@ -245,12 +313,12 @@ def section_world(bench: Bench) -> None:
     runs = 1 if bench.quick else max(1, min(bench.repeats, 3))
     arch = dfc.load(str(CURIOSITY))
     network = dfc.network(arch)
-    fields_only = bench.rate(dfc.compile(network, dtype="float32", noise="pool"), 500)
+    fields_only = bench.rate(dfc.compile(network, dtype="float32", noise=NOISE_DEFAULT), 500)
     steps = int(round(seconds * 1000.0 / arch.dt_ms))
     for world, options in (("panda", {"objects": ["cube"]}), ("replay", {})):
         walls, summary = [], ""
         for _ in range(runs):
-            compiled = dfc.compile(network, dtype="float32", noise="pool", seed=1)
+            compiled = dfc.compile(network, dtype="float32", noise=NOISE_DEFAULT, seed=1)
             compiled.wait_native()  # measure the kernels, not the NumPy step that runs while they are built
             sim = Simulator(compiled)
             attached = attach_world(sim, world, options, None, arch)
@@ -264,7 +332,7 @@ def section_world(bench: Bench) -> None:
         bench.record("world", {"world": world, "simulated_s": seconds, "wall_s": best, "real_time_factor": seconds / best,
                                "slowest_real_time_factor": seconds / worst, "runs": runs, "steps_per_s": steps / best})
     rows.append(["(fields alone)", "", "", fields_only * arch.dt_ms / 1000.0, "", fields_only, ""])
-    table(f"closed loop: curiosity float32 + world, best of {runs} runs (target: >= 20x real time with the Panda)",
+    table(f"closed loop: curiosity float32 ({NOISE_DEFAULT} noise) + world, best of {runs} runs (target: >= 25x real time with the Panda)",
           ["world", "simulated s", "wall s", "x real time", "slowest run", "steps/s", "counters"], rows)
 
 

@@ -13,8 +13,8 @@ Generators (``method``):
            the number at (element, step, cell) is a pure function of the run seed, the element's path and
            the counter (step, cell), computed by the same float32 operations in NumPy and inside the native
            kernels (bit-identical); a stream's state is its step count.
-``numpy``  NumPy's PCG64 + ziggurat, fresh normals every step (~9 ns per number here).
-``torch``  torch's CPU generator (vectorised), fresh normals every step (~2.7 ns per float32 number).
+``numpy``  NumPy's PCG64 + ziggurat, fresh normals every step (~10 ns per number here; docs/semantics.md).
+``torch``  torch's CPU generator (vectorised), fresh normals every step (~5 ns per float32 number).
 0-D elements draw their numbers in blocks of 4096 (consumed one per step), so a group of 0-D fields adds
 its noise as one vector per step; a lone 0-D element is a group of one and draws the same numbers.
 

@@ -412,9 +412,14 @@ class _Loader:
         where = source.value(path + ("initial_file",))
         target = Path(name) if Path(name).is_absolute() else file.parent / name
         try:
-            array = np.load(target, allow_pickle=False)
-        except (OSError, ValueError) as exc:
+            array = np.load(target, allow_pickle=False, mmap_mode="r")  # mapped: a header's shape allocates nothing
+        except (OSError, ValueError, EOFError) as exc:
             self.diag.error(f"cannot read initial state `{name}`: {exc}", where, hint="give a .npy file relative to this YAML file")
+            return None
+        if not isinstance(array, np.ndarray):
+            if hasattr(array, "close"):
+                array.close()
+            self.diag.error(f"initial state `{name}` is not a .npy array (an .npz archive?)", where, hint="save one array with np.save(path, array)")
             return None
         if array.dtype.kind not in "biuf":
             self.diag.error(f"initial state `{name}` holds {array.dtype} values, not numbers", where, hint="save an array of numbers, e.g. np.save(path, np.zeros(shape))")
@@ -423,7 +428,11 @@ class _Loader:
         if array.shape != shape:
             self.diag.error(f"initial state `{name}` has shape {list(array.shape)}, the element has shape {list(shape)}", where)
             return None
-        return np.asarray(array, dtype=np.float64)
+        values = np.array(array, dtype=np.float64)
+        if not np.all(np.isfinite(values)):
+            self.diag.error(f"initial state `{name}` holds NaN or infinity", where, hint="an initial state must be finite numbers")
+            return None
+        return values
 
     def _instantiate_child(self, name: str, instance: Any, templates: Optional[dict], source: SourceMap, file: Path, prefix: tuple, dotted: str, stack: tuple) -> Optional[ModuleBody]:
         path = prefix + ("modules", name)

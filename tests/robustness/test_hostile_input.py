@@ -99,7 +99,11 @@ ARCHITECTURES = {
     "arch_param_expr_huge.yaml": "",
     "arch_param_deep_chain.yaml": "more than 100 levels deep (dfc's limit)",
     "arch_param_expr_deep.yaml": "dfc's limit is 500",
+    "arch_initial_nan.yaml": "holds NaN or infinity",
+    "arch_initial_archive.yaml": "not a .npy array",
+    "arch_initial_huge_header.yaml": "cannot read initial state",
 }
+INITIAL_STATES = {"initial_nan.npy", "initial_archive.npy", "initial_huge_header.npy"}  # read by the three above
 
 
 @pytest.mark.parametrize("name", sorted(ARCHITECTURES))
@@ -269,7 +273,7 @@ def test_missing_and_directory_arguments(tmp_path):
 
 def test_the_corpus_is_all_tested():
     """Every corpus file is in one of the tables above (a file added there must say what it expects)."""
-    tested = set(ARCHITECTURES) | set(SCHEDULES) | set(COSIVINA) | set(CEDAR) | set(ACCEPTED) | {"ports.yaml", "cedar_huge_parameter.json"}
+    tested = set(ARCHITECTURES) | set(SCHEDULES) | set(COSIVINA) | set(CEDAR) | set(ACCEPTED) | INITIAL_STATES | {"ports.yaml", "cedar_huge_parameter.json"}
     assert {p.name for p in CORPUS.iterdir()} == tested
 
 

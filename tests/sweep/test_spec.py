@@ -141,7 +141,7 @@ def test_the_experiment_specs_are_valid_and_name_existing_probes():
     from dfc.lang.loader import load
     from sweep_helpers import ROOT
 
-    expected = {"smoke": 2, "habituation": 60, "persistence": 60, "persistence_cylinder": 60, "persistence_ball": 60, "incremental": 3}
+    expected = {"smoke": 2, "habituation": 60, "persistence": 60, "persistence_cylinder": 60, "persistence_ball": 60, "incremental": 3, "exploitation": 20}
     sweeps = {path.stem: load_sweep(path) for path in sorted((ROOT / "experiments").glob("*.yaml"))}
     assert {name: len(s.runs()) for name, s in sweeps.items()} == expected
     nodes = build_network(load(CURIOSITY)).nodes
@@ -149,3 +149,18 @@ def test_the_experiment_specs_are_valid_and_name_existing_probes():
         probes = (sweep.spec.probes or []) + [m.probe for m in sweep.metrics.values() if m.probe]
         assert all(p.partition(":")[0] in nodes for p in probes), name
         assert sweep.architecture == CURIOSITY.resolve() and (sweep.spec.world in ("panda", "replay")), name
+
+
+def test_the_learning_progress_specs_follow_the_papers_protocol():
+    """Twenty runs per preset, the same four fixed goals, per-run model weights, LP every 1 s, the paper's intervals."""
+    from sweep_helpers import ROOT
+
+    durations = {"persistence": 2100_000, "persistence_cylinder": 2500_000, "persistence_ball": 6000_000}
+    for name, duration_ms in durations.items():
+        sweep = load_sweep(ROOT / "experiments" / f"{name}.yaml")
+        spec = sweep.spec
+        assert spec.grid == {"preset": ["baseline", "error_inhibition", "persistence"]} and spec.seeds == list(range(1, 21)), name
+        assert spec.options["fixed_goals"] == ["up", "left", "right", "down"], name
+        assert spec.options["learning"] == {"models": {"init_per_run": True}}, name
+        assert "learning_progress.lp_mt" in spec.probes and spec.every == 50, name  # dt 20 ms: every 1 s
+        assert spec.duration == duration_ms and spec.dtype == "float32", name

@@ -100,12 +100,29 @@ def live_rate(refresh: float, seconds: float, page: bool) -> dict[str, Optional[
         live.close()
 
 
+def _browser_seconds() -> float:
+    """CPU seconds used so far by the Chromium processes this benchmark started (psutil)."""
+    import psutil
+
+    total = 0.0
+    for child in psutil.Process().children(recursive=True):
+        try:
+            if "chrom" in child.name().lower():
+                times = child.cpu_times()
+                total += times.user + times.system
+        except psutil.NoSuchProcess:
+            pass
+    return total
+
+
 def _window(live: Live, seconds: float, view: Any) -> dict[str, Optional[float]]:
     first, t0 = live.state(), time.perf_counter()
     drawn0 = view.evaluate("dfcLive.frames") if view is not None else 0
+    browser0 = _browser_seconds() if view is not None else 0.0
     time.sleep(seconds)
     last, t1 = live.state(), time.perf_counter()
     drawn1 = view.evaluate("dfcLive.frames") if view is not None else 0
+    browser = _browser_seconds() - browser0 if view is not None else None
     sent = last["frames"] - first["frames"]
     building = last["frame_seconds"] - first["frame_seconds"]
     return {
@@ -113,6 +130,8 @@ def _window(live: Live, seconds: float, view: Any) -> dict[str, Optional[float]]
         "frames_per_s": (drawn1 - drawn0) / (t1 - t0) if view is not None else None,
         "frame_ms": 1000.0 * building / sent if sent else None,
         "frame_share": building / (t1 - t0),
+        "browser_ms_per_frame": 1000.0 * browser / max(drawn1 - drawn0, 1) if browser is not None else None,
+        "browser_share": browser / (t1 - t0) if browser is not None else None,
     }
 
 
@@ -168,6 +187,7 @@ def measure(rounds: int = 3, seconds: float = 8.0, refresh: float = 20.0) -> dic
         "refresh_hz": refresh, "rounds": rounds, "seconds": seconds,
         "run_steps_per_s": run, "live_steps_per_s": median(alone, "steps_per_s"), "live_page_steps_per_s": median(watched, "steps_per_s"),
         "page_frames_per_s": median(watched, "frames_per_s"), "frame_ms": median(watched, "frame_ms"), "frame_share": median(watched, "frame_share"),
+        "browser_ms_per_frame": median(watched, "browser_ms_per_frame"), "browser_share": median(watched, "browser_share"),
         "slowdown": 1.0 - median(watched, "steps_per_s") / run, "slowdown_no_page": 1.0 - median(alone, "steps_per_s") / run,
         "thread": thread, "samples": {"run": runs, "live": alone, "live_page": watched},
     }
@@ -186,6 +206,7 @@ def main(argv: Optional[list[str]] = None) -> dict[str, Any]:
     for name, rate, change, frames in rows:
         print(f"{name:28}{rate:>10,.0f}{'' if change is None else f'{change:+.1%}':>12}{'' if frames is None else f'{frames:.1f}':>10}")
     print(f"the simulation thread spends {result['frame_ms']:.2f} ms taking and encoding a frame of all 67 elements: {result['frame_share']:.1%} of its time")
+    print(f"the browser spends {result['browser_ms_per_frame']:.1f} ms of CPU per frame drawn: {result['browser_share']:.0%} of a core")
     thread = result["thread"]
     print(f"in one process, no browser: Simulator.run {thread['plain_steps_per_s']:,.0f} steps/s, LiveRun sending every element at {result['refresh_hz']:g} Hz "
           f"{thread['live_steps_per_s']:,.0f} steps/s ({-thread['slowdown']:+.1%}; frames {thread['frame_share']:.1%} of the time)")

@@ -22,7 +22,7 @@ from typing import Any, Callable, Optional
 from dfc.live.frames import Shown, Snapshots, encode, shown_elements
 from dfc.live.tuning import Tuning, carry_state, retuned
 
-CHUNK_SECONDS = 0.01
+CHUNK_SECONDS = 0.02
 CATCH_UP_SECONDS = 0.5
 """Behind the wall clock by more than this (a slow stretch, a compile), the run does not sprint to catch up."""
 

@@ -96,12 +96,12 @@ def test_the_diagram_selects_plots_and_opens_modules(browser):
         page = open_page(browser, server)
         modules = page.locator("nav#modules button").evaluate_all("bs => bs.map(b => b.dataset.module)")
         assert modules[-1] == "*" and len(modules) >= 3
-        collapsed = page.locator("#diagram g.module.collapsed").first
+        collapsed = page.locator('#diagram[data-module=""] g.module.collapsed').first
         collapsed.wait_for(timeout=30_000)
         target = collapsed.get_attribute("id")[len("mod-"):]
         collapsed.click()
         assert page.locator("nav#modules button.active").get_attribute("data-module") == target
-        node = page.locator("#diagram g.node.element.kind-field").first
+        node = page.locator(f'#diagram[data-module="{target}"] g.node.element.kind-field').first
         node.wait_for(timeout=30_000)
         element = node.get_attribute("id")[len("el-"):]
         node.click()

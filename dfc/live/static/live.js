@@ -204,10 +204,13 @@
   function showDiagram(path) {
     const box = $('diagram'), module = path === '*' ? '' : path;
     $('diagram-name').textContent = module ? 'module ' + module : 'overview';
+    box.textContent = 'drawing…';
+    delete box.dataset.module;
     fetch('/api/diagram?module=' + encodeURIComponent(module)).then((r) => r.text().then((t) => [r.ok, t])).then(([ok, text]) => {
       if (live.module !== path) { return; }
       if (!ok) { box.textContent = text; return; }
       box.innerHTML = text;
+      box.dataset.module = module;
       box.querySelectorAll('g.node.element').forEach((g) => g.addEventListener('click', (ev) => { ev.preventDefault(); select(g.id.slice(3), true); }));
       box.querySelectorAll('g[id^="mod-"]').forEach((g) => g.addEventListener('click', (ev) => {
         const target = g.id.slice(4);

@@ -10,6 +10,15 @@
   const TRACE_MS = 20000;
   const live = window.dfcLive = { frames: 0, step: 0, state: '', last: {}, info: null, module: null, channel: {}, events: 0, fetchingEvents: false, resets: 0 };
   let socket = null, pending = null, drawing = false, panels = {}, info = null, drawn = [], watcher = null;
+  // a curve's canvas has as many pixels as it shows (scaling a larger one down costs the browser each frame)
+  const sizer = new ResizeObserver((entries) => entries.forEach((entry) => {
+    const p = panels[entry.target.parentElement.dataset.element];
+    if (!p || !entry.contentRect.width) { return; }
+    p.dpr = window.devicePixelRatio || 1;
+    p.w = entry.contentRect.width; p.h = entry.contentRect.height;
+    p.canvas.width = Math.round(p.w * p.dpr); p.canvas.height = Math.round(p.h * p.dpr);
+    if (live.last[p.info.id]) { paint(p, live.last[p.info.id], live.t); }
+  }));
 
   function colourTable(stops) {
     const rgb = stops.map((h) => [1, 3, 5].map((i) => parseInt(h.slice(i, i + 2), 16)));
@@ -109,8 +118,10 @@
       root.appendChild(box);
     } else {
       panel.canvas = document.createElement('canvas');
-      panel.canvas.width = 320; panel.canvas.height = 190;
+      panel.canvas.className = 'curve';
+      panel.w = 320; panel.h = 190; panel.canvas.width = panel.w; panel.canvas.height = panel.h;
       root.appendChild(panel.canvas);
+      sizer.observe(panel.canvas);
       const legend = document.createElement('div'); legend.className = 'legend';
       legend.innerHTML = (e.shape.length ? '' : 'last 20 s · ') + '<i style="background:' + U + '"></i>u' + (e.channels.length > 1 ? '<i style="background:' + F + '"></i>f(u)' : '');
       root.appendChild(legend);
@@ -298,24 +309,25 @@
     const out = p.pixels && p.pixels.buffer === img.data.buffer ? p.pixels : (p.pixels = new Uint32Array(img.data.buffer)), q = ch.data;
     for (let i = 0; i < q.length; i++) { out[i] = levels[q[i]]; }
     g.putImageData(img, 0, 0);
-    p.barHi.textContent = p.hi.toFixed(2); p.barLo.textContent = p.lo.toFixed(2);
-    p.value.textContent = 'max ' + hi.toFixed(2);
+    setText(p.barHi, p.hi.toFixed(2)); setText(p.barLo, p.lo.toFixed(2));
+    setText(p.value, 'max ' + hi.toFixed(2));
   }
 
   function axes(g, p, w, h) {
+    g.setTransform(p.dpr || 1, 0, 0, p.dpr || 1, 0, 0);
     g.clearRect(0, 0, w, h);
-    g.font = '13px Helvetica, Arial, sans-serif'; g.fillStyle = '#6b7280'; g.strokeStyle = '#e5e7eb'; g.lineWidth = 1;
-    const y = (v) => h - 6 - (v - p.lo) / (p.hi - p.lo) * (h - 12);
+    g.font = '11px Helvetica, Arial, sans-serif'; g.fillStyle = '#6b7280'; g.strokeStyle = '#e5e7eb'; g.lineWidth = 1;
+    const y = (v) => h - 4 - (v - p.lo) / (p.hi - p.lo) * (h - 8);
     [p.lo, 0, p.hi].forEach((v, i) => {
       if (i === 1 && (v <= p.lo || v >= p.hi)) { return; }
-      g.beginPath(); g.moveTo(40, y(v)); g.lineTo(w, y(v)); g.stroke();
-      g.fillText(v.toFixed(i === 1 ? 0 : 1), 2, Math.min(Math.max(y(v) + 6, 16), h - 2));
+      g.beginPath(); g.moveTo(30, y(v)); g.lineTo(w, y(v)); g.stroke();
+      g.fillText(v.toFixed(i === 1 ? 0 : 1), 1, Math.min(Math.max(y(v) + 4, 11), h - 1));
     });
     return y;
   }
 
   function line(g, values, x, y, colour) {
-    g.strokeStyle = colour; g.lineWidth = 2; g.beginPath();
+    g.strokeStyle = colour; g.lineWidth = 1.5; g.beginPath();
     for (let i = 0; i < values.length; i++) { if (i) { g.lineTo(x(i), y(values[i])); } else { g.moveTo(x(i), y(values[i])); } }
     g.stroke();
   }
@@ -326,11 +338,11 @@
     let lo = Infinity, hi = -Infinity;
     u.forEach((v) => { if (v < lo) { lo = v; } if (v > hi) { hi = v; } });
     sticky(p, Math.min(lo, f ? 0 : lo), Math.max(hi, f ? 1 : hi), 1);
-    const g = p.canvas.getContext('2d'), w = p.canvas.width, h = p.canvas.height;
-    const y = axes(g, p, w, h), x = (i) => 42 + i / Math.max(u.length - 1, 1) * (w - 46);
+    const g = p.canvas.getContext('2d'), w = p.w, h = p.h;
+    const y = axes(g, p, w, h), x = (i) => 32 + i / Math.max(u.length - 1, 1) * (w - 34);
     if (f) { line(g, f, x, y, F); }
     line(g, u, x, y, U);
-    p.value.textContent = 'max u ' + hi.toFixed(2);
+    setText(p.value, 'max u ' + hi.toFixed(2));
   }
 
   function record(p, channels, t) {
@@ -347,34 +359,48 @@
     let lo = Infinity, hi = -Infinity;
     p.trace.forEach((s) => { lo = Math.min(lo, s[1], s[2] === null ? s[1] : 0); hi = Math.max(hi, s[1], s[2] === null ? s[1] : 1); });
     sticky(p, lo, hi, 1);
-    const g = p.canvas.getContext('2d'), w = p.canvas.width, h = p.canvas.height;
-    const y = axes(g, p, w, h), t0 = t - TRACE_MS, x = (i) => 42 + (p.trace[i][0] - t0) / TRACE_MS * (w - 46);
+    const g = p.canvas.getContext('2d'), w = p.w, h = p.h;
+    const y = axes(g, p, w, h), t0 = t - TRACE_MS, x = (i) => 32 + (p.trace[i][0] - t0) / TRACE_MS * (w - 34);
     if (f !== null) { line(g, p.trace.map((s) => s[2]), x, y, F); }
     line(g, p.trace.map((s) => s[1]), x, y, U);
-    p.value.textContent = 'u ' + u.toFixed(2) + (f !== null ? ' · f ' + f.toFixed(2) : '');
+    setText(p.value, 'u ' + u.toFixed(2) + (f !== null ? ' · f ' + f.toFixed(2) : ''));
+  }
+
+  function setText(el, text) { if (el.textContent !== text) { el.textContent = text; } }
+
+  const shown = {};
+  function put(id, text, cls) {  // only what changed: a DOM write costs the page a layout and a paint
+    if (shown[id] === text + '|' + cls) { return; }
+    shown[id] = text + '|' + cls;
+    const el = $(id);
+    el.textContent = text;
+    if (cls !== undefined) { el.className = cls; }
   }
 
   function status(s) {
     live.step = s.step; live.state = s.state;
-    $('step-count').textContent = s.step + (s.total ? ' / ' + s.total : '');
-    $('time').textContent = (s.t_ms / 1000).toFixed(2) + ' s';
+    put('step-count', s.step + (s.total ? ' / ' + s.total : ''));
+    put('time', (s.t_ms / 1000).toFixed(2) + ' s');
     const rtf = s.rate * info.dt_ms / 1000;
-    $('rate').textContent = s.state === 'running' ? Math.round(s.rate).toLocaleString() + ' steps/s (' + rtf.toFixed(1) + '× real time at most)' : '';
-    $('fps').textContent = drawn.length > 1 ? (drawn.length / 2).toFixed(0) + ' frames/s' : '';
-    const state = $('state'); state.textContent = s.state; state.className = 'state ' + s.state;
-    const m = $('message'); m.textContent = s.message || ''; m.className = s.message && s.message.indexOf('error') >= 0 ? 'error' : '';
+    put('rate', s.state === 'running' ? Math.round(s.rate).toLocaleString() + ' steps/s (' + rtf.toFixed(1) + '× real time at most)' : '');
+    put('fps', drawn.length > 1 ? (drawn.length / 2).toFixed(0) + ' frames/s' : '');
+    put('state', s.state, 'state ' + s.state);
+    put('message', s.message || '', s.message && s.message.indexOf('error') >= 0 ? 'error' : '');
     if (s.world) {
-      $('counters').innerHTML = '';
-      Object.entries(s.world).forEach(([k, v]) => {
-        const name = document.createElement('span'); name.textContent = k.replace(/_/g, ' ');
-        const value = document.createElement('b'); value.textContent = v;
-        $('counters').appendChild(name); $('counters').appendChild(value);
-      });
+      const text = JSON.stringify(s.world);
+      if (shown.counters !== text) {
+        shown.counters = text;
+        $('counters').innerHTML = '';
+        Object.entries(s.world).forEach(([k, v]) => {
+          const name = document.createElement('span'); name.textContent = k.replace(/_/g, ' ');
+          const value = document.createElement('b'); value.textContent = v;
+          $('counters').appendChild(name); $('counters').appendChild(value);
+        });
+      }
     }
     if (s.resets !== live.resets) { live.resets = s.resets; live.events = 0; $('events').innerHTML = ''; }
     live.serverEvents = s.events;
     if (s.events > live.events && !live.fetchingEvents) { fetchEvents(); }
-    while ($('events').children.length > 300) { $('events').removeChild($('events').lastChild); }
   }
 
   function fetchEvents() {

@@ -44,6 +44,8 @@ _BODY_KEYS = ("parameters", "kernels", "elements", "couplings", "modules", "temp
 _ALL_KEYS = _TOP_KEYS + _BODY_KEYS
 _INSTANCE_KEYS = ("file", "template", "parameters", "description")
 _Kernels = list[tuple[KernelSpec, Location]]  # resolved kernels and where each is written
+MAX_MODULES = 10_000  # module instances: the paper's architecture has 15; 9 levels of 9 instances would be 4e8
+MAX_ELEMENTS = 50_000  # elements of an architecture (a 2 MB file holds ~30,000)
 
 
 @dataclass
@@ -67,6 +69,7 @@ class _Loader:
         self._attribute_overrides: dict[tuple[str, str], list[tuple[list[str], Override]]] = {}
         self._files: dict[Path, tuple[Any, SourceMap]] = {}
         self._unreadable: set[Path] = set()  # files whose reading reported an error and gave nothing
+        self._too_large = False  # MAX_MODULES or MAX_ELEMENTS reached (reported once)
 
     # ------------------------------------------------------------------------------------------
     def read(self, path: Path) -> tuple[Any, SourceMap]:
@@ -439,6 +442,15 @@ class _Loader:
         where = source.key(path)
         if not isinstance(instance, dict):
             self.diag.error(f"module `{name}` must be a mapping with `file:`, `template:` or an inline body", where)
+            return None
+        if len(self.modules) >= MAX_MODULES or len(self.elements) >= MAX_ELEMENTS:
+            if not self._too_large:
+                self._too_large = True
+                self.diag.error(
+                    f"the architecture grows past {MAX_MODULES:,} module instances or {MAX_ELEMENTS:,} elements (dfc's limit) at module `{dotted + name}`",
+                    where,
+                    hint="modules that each include several instances of other modules multiply; check the nesting",
+                )
             return None
         if not name.isidentifier():
             self.diag.error(f"`{name}` is not a valid module name", where)

@@ -102,6 +102,7 @@ ARCHITECTURES = {
     "arch_initial_nan.yaml": "holds NaN or infinity",
     "arch_initial_archive.yaml": "not a .npy array",
     "arch_initial_huge_header.yaml": "cannot read initial state",
+    "arch_module_laughs.yaml": "grows past 10,000 module instances or 50,000 elements (dfc's limit)",
 }
 INITIAL_STATES = {"initial_nan.npy", "initial_archive.npy", "initial_huge_header.npy"}  # read by the three above
 
@@ -273,7 +274,7 @@ def test_missing_and_directory_arguments(tmp_path):
 
 def test_the_corpus_is_all_tested():
     """Every corpus file is in one of the tables above (a file added there must say what it expects)."""
-    tested = set(ARCHITECTURES) | set(SCHEDULES) | set(COSIVINA) | set(CEDAR) | set(ACCEPTED) | INITIAL_STATES | {"ports.yaml", "cedar_huge_parameter.json"}
+    tested = set(ARCHITECTURES) | set(SCHEDULES) | set(COSIVINA) | set(CEDAR) | set(ACCEPTED) | INITIAL_STATES | {"ports.yaml", "cedar_huge_parameter.json", "modules_laughs"}
     assert {p.name for p in CORPUS.iterdir()} == tested
 
 

@@ -46,6 +46,19 @@ _INSTANCE_KEYS = ("file", "template", "parameters", "description")
 _Kernels = list[tuple[KernelSpec, Location]]  # resolved kernels and where each is written
 MAX_MODULES = 10_000  # module instances: the paper's architecture has 15; 9 levels of 9 instances would be 4e8
 MAX_ELEMENTS = 50_000  # elements of an architecture (a 2 MB file holds ~30,000)
+MAX_VALUES = 2_000_000  # values of one module body once its `${...}` are substituted (a 2 MB file holds ~500,000)
+
+
+def _expanded_size(value: Any, sizes: Optional[dict[int, int]] = None) -> int:
+    """Number of values in nested lists and mappings, a list met again (one parameter, many `${...}`)
+    counted from its first count: O(distinct values), however often one is referred to."""
+    sizes = {} if sizes is None else sizes
+    if not isinstance(value, (list, dict)):
+        return 1
+    if id(value) not in sizes:
+        items = value.values() if isinstance(value, dict) else value
+        sizes[id(value)] = 1 + sum(_expanded_size(v, sizes) for v in items)
+    return sizes[id(value)]
 
 
 @dataclass
@@ -152,6 +165,15 @@ class _Loader:
 
         body = substitute_tree(raw, scope, bad_reference, skip)
         body["parameters"] = resolved_params
+        if _expanded_size(body) > MAX_VALUES:
+            largest = max(resolved_params, key=lambda n: _expanded_size(resolved_params[n]), default="")
+            self.diag.error(
+                f"{f'module `{module_path}`: ' if module_path else ''}parameters expand to more than {MAX_VALUES:,} values (dfc's limit)"
+                + (f"; the largest is `{largest}` ({_expanded_size(resolved_params[largest]):,} values)" if largest else ""),
+                locations.get(largest, where),
+                hint="a list parameter is copied wherever `${...}` names it; name it less often or make it shorter",
+            )
+            return None
         for name in scope.unused():
             self.diag.warning(
                 f"parameter `{name}`{f' of module `{module_path}`' if module_path else ''} is not used",

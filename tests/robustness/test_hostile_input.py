@@ -103,6 +103,7 @@ ARCHITECTURES = {
     "arch_initial_archive.yaml": "not a .npy array",
     "arch_initial_huge_header.yaml": "cannot read initial state",
     "arch_module_laughs.yaml": "grows past 10,000 module instances or 50,000 elements (dfc's limit)",
+    "arch_parameter_laughs.yaml": "parameters expand to more than 2,000,000 values (dfc's limit); the largest is `a`",
 }
 INITIAL_STATES = {"initial_nan.npy", "initial_archive.npy", "initial_huge_header.npy"}  # read by the three above
 

@@ -23,6 +23,7 @@ carry it into the fields), and a schedule expands to at most ``MAX_EVENTS`` inte
 from __future__ import annotations
 
 import csv
+import heapq
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -107,21 +108,44 @@ class _Interval:
 
 
 class PortSchedule:
-    """The value of one port over time: a default plus intervals (added where they overlap)."""
+    """The value of one port over time: a default plus intervals (added where they overlap).
+
+    Interval i is active at t when start_i <= t < end_i. Times asked in increasing order (a run) cost
+    O(log n) per interval that starts or ends, not O(n) per step: a sweep over the intervals sorted by
+    start, with a heap of the active ones' ends; an earlier time starts the sweep again.
+    """
 
     def __init__(self, port: str, shape: tuple[int, ...], default: float, intervals: list[_Interval]):
         self.port = port
         self.shape = shape
         self.default = np.full(shape, default, dtype=float)
         self.intervals = sorted(intervals, key=lambda iv: iv.start)
-        self._cache_key: Optional[tuple[int, ...]] = None
+        self._rewind()
+
+    def _rewind(self) -> None:
+        self._time = -math.inf
+        self._next = 0  # the first interval not started yet
+        self._ends: list[tuple[float, int]] = []  # heap of (end, index) of the started ones
+        self._active: set[int] = set()
+        self._changed = True
         self._cache = self.default
 
     def __call__(self, time_ms: float) -> np.ndarray:
-        active = tuple(i for i, iv in enumerate(self.intervals) if iv.start <= time_ms < iv.end)
-        if active != self._cache_key:
-            value = self.default.copy() if not active else sum((self.intervals[i].value for i in active), np.zeros(self.shape))
-            self._cache_key, self._cache = active, value
+        if time_ms < self._time:
+            self._rewind()
+        self._time = time_ms
+        while self._next < len(self.intervals) and self.intervals[self._next].start <= time_ms:
+            heapq.heappush(self._ends, (self.intervals[self._next].end, self._next))
+            self._active.add(self._next)
+            self._next += 1
+            self._changed = True
+        while self._ends and self._ends[0][0] <= time_ms:
+            self._active.discard(heapq.heappop(self._ends)[1])
+            self._changed = True
+        if self._changed:
+            active = sorted(self._active)
+            self._cache = self.default.copy() if not active else sum((self.intervals[i].value for i in active), np.zeros(self.shape))
+            self._changed = False
         return self._cache
 
     def change_times(self) -> list[float]:

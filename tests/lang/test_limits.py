@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from dfc.lang.diagnostics import DiagnosticError, Diagnostics
@@ -144,3 +145,30 @@ def test_binary_csv_schedule(tmp_path):
     with pytest.raises(DiagnosticError) as info:
         load_schedule(path, PORTS)
     assert "not UTF-8 text" in info.value.diagnostics.errors[0].message
+
+
+def test_port_schedule_sweep_matches_the_definition():
+    """The sweep's value at t is the default outside every interval, else the sum of the intervals with
+    start <= t < end: checked against that definition on random overlapping intervals, times asked in
+    increasing order, repeated, and going back (a rewind)."""
+    from dfc.runtime.schedule import PortSchedule, _Interval
+
+    rng = np.random.default_rng(3)
+    starts = rng.integers(0, 1000, 300).astype(float)
+    intervals = [_Interval(a, a + float(rng.integers(1, 200)) if k % 7 else np.inf, rng.normal(size=4)) for k, a in enumerate(starts)]
+    port = PortSchedule("cue", (4,), 0.5, intervals)
+    times = list(np.sort(rng.uniform(-10, 1300, 400))) + [600.0, 600.0, 5.0, 999.0, 1000.0]
+    for t in times:
+        active = [iv.value for iv in intervals if iv.start <= t < iv.end]
+        expected = np.sum(active, axis=0) if active else np.full(4, 0.5)
+        np.testing.assert_allclose(port(t), expected, rtol=1e-12, atol=1e-12)
+
+
+def test_a_million_events_cost_little_per_step(tmp_path):
+    """At dfc's limit of events, stepping through the schedule touches each interval once (a sweep), not
+    every interval at every step: 30,000 steps over 1,000,000 one-step events give on, off, on, off..."""
+    path = tmp_path / "s.yaml"
+    path.write_text("inputs:\n  go:\n    - {at: 0 s, for: 1 ms, every: 2 ms, count: 1000000, value: 1}\n", encoding="utf-8")
+    port = load_schedule(path, PORTS).ports["go"]
+    values = [float(port(t * 1.0)) for t in range(30_000)]
+    assert values[:4] == [1.0, 0.0, 1.0, 0.0] and sum(values) == 15_000

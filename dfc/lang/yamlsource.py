@@ -27,7 +27,7 @@ from dfc.lang.diagnostics import Diagnostics, Location
 
 DataPath = tuple[Any, ...]
 
-MAX_FILE_BYTES = 2_000_000  # the paper's architecture is 112 KB in 15 files; 2 MB validate in seconds
+MAX_FILE_BYTES = 2_000_000  # the paper's architecture is 67 KB in 17 files; 2 MB validate in seconds
 MAX_DEPTH = 100  # levels of nested mappings and lists
 MAX_ALIAS_VALUES = 100_000  # values reached through `*alias` references, counted with repetition
 MAX_DIGITS = 100  # digits of an integer or a float (a float64 has 17 significant digits)

@@ -210,7 +210,9 @@ def main(argv: Optional[list[str]] = None) -> dict[str, Any]:
     thread = result["thread"]
     print(f"in one process, no browser: Simulator.run {thread['plain_steps_per_s']:,.0f} steps/s, LiveRun sending every element at {result['refresh_hz']:g} Hz "
           f"{thread['live_steps_per_s']:,.0f} steps/s ({-thread['slowdown']:+.1%}; frames {thread['frame_share']:.1%} of the time)")
-    print("samples (steps/s): " + json.dumps({k: [round(v) if isinstance(v, float) else round(v["steps_per_s"]) for v in vs] for k, vs in result["samples"].items()}))
+    samples = {k: [round(v) if isinstance(v, float) else round(v["steps_per_s"]) for v in vs] for k, vs in result["samples"].items()}
+    samples.update({f"in_process_{k}": [round(v) for v in vs] for k, vs in thread["samples"].items()})
+    print("samples (steps/s): " + json.dumps(samples))
     return result
 
 

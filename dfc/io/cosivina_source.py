@@ -14,6 +14,7 @@ from typing import Any, Optional
 import numpy as np
 
 from dfc.io.jsontext import read_json
+from dfc.lang.schema import MAX_CELLS
 
 Size = tuple[int, int]
 
@@ -113,6 +114,8 @@ class CosElement:
         ok = isinstance(value, (list, tuple)) and len(value) == 2
         if not ok or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and v >= 1 and float(v).is_integer() for v in value):
             raise CosivinaImportError(f"{self.where()}: `size` must be two positive integers [rows, columns], not {json.dumps(value)}")
+        if value[0] * value[1] > MAX_CELLS:
+            raise CosivinaImportError(f"{self.where()}: `size` {json.dumps(value)} holds more than dfc's limit of {MAX_CELLS:,} cells per element")
         return int(value[0]), int(value[1])
 
     def component_size(self, component: str) -> Size:

@@ -281,13 +281,12 @@ def check_cosivina(path: Path, out: Path) -> str:
     from dfc.io.cosivina import CosivinaImportError, GeneratedInvalid, import_file, write_checked
 
     try:
-        imported = import_file(path)
-    except GeneratedInvalid:
+        write_checked(import_file(path).yaml, out)
+    except GeneratedInvalid:  # an internal error: the importer wrote YAML dfc refuses
         raise
-    except CosivinaImportError as exc:
+    except CosivinaImportError as exc:  # the file's own error (also: values beyond dfc's limits)
         assert str(exc)
         return "refused"
-    write_checked(imported.yaml, out)  # GeneratedInvalid here is an internal error: the importer wrote bad YAML
     return "imported"
 
 

@@ -20,12 +20,12 @@ setup: $(STAMP)
 prereqs:
 	@bash tools/prereqs.sh
 
-## demo: the paper's architecture closed-loop with the simulated Panda (headless), 300 s on the cube (the closed-loop
-## test's run: five goals discovered by 143 s, then exploitation from 203 s); a recording (every 100 ms) and a figure
+## demo: the paper's architecture closed-loop with the simulated Panda (headless), 600 s on the cube (the closed-loop
+## test's run: seven goals discovered by 235 s, then exploitation from 320 s); a recording (every 100 ms) and a figure
 demo: prereqs setup
 	mkdir -p out
 	$(BIN)/dfc run architectures/curiosity/curiosity.yaml --world panda --object cube \
-		--preset architectures/curiosity/presets/baseline.yaml --duration 300s --seed 1 --every 5 --record out/demo.h5
+		--preset architectures/curiosity/presets/baseline.yaml --duration 600s --seed 1 --every 5 --record out/demo.h5
 	$(BIN)/dfc plot out/demo.h5 --kind learning -o out/demo.png
 	@echo "wrote out/demo.h5 and out/demo.png"
 

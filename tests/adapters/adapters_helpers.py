@@ -23,7 +23,7 @@ PANDA_BINDINGS = ROOT / "architectures/curiosity/bindings/panda.yaml"
 DT_MS = 20.0
 PHYSICS_MS = 1000.0 / 240
 
-CUBE_RUN_SECONDS = 300
+CUBE_RUN_SECONDS = 600
 PROBES = ("explore", "exploit", "error_time", "ee_moving", "end_of_action", "dmp_created", "selected_dmp", "object_decision")
 """What the closed-loop runs record: the world-facing 0-D/1-D ports (the 2-D ones would be 80 kB a step)."""
 

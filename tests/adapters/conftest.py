@@ -1,4 +1,4 @@
-"""The session's one 300 s closed-loop run on the cube, shared by the adapter tests."""
+"""The session's one 600 s closed-loop run on the cube, shared by the adapter tests."""
 
 from __future__ import annotations
 
@@ -21,7 +21,7 @@ def _shared_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 @pytest.fixture(scope="session")
 def cube_run(tmp_path_factory: pytest.TempPathFactory) -> Run:
-    """ONE 300 s closed-loop run on the cube per test session, through the real ``dfc run``, shared by every
+    """ONE 600 s closed-loop run on the cube per test session, through the real ``dfc run``, shared by every
     test (and every xdist worker: the first to get here runs it, the others wait on a lock and read it)."""
     shared = _shared_dir(tmp_path_factory)
     record, done = shared / "cube_run.h5", shared / "cube_run.json"

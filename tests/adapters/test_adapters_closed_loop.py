@@ -1,4 +1,4 @@
-"""The curiosity architecture closed-loop with the real PyBullet Panda and the cube (no mocks), 300 s simulated.
+"""The curiosity architecture closed-loop with the real PyBullet Panda and the cube (no mocks), 600 s simulated.
 
 One run per session (the ``cube_run`` fixture, through the real ``dfc run --record``); every test reads the same
 recording: ``/world/events`` (what the world did) and the probes (what the architecture did at those times).
@@ -30,7 +30,7 @@ def exploitations(run: Run) -> list[Event]:
     return [e for e in run.of_kind("action_start") if e.detail.startswith("exploit dmp")]
 
 
-def test_the_run_lasts_300_s_and_records_every_step_and_the_cube(cube_run: Run):
+def test_the_run_lasts_600_s_and_records_every_step_and_the_cube(cube_run: Run):
     time_ms = cube_run.recording["time"]
     assert len(time_ms) == STEPS and np.allclose(time_ms, DT_MS * np.arange(1, STEPS + 1))
     assert cube_run.summary["steps"] == STEPS and cube_run.summary["exit_code"] == 0
@@ -38,14 +38,14 @@ def test_the_run_lasts_300_s_and_records_every_step_and_the_cube(cube_run: Run):
     cube = cube_run.recording["objects"]["cube"]
     assert cube.shape == (STEPS, 7) and np.isfinite(cube).all()
     assert np.linalg.norm(cube[:, :2] - cube[0, :2], axis=1).max() > 0.05, "the robot never moved the cube 5 cm"
-    assert re.search(r"\b15000 steps \(300 s simulated\).*goals discovered", cube_run.stderr)
+    assert re.search(rf"\b{STEPS} steps \({CUBE_RUN_SECONDS} s simulated\).*goals discovered", cube_run.stderr)
     (introduced,) = cube_run.of_kind("object_introduced")
     assert introduced.object == "cube" and introduced.time_ms == 0.0
 
 
 def test_it_discovers_goals_by_exploring(cube_run: Run):
     discovered = cube_run.of_kind("goal_discovered")
-    assert discovered, "no goal discovered in 300 s"
+    assert discovered, f"no goal discovered in {CUBE_RUN_SECONDS} s"
     assert [dmp_index(e) for e in discovered] == list(range(len(discovered)))  # one new DMP per goal
     explore, dmp_created = cube_run.probe("explore"), cube_run.probe("dmp_created")
     starts = cube_run.of_kind("action_start")
@@ -104,7 +104,7 @@ def test_the_forward_model_error_of_the_exploited_goal_decreases(cube_run: Run):
 
 def test_actions_alternate_with_the_end_of_action_signal(cube_run: Run):
     starts, ends = cube_run.of_kind("action_start"), cube_run.of_kind("action_end")
-    assert len(ends) in (len(starts), len(starts) - 1)  # the last action may still run at 300 s
+    assert len(ends) in (len(starts), len(starts) - 1)  # the last action may still run at the end
     ee_moving = cube_run.probe("ee_moving")
     end_of_action = cube_run.probe("end_of_action")
     for start, end in zip(starts, ends):

@@ -1,7 +1,7 @@
 """A real PyBullet failure in the middle of a closed-loop run: ``error:``, exit code 1, the recording kept.
 
 The world is the real Panda world whose physics server is disconnected during the first action
-(``panda_losing_server.py``); the run is the session's 300 s cube run (same preset, seed and probes) up to
+(``panda_losing_server.py``); the run is the session's 600 s cube run (same preset, seed and probes) up to
 there, so the kept recording must be exactly that run's first steps and events.
 """
 

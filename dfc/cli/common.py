@@ -34,6 +34,16 @@ def internal_error(exc: BaseException) -> "typer.Exit":
     return typer.Exit(3)
 
 
+def unexpected(exc: BaseException) -> "typer.Exit":
+    """The exit for an exception no command expected: running out of memory and an operating-system error on a named
+    file are the user's (exit 1, with the fix); anything else is a bug (``internal error``, exit 3)."""
+    if isinstance(exc, MemoryError):
+        return fail("out of memory", hint="the architecture needs more memory than this machine has: check the shapes (cells per element) and --batch")
+    if isinstance(exc, OSError) and exc.filename is not None and exc.strerror:
+        return fail(exc.strerror, where=exc.filename, hint="check the path, its permissions and the free disk space")
+    return internal_error(exc)
+
+
 def guarded(action: Callable[[Diagnostics], T], diagnostics: Optional[Diagnostics] = None, show_warnings: bool = True) -> T:
     """Run ``action``; diagnostics go to stderr; errors exit 1 (an internal error exits 3, without a traceback).
 
@@ -49,14 +59,8 @@ def guarded(action: Callable[[Diagnostics], T], diagnostics: Optional[Diagnostic
         raise typer.Exit(1) from None
     except (typer.Exit, KeyboardInterrupt):
         raise
-    except MemoryError:
-        raise fail("out of memory", hint="the architecture needs more memory than this machine has: check the shapes (cells per element) and --batch") from None
-    except OSError as exc:
-        if exc.filename is None or not exc.strerror:
-            raise internal_error(exc) from None
-        raise fail(exc.strerror, where=exc.filename, hint="check the path, its permissions and the free disk space") from None
     except Exception as exc:  # noqa: BLE001 - the CLI never shows a traceback to a user
-        raise internal_error(exc) from None
+        raise unexpected(exc) from None
     if show_warnings:
         print_diagnostics([d for d in diag.sorted() if d.severity == "warning"], sys.stderr)
     return result

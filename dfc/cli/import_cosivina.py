@@ -7,6 +7,8 @@ from pathlib import Path
 
 import typer
 
+from dfc.cli.common import unexpected
+
 
 def import_cosivina(
     source: Path = typer.Argument(..., help="a COSIVINA settings file (the JSON of Simulator.saveSettings)"),
@@ -24,6 +26,8 @@ def import_cosivina(
     except CosivinaImportError as exc:
         print(f"error: {exc}", file=sys.stderr)
         raise typer.Exit(1) from None
+    except Exception as exc:  # noqa: BLE001 - the CLI never shows a traceback to a user
+        raise unexpected(exc) from None
     for warning in warnings:
         print(warning, file=sys.stderr)
     width = max(len(f"{r.label} ({r.cls})") for r in imported.rows) if imported.rows else 0

@@ -9,7 +9,7 @@ from typing import Optional
 
 import typer
 
-from dfc.cli.common import OverrideOption, PresetOption, diagnostics_json, guarded, print_diagnostics
+from dfc.cli.common import OverrideOption, PresetOption, diagnostics_json, guarded, print_diagnostics, unexpected
 from dfc.lang.diagnostics import DiagnosticError, Diagnostics
 
 SCHEMA_ID = "https://dfc.dev/schema/architecture.json"
@@ -35,9 +35,8 @@ def validate(
             summary = f"{file}: valid ({len(network.architecture.elements)} elements, {len(network.architecture.connections)} couplings, {len(network.architecture.modules) - 1} modules)"
         except DiagnosticError:
             failed = True
-        except Exception as exc:  # noqa: BLE001
-            print(f"{file}: internal error: {type(exc).__name__}: {exc} (a bug in dfc; please report it)", file=sys.stderr)
-            raise typer.Exit(3) from None
+        except Exception as exc:  # noqa: BLE001 - the CLI never shows a traceback to a user
+            raise unexpected(exc) from None
         items = diag.sorted()
         everything.extend(items)
         if not as_json:

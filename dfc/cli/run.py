@@ -10,8 +10,11 @@ from typing import Any, Optional
 
 import typer
 
-from dfc.cli.common import OverrideOption, PresetOption, fail, guarded, print_diagnostics
+from dfc.cli.common import OverrideOption, PresetOption, fail, guarded, print_diagnostics, unexpected
 from dfc.lang.diagnostics import DiagnosticError
+
+MAX_BATCH = 4096
+"""More instances than any machine holds for an architecture of some size; a larger --batch is refused at once."""
 
 
 def run_command(
@@ -27,7 +30,7 @@ def run_command(
     probes: Optional[list[str]] = typer.Option(None, "--probe", help="element[:output] to record (repeatable; default: 0-D/1-D elements)"),
     every: int = typer.Option(1, "--every", min=1, help="record every N steps"),
     dtype: Optional[str] = typer.Option(None, "--dtype", help="float64 (default) or float32"),
-    batch: int = typer.Option(1, "--batch", min=1, help="independent instances stepped together"),
+    batch: int = typer.Option(1, "--batch", min=1, max=MAX_BATCH, help=f"independent instances stepped together (at most {MAX_BATCH})"),
     noise: str = typer.Option("philox", "--noise", help="noise generator: philox, numpy, torch or pool (docs/semantics.md)"),
     reference: bool = typer.Option(False, "--reference", metavar="", help="use the reference interpreter instead of the compiled step"),
     load_state: Optional[Path] = typer.Option(None, "--load-state", help="start from a checkpoint (written by --save-state)"),
@@ -76,6 +79,8 @@ def run_command(
     except (KeyError, ValueError) as exc:
         print(f"error: {exc.args[0] if exc.args else exc}", file=sys.stderr)
         raise typer.Exit(1) from None
+    except Exception as exc:  # noqa: BLE001 - the CLI never shows a traceback to a user
+        raise unexpected(exc) from None
 
     attached = session.attached
     dt_ms = session.dt_ms

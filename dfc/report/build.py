@@ -37,7 +37,8 @@ def build_report(directories: list[Path], out: Path, progress_line: Optional[Cal
     relative to it); returns the Markdown's path. Raises ReportInputError when no directory could be read."""
     sweeps = []
     seen: set[Path] = set()
-    for directory in map(Path, directories):
+    notes = [Path(d) for d in directories if Path(d).is_file() and Path(d).suffix == ".md"]
+    for directory in (Path(d) for d in directories if Path(d) not in notes):
         if directory.resolve() in seen:  # each directory once
             continue
         seen.add(directory.resolve())
@@ -61,6 +62,8 @@ def build_report(directories: list[Path], out: Path, progress_line: Optional[Cal
     if "other" in by_kind:
         _others(doc, by_kind["other"], out)
     _agreement(doc, findings)
+    for note in notes:
+        _notes(doc, note)
     md = out / "report.md" if markdown_path is None else markdown_path
     md.parent.mkdir(parents=True, exist_ok=True)
     figures = os.path.relpath(out.resolve(), md.parent.resolve())
@@ -102,6 +105,19 @@ def _others(doc: Document, sweeps: list[SweepData], out: Path) -> None:
             goal_histogram(out / file, positions, FIXED_GOAL_POSITIONS)
             doc.add(Figure(file, f"`{sweep.name}`: the field positions of the goals discovered, all done runs "
                                  f"({sweep.count()}); dotted: the fixed goals' positions."))
+
+
+def _notes(doc: Document, path: Path) -> None:
+    """A hand-written Markdown file given among the inputs (e.g. experiments/results/notes.md: the reasons behind
+    the findings): its ``#`` lines become headings, ``- `` blocks bullets, other blocks paragraphs."""
+    for block in (b.strip() for b in path.read_text().split("\n\n")):
+        if block.startswith("#"):
+            hashes = len(block) - len(block.lstrip("#"))
+            doc.add(Heading(min(hashes, 3), block.lstrip("#").strip()))
+        elif block.startswith("- "):
+            doc.add(Bullets([" ".join(item.split()) for item in block[2:].split("\n- ")]))
+        elif block:
+            doc.add(Para(" ".join(block.split())))
 
 
 def _agreement(doc: Document, findings: dict[str, list[str]]) -> None:

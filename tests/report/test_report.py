@@ -173,3 +173,14 @@ def test_each_sweep_has_its_own_habituation_table_and_a_directory_given_twice_co
     build_report([sweeps["smoke"], Path(str(sweeps["smoke"]) + "/"), sweeps["progress"]], tmp_path)
     md = (tmp_path / "report.md").read_text()
     assert len(table_rows(md, "`smoke`")) == 1 and md.count("Sweep `smoke`") == 1 and (tmp_path / "habituation.png").is_file()
+
+
+def test_a_markdown_file_among_the_inputs_becomes_the_reports_notes(sweeps, tmp_path):
+    notes = tmp_path / "notes.md"
+    notes.write_text("## Reasons, where known\n\nThe boost creeps up.\nIt stays above the tonic level.\n\n- one reason\n- another `code` reason\n")
+    build_report([sweeps["partial"], notes], tmp_path / "out")
+    md = (tmp_path / "out" / "report.md").read_text()
+    assert md.index("## Reasons, where known") > md.index("Where dfc agrees with the paper")
+    assert "The boost creeps up. It stays above the tonic level." in md and "* another `code` reason" in md
+    assert "The boost creeps up." in (tmp_path / "out" / "report.html").read_text()
+    assert "notes.md" not in md  # read as notes, not warned about as a directory that is no sweep

@@ -15,7 +15,9 @@ Sections (``--only`` picks some):
                COSIVINA presets, each imported with ``dfc import-cosivina``, noise as in the file and off,
                alternating runs (benchmarks/peer.py);
 ``world``      the closed loop on the simulated Panda (ground-truth perception) and on the replay world:
-               simulated seconds per wall second.
+               simulated seconds per wall second;
+``live``       ``dfc live`` on the curiosity architecture at its default refresh, with and without a page in a real
+               Chromium, against ``dfc run`` headless (benchmarks/bench_live.py).
 
 Each figure is the best of several timed runs (``--repeats``); ``--quick`` shortens every run (a smoke test).
 ``--json FILE`` also writes the numbers. Timings on a loaded machine are slower: compare ratios.
@@ -43,7 +45,7 @@ from dfc.runtime.noise import DEFAULT as NOISE_DEFAULT  # noqa: E402
 
 SHARED = ROOT.parent / "shared"
 CURIOSITY = ROOT / "architectures" / "curiosity" / "curiosity.yaml"
-SECTIONS = ("examples", "field", "curiosity", "noise", "imports", "scene", "peer", "world")
+SECTIONS = ("examples", "field", "curiosity", "noise", "imports", "scene", "peer", "world", "live")
 
 
 class Bench:
@@ -334,6 +336,17 @@ def section_world(bench: Bench) -> None:
     rows.append(["(fields alone)", "", "", fields_only * arch.dt_ms / 1000.0, "", fields_only, ""])
     table(f"closed loop: curiosity float32 ({NOISE_DEFAULT} noise) + world, best of {runs} runs (target: >= 25x real time with the Panda)",
           ["world", "simulated s", "wall s", "x real time", "slowest run", "steps/s", "counters"], rows)
+
+
+def section_live(bench: Bench) -> None:
+    """``dfc live`` on the curiosity architecture at its default refresh: the run's rate without and with a page in
+    a real Chromium, against ``dfc run`` headless, and the page's frames per second (benchmarks/bench_live.py)."""
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    import bench_live
+
+    rounds, seconds = (1, 3.0) if bench.quick else (3, 8.0)
+    result = bench_live.main(["--rounds", str(rounds), "--seconds", str(seconds)])
+    bench.record("live", {k: v for k, v in result.items() if k not in ("samples", "thread")})
 
 
 def main(argv: Optional[list[str]] = None) -> int:

@@ -84,6 +84,8 @@ class Session:
     probes: list[str]
     dt_ms: float
     save_state: Optional[Path] = None
+    file: Optional[str] = None
+    """The architecture file: a non-finite value is that file's error."""
 
 
 @dataclass
@@ -155,7 +157,7 @@ def start(job: Job, prepared: Prepared) -> Session:
         sim.recorder = recorder
         if attached is not None:
             attached.recorder = recorder
-    return Session(sim, attached, recorder, probes, float(prepared.architecture.dt_ms), job.save_state)
+    return Session(sim, attached, recorder, probes, float(prepared.architecture.dt_ms), job.save_state, str(job.file))
 
 
 def execute(session: Session, total: int, progress: Optional[Callable[[], Progress]] = None) -> Outcome:
@@ -193,7 +195,10 @@ def execute(session: Session, total: int, progress: Optional[Callable[[], Progre
     except RunInterrupted as exc:
         code = 130 if exc.signum == 2 else 143
         message = str(exc)
-    except (SimulationError, WorldError) as exc:
+    except SimulationError as exc:
+        failed(f"{session.file + ': ' if session.file else ''}error: {exc}\n    hint: a value diverged or a NaN came in: check the named element's "
+               "parameters (tau, kernel strength, gains) or the named input")
+    except WorldError as exc:
         failed(f"error: {exc}")
     except FileError as exc:  # the recording cannot be written (a full disk)
         failed(str(exc))

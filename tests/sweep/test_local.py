@@ -153,7 +153,8 @@ def test_a_failing_run_is_reported_and_the_others_complete(tmp_path):
     out = tmp_path / "out"
     result = sweep_cli(spec, "--out", out, "-j", "1")
     assert result.exit_code == 1
-    assert "p001-seed1 failed:\n    error: non-finite value in `runaway" in result.stderr
+    failure = result.stderr.split("p001-seed1 failed:\n    ")[1].splitlines()[0]
+    assert failure.startswith(f"{arch.resolve()}: error: non-finite value in `runaway"), failure  # the architecture's error
     assert f"p002-seed1 failed:\n    {spec}:3:37: error: element `runaway`: `factor`: must be a valid number" in result.stderr
     assert "boom_sweep: 3 runs, 1 done (0 already complete), 2 failed" in result.stderr
     rows = json.loads((out / "summary.json").read_text())["rows"]

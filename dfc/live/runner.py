@@ -21,6 +21,7 @@ from typing import Any, Callable, Optional
 
 from dfc.live.frames import Shown, Snapshots, encode, shown_elements
 from dfc.live.tuning import Tuning, carry_state, retuned
+from dfc.runtime.files import FileError
 
 CHUNK_SECONDS = 0.02
 CATCH_UP_SECONDS = 0.5
@@ -214,6 +215,8 @@ class LiveRun:
             self.sim.run(steps=steps, before_step=attached.before_step if attached else None, after_step=attached.after_step if attached else None)
         except (SimulationError, WorldError) as exc:
             self.state, self.message = "failed", f"error: {exc}"
+        except FileError as exc:  # the recording cannot be written (a full disk): the page says so
+            self.state, self.message = "failed", str(exc)
         except Exception as exc:  # noqa: BLE001 - the page says what happened; the server stays up
             self.state, self.message = "failed", f"internal error: {type(exc).__name__}: {exc} (a bug in dfc; please report it)"
         took = time.perf_counter() - started
@@ -290,7 +293,10 @@ class LiveRun:
 
     def _close_recording(self) -> None:
         if self.recorder is not None:
-            self.recorder.close(summary={"steps": self.sim.step_index, "wall_seconds": time.perf_counter() - self._started, "exit_code": 1 if self.state == "failed" else 0})
+            try:
+                self.recorder.close(summary={"steps": self.sim.step_index, "wall_seconds": time.perf_counter() - self._started, "exit_code": 1 if self.state == "failed" else 0})
+            except FileError as exc:  # its last flush met a full disk: what was flushed before is kept
+                self.state, self.message = "failed", str(exc)
             self.sim.recorder = None
             if self.attached is not None:
                 self.attached.recorder = None

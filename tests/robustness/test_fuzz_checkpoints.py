@@ -9,10 +9,8 @@ from __future__ import annotations
 
 import io
 import json
-import signal
 import tempfile
 from collections import Counter
-from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, Callable, Iterator
 
@@ -24,6 +22,7 @@ from hypothesis import strategies as st
 import dfc
 from dfc.runtime.checkpoint import CheckpointError, _encode
 from dfc.runtime.simulator import Simulator
+from hangs import no_hang
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = 300
@@ -58,7 +57,7 @@ class Target:
     def load(self, content: bytes) -> str:
         """``loaded`` or ``rejected``; any other exception, or a hang, fails the test."""
         self.mutant.write_bytes(content)
-        with _no_hang():
+        with no_hang("loading a checkpoint"):
             try:
                 self.sim.load_state(self.mutant)
             except CheckpointError as exc:
@@ -69,20 +68,6 @@ class Target:
 
 def _fingerprint(state: dict[str, Any]) -> str:
     return json.dumps(_encode(state), sort_keys=True)
-
-
-@contextmanager
-def _no_hang(seconds: int = 20) -> Iterator[None]:
-    def hung(signum: int, frame: Any) -> None:
-        raise AssertionError(f"loading a checkpoint took over {seconds} s: a hang")
-
-    previous = signal.signal(signal.SIGALRM, hung)
-    signal.alarm(seconds)
-    try:
-        yield
-    finally:
-        signal.alarm(0)
-        signal.signal(signal.SIGALRM, previous)
 
 
 @pytest.fixture(scope="module", params=list(STEPPERS))

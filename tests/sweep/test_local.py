@@ -182,10 +182,12 @@ def test_dry_run_lists_the_runs_and_runs_nothing(small_spec, tmp_path):
 
 
 def test_sigint_stops_the_sweep_and_the_interrupted_run_is_redone(tmp_path):
+    # 900 s simulated take ~8 s here: long enough that seed 2 is still running when SIGINT arrives (at 60 s it
+    # finished within the 0.3 s wait on a fast CI machine).
     spec = write(tmp_path / "long.yaml", f"""
         architecture: {ROOT / "examples" / "field_2d.yaml"}
         seeds: [1, 2]
-        duration: 60 s
+        duration: 900 s
         probes: [u]
         every: 50
     """)

@@ -142,7 +142,7 @@ def in_process(rounds: int, seconds: float, refresh: float) -> dict[str, float]:
     consumer that takes each one at once."""
     from dfc.lang.diagnostics import Diagnostics
     from dfc.live.runner import LiveRun
-    from dfc.runtime.job import Job, prepare, start
+    from dfc.app.job import Job, prepare, start
 
     job = Job(CURIOSITY, steps=0)
     prepared = prepare(job, Diagnostics())

@@ -41,7 +41,7 @@ sys.path.insert(0, str(ROOT))
 import numpy as np  # noqa: E402
 
 import dfc  # noqa: E402
-from dfc.runtime.noise import DEFAULT as NOISE_DEFAULT  # noqa: E402
+from dfc.semantics.noise import DEFAULT as NOISE_DEFAULT  # noqa: E402
 
 SHARED = ROOT.parent / "shared"
 CURIOSITY = ROOT / "architectures" / "curiosity" / "curiosity.yaml"
@@ -262,8 +262,8 @@ def section_peer(bench: Bench) -> None:
 def section_noise(bench: Bench) -> None:
     """What fresh noise costs: each generator's adder on one 100 x 100 float32 field (draw, scale, add: ns
     per number), philox also in the C kernels, and the curiosity architecture's native float32 step with each."""
-    from dfc.runtime import philox
-    from dfc.runtime.noise import METHODS, NoiseSource
+    from dfc.compiler.cbuild import philox_probe_library
+    from dfc.semantics.noise import METHODS, NoiseSource
 
     rows: list = []
     cells, calls = 100 * 100, 20 if bench.quick else 400
@@ -272,7 +272,7 @@ def section_noise(bench: Bench) -> None:
         add = NoiseSource([1], np.float32, method).adder("u", (100, 100), 0.1)
         rows.append([method, "NumPy step", _ns_per_number(lambda: add(dst), calls, cells, bench.repeats)])
     try:
-        lib = philox.probe_library()
+        lib = philox_probe_library()
         ctr, flat = np.array([1, 2, 0, 0], np.uint32), dst.reshape(-1)
         rows.append(["philox", "C kernels", _ns_per_number(lambda: lib.dfc_noise_f_n(ctr.ctypes.data, flat.ctypes.data, cells, 0.1), calls * 5, cells, bench.repeats)])
     except Exception as exc:  # noqa: BLE001 - no compiler: the NumPy rows stand alone

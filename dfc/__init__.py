@@ -14,8 +14,7 @@ from __future__ import annotations
 
 from typing import Any, Optional, Sequence, Union
 
-__version__ = "0.1.0"
-
+from dfc.version import __version__  # noqa: E402
 from dfc.lang.diagnostics import Diagnostic, DiagnosticError, Diagnostics  # noqa: E402
 from dfc.lang.loader import load  # noqa: E402
 from dfc.lang.model import Architecture  # noqa: E402

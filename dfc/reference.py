@@ -1,7 +1,7 @@
 """The reference interpreter: dfc's semantics, element by element, written for obviousness.
 
 It shares no code with the generated step function except the kernel discretisation
-(``dfc.compiler.kernels``) and the noise streams (``dfc.runtime.noise``), which define *which* kernel
+(``dfc.semantics.kernels``) and the noise streams (``dfc.semantics.noise``), which define *which* kernel
 and *which* random numbers; everything else (sigmoids, convolutions by explicit shifted sums,
 projections, Euler updates) is written out again here. The tests hold both equal to 1e-12 in float64.
 
@@ -17,12 +17,12 @@ from typing import Any, Mapping, Optional, Sequence
 
 import numpy as np
 
-from dfc.compiler.compiled import initial_value, seeds_for
-from dfc.compiler.convolution import reference_convolve
-from dfc.compiler.kernels import centre_value, kernel_terms
 from dfc.graph.network import Network, Node
+from dfc.graph.state import initial_value
 from dfc.lang.model import Step
-from dfc.runtime.noise import NoiseSource
+from dfc.semantics.convolution import reference_convolve
+from dfc.semantics.kernels import centre_value, kernel_terms
+from dfc.semantics.noise import NoiseSource, seeds_for
 
 
 def sigmoid(spec: Any, u: np.ndarray) -> np.ndarray:
@@ -98,6 +98,9 @@ def gauss_input(spec: Any) -> np.ndarray:
 
 class ReferenceInterpreter:
     """Steps a network element by element. Same interface as ``CompiledArchitecture``."""
+
+    live_views = False
+    """``read()`` may return a new array after each step: read again to see the next state."""
 
     def __init__(self, network: Network, dtype: Any = None, batch: int = 1, seed: Optional[int] = None, seeds: Optional[Sequence[int]] = None, noise: str = "philox"):
         self.network = network

@@ -1,7 +1,7 @@
 """``dfc live FILE [run options]``: run an architecture and watch it in the browser while it runs.
 
 The run options are ``dfc run``'s own (the same typer options, taken from ``dfc.cli.run.run_command``'s
-signature), so a command line moves between the two; the run is ``dfc.runtime.job``'s ``Job``. Without
+signature), so a command line moves between the two; the run is ``dfc.app.job``'s ``Job``. Without
 ``--duration``/``--steps`` the run goes on until the page pauses it or the server is stopped (Ctrl-C).
 """
 
@@ -39,7 +39,7 @@ def live_command(**values: Any) -> None:
         raise typer.Exit(2) from None
     from dfc.live.runner import LiveRun
     from dfc.live.server import LiveServer, serve
-    from dfc.runtime.job import Job, prepare, start
+    from dfc.app.job import Job, prepare, start
 
     speed = _speed(values["speed"])
     job = Job(**_job_fields(values))
@@ -67,7 +67,7 @@ def live_command(**values: Any) -> None:
 
 
 def _started(start: Any, job: Any, prepared: Any) -> Any:
-    """``dfc.runtime.job.start``; a bad probe, world, bindings or checkpoint is an error, not a bug."""
+    """``dfc.app.job.start``; a bad probe, world, bindings or checkpoint is an error, not a bug."""
     try:
         return start(job, prepared)
     except (KeyError, ValueError) as exc:

@@ -43,7 +43,7 @@ def run_command(
     quiet: bool = typer.Option(False, "--quiet", "-q", metavar="", help="no progress bar"),
 ) -> None:
     """Run an architecture headless: progress bar with simulated time, steps/s and real-time factor."""
-    from dfc.runtime.job import Job, execute, prepare, start
+    from dfc.app.job import Job, execute, prepare, start
 
     for option, value, unit in (("--duration", duration, "s"), ("--dt", dt, "ms")):
         time_option(option, value, unit)

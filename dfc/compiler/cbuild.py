@@ -215,3 +215,18 @@ class BackgroundBuild:
             raise self._error
         assert self._path is not None
         return self._path
+
+
+def philox_probe_library():  # pragma: no cover - needs a C compiler; tests skip without one
+    """The probe library built (and cached) by the native kernels' builder, with its functions typed."""
+    import ctypes
+
+    from dfc.semantics.philox import probe_source
+
+    lib = ctypes.CDLL(str(library_path(probe_source())))
+    p, n = ctypes.c_void_p, ctypes.c_long
+    for name, args in (("dfc_philox_block", [p, p, p]), ("dfc_box_muller_n", [p, p, p, p, n]),
+                       ("dfc_noise_f_n", [p, p, n, ctypes.c_float]), ("dfc_noise_d_n", [p, p, n, ctypes.c_double])):
+        getattr(lib, name).argtypes = args
+        getattr(lib, name).restype = None
+    return lib

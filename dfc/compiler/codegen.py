@@ -20,7 +20,7 @@ from typing import Any, Optional
 import numpy as np
 
 from dfc.compiler.convolution import Strided, choose_method, make_convolution
-from dfc.compiler.kernels import centre_value, kernel_terms
+from dfc.semantics.kernels import centre_value, kernel_terms
 from dfc.compiler.layout import FieldGroup, Layout, build_layout, read_locations
 from dfc.compiler.literals import _bcast, _lit
 from dfc.compiler.updates import EulerUpdates, hebbian_sizes

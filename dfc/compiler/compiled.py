@@ -21,33 +21,16 @@ from dfc.compiler.cbuild import BackgroundBuild, NativeUnavailable, build_in_bac
 from dfc.compiler.convolution import Strided
 from dfc.compiler.native import NativePlan, NativeStep, closure_env, translate_step
 from dfc.graph.network import Network
-from dfc.runtime.noise import DEFAULT as NOISE_DEFAULT
-from dfc.runtime.noise import NoiseSource
-
-
-def seeds_for(seed: Optional[int], batch: int, seeds: Optional[Sequence[int]] = None) -> list[int]:
-    """Instance b of a batch run with run seed s uses seed s + b, unless seeds are given one by one."""
-    if seeds is not None:
-        if len(seeds) != batch:
-            raise ValueError(f"{len(seeds)} seeds given for a batch of {batch}")
-        return [int(s) for s in seeds]
-    base = 0 if seed is None else int(seed)
-    return [base + b for b in range(batch)]
-
-
-def initial_value(node: Any) -> Any:
-    """The value a dynamic element starts from (scalar or array without the batch axis)."""
-    element = node.element
-    if element is not None and element.initial_array is not None:
-        return element.initial_array
-    spec = node.spec
-    if node.kind == "field":
-        return spec.resting_level if spec.initial is None else spec.initial
-    return 0.0 if getattr(spec, "initial", None) is None else spec.initial
+from dfc.graph.state import initial_value
+from dfc.semantics.noise import DEFAULT as NOISE_DEFAULT
+from dfc.semantics.noise import NoiseSource, seeds_for
 
 
 class CompiledArchitecture:
     """The generated step function of a network, with its buffers."""
+
+    live_views = True
+    """``read()`` returns views of the step's own buffers: they stay valid and change in place as it steps."""
 
     def __init__(self, network: Network, generated: Generated, batch: int, dtype: np.dtype, noise: str, seeds: Sequence[int], compile_seconds: float, native: Optional[bool] = None):
         self.network = network

@@ -29,21 +29,9 @@ from typing import Sequence
 import numpy as np
 import scipy.fft
 
-from dfc.compiler.kernels import Term, dense_kernel
+from dfc.semantics.convolution import map_index
+from dfc.semantics.kernels import Term, dense_kernel
 from dfc.compiler.literals import _lit
-
-
-def _map_index(p: int, n: int, border: str) -> int | None:
-    if 0 <= p < n:
-        return p
-    if border == "zero":
-        return None
-    if border == "cyclic":
-        return p % n
-    if border == "replicate":
-        return min(max(p, 0), n - 1)
-    q = p % (2 * n)  # reflect, with the edge sample repeated
-    return q if q < n else 2 * n - 1 - q
 
 
 def axis_matrix(taps: np.ndarray, low: int, n: int, border: str) -> np.ndarray:
@@ -51,7 +39,7 @@ def axis_matrix(taps: np.ndarray, low: int, n: int, border: str) -> np.ndarray:
     m = np.zeros((n, n))
     for i in range(n):
         for j, weight in enumerate(taps):
-            p = _map_index(i - (low + j), n, border)
+            p = map_index(i - (low + j), n, border)
             if p is not None:
                 m[i, p] += weight
     return m
@@ -443,31 +431,3 @@ def choose_method(terms: Sequence[Term], shape: Sequence[int], border: str, batc
 
 def make_convolution(method: str, name: str, terms: Sequence[Term], shape: Sequence[int], border: str, batch: int, dtype: np.dtype) -> Convolution:
     return METHODS[method](name, terms, shape, border, batch, dtype)
-
-
-def reference_convolve(x: np.ndarray, terms: Sequence[Term], border: str) -> np.ndarray:
-    """Plain, obviously-correct convolution of x (shape (B, *shape)): pad by index mapping, sum shifted taps."""
-    shape = x.shape[1:]
-    nd = len(shape)
-    out = np.zeros_like(x, dtype=np.float64)
-    for term in terms:
-        arr = term.array()
-        arr = arr.reshape(arr.shape + (1,) * (nd - arr.ndim))
-        lows = tuple(term.lows) + (0,) * (nd - len(term.lows))
-        for index in np.ndindex(*arr.shape):
-            w = arr[index]
-            if w == 0.0:
-                continue
-            d = [lows[a] + index[a] for a in range(nd)]
-            gathered = x.astype(np.float64)
-            keep = np.ones(x.shape, dtype=bool)
-            for a in range(nd):
-                idx = [_map_index(i - d[a], shape[a], border) for i in range(shape[a])]
-                valid = np.array([p is not None for p in idx])
-                take = np.array([p if p is not None else 0 for p in idx])
-                gathered = np.take(gathered, take, axis=a + 1)
-                mask_shape = [1] * (nd + 1)
-                mask_shape[a + 1] = shape[a]
-                keep = keep & valid.reshape(mask_shape)
-            out += w * np.where(keep, gathered, 0.0)
-    return out

@@ -12,7 +12,7 @@ written as one C function ``int kN(void **P)`` over the same buffers (native_c.p
 * the zero flags ``nz = x.any()`` and the ``if`` guards built from ``.any()``, flags, ``and/or/not``;
 * the pool-noise windows (noise.py; their offsets are still drawn by each element's own stream, just before
   the kernel runs) and the counter-based noise (``philox``: generated inside the kernel, bit for bit the
-  numbers of the NumPy step, dfc/runtime/philox.py).
+  numbers of the NumPy step, dfc/semantics/philox.py).
 
 The step then calls the kernels where the runs were; matrix products, FFTs, ``np.add.reduce`` (NumPy sums
 pairwise), ``tanh`` and the 0-D noise groups stay NumPy calls. The arithmetic is NumPy's: the same IEEE

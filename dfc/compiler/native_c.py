@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from dfc.compiler.native_ir import _BINARY, _COMPARE, _CTYPE, _MINMAX, Access, Any_, Elementwise, Flag, FlagRef, Item, Not, Operand, PhiloxNoise, Reduce, bounds
-from dfc.runtime import philox
+from dfc.semantics import philox
 
 if TYPE_CHECKING:
     from dfc.compiler.native import Translator
@@ -248,7 +248,7 @@ class CRenderer(_Base):
         return [f"{ind}{{"] + ["    " + line for line in lines] + [f"{ind}}}"]
 
     def _philox_c(self, it: PhiloxNoise, ind: str) -> str:
-        """The call adding one stream's fresh noise (and advancing its counter): dfc/runtime/philox.py."""
+        """The call adding one stream's fresh noise (and advancing its counter): dfc/semantics/philox.py."""
         self._outside_loops(it.ctr)
         self._outside_loops(it.dst)
         ct = _CTYPE[it.dst.dtype]

@@ -74,7 +74,7 @@ class Reduce:
 @dataclass
 class PhiloxNoise:
     """dst += scale * xi over n contiguous cells, xi this step's normals of one counter-based stream, whose
-    counter ``ctr`` (key, step) the kernel advances (dfc/runtime/philox.py: dfc_noise_f, dfc_noise_d)."""
+    counter ``ctr`` (key, step) the kernel advances (dfc/semantics/philox.py: dfc_noise_f, dfc_noise_d)."""
 
     ctr: Access
     dst: Access

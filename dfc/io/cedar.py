@@ -25,7 +25,6 @@ from typing import Any, Optional, Union
 
 import numpy as np
 
-import dfc
 from dfc.io.cedar_data import SavedSlot, read_data
 from dfc.io.cedar_graph import End, Graph, Node
 from dfc.io.cedar_json import CedarImportError, Group, Step, read_architecture
@@ -37,6 +36,7 @@ from dfc.io.cedar_write import ModuleText, write_tree
 from dfc.io.names import NameTable
 from dfc.lang.schema import PROCESSING_KINDS, SLOTS
 from dfc.units import format_duration, parse_duration_ms
+from dfc.version import __version__
 
 __all__ = ["CedarImportError", "Report", "Row", "import_cedar"]
 
@@ -305,11 +305,11 @@ class _Importer:
         for item in unused:
             self.report.notes.append(f"data for `{item.element}` {item.role}/{item.slot} not used: the element is a plugin or has no state")
         for m in self.modules.values():
-            m.text.header = [f"Cedar {m.group.label} of {self.path.name}, imported by `dfc import-cedar` (dfc {dfc.__version__}).", "See import-report.md for what each Cedar step became."]
+            m.text.header = [f"Cedar {m.group.label} of {self.path.name}, imported by `dfc import-cedar` (dfc {__version__}).", "See import-report.md for what each Cedar step became."]
             self.report.modules.append((m.group.path, m.rel))
             self.report.collisions += [(m.rel, original, given) for original, _, given in m.names.collisions]
         main.text.header = [
-            f"{self.path.name}, imported by `dfc import-cedar` (dfc {dfc.__version__}): one module file per Cedar group.",
+            f"{self.path.name}, imported by `dfc import-cedar` (dfc {__version__}): one module file per Cedar group.",
             *self.timing.lines,
         ]
         if main.exposed:
@@ -323,10 +323,11 @@ def _validate(main: Path) -> None:
     """Load and check the generated files with dfc itself; any error aborts the import."""
     from dfc.graph.network import build_network
     from dfc.lang.diagnostics import DiagnosticError, Diagnostics
+    from dfc.lang.loader import load
 
     diag = Diagnostics()
     try:
-        build_network(dfc.load(main, diagnostics=diag), diag)
+        build_network(load(main, diagnostics=diag), diag)
     except DiagnosticError as exc:
         user = out_of_range(exc.diagnostics, str(main.parent), "OUTPUT")
         if user:

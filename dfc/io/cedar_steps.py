@@ -13,7 +13,7 @@ from typing import Any, Callable, Optional
 
 from pydantic import TypeAdapter
 
-from dfc.compiler.kernels import centre_value, kernel_terms
+from dfc.semantics.kernels import centre_value, kernel_terms
 from dfc.io.cedar_json import Step
 from dfc.io.cedar_params import (
     DEFAULT_GAUSS,

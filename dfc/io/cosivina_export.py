@@ -28,7 +28,7 @@ import re
 from dataclasses import dataclass, field
 from typing import Any, Optional
 
-from dfc.compiler.kernels import centre_value, kernel_terms
+from dfc.semantics.kernels import centre_value, kernel_terms
 from dfc.graph.network import Network, Node, Signal
 from dfc.io import cosivina_export_kernels as kx
 from dfc.io.cosivina_source import plain

@@ -21,7 +21,7 @@ from typing import Any, Optional
 
 import numpy as np
 
-from dfc.compiler.kernels import dense_kernel, kernel_terms
+from dfc.semantics.kernels import dense_kernel, kernel_terms
 from dfc.io.cosivina_source import gauss_taps, kernel_range, plain
 from dfc.lang.schema import DogKernel, GaussKernel
 

@@ -114,10 +114,10 @@ class Tuning:
 
 
 def retuned(job: Any, tuning: Tuning) -> Any:
-    """The run's ``Prepared`` again (``dfc.runtime.job.prepare``) with the live overrides after its own.
+    """The run's ``Prepared`` again (``dfc.app.job.prepare``) with the live overrides after its own.
 
     Raises ``ValueError`` with the loader's message when a value is refused (e.g. a negative ``tau``)."""
-    from dfc.runtime.job import prepare
+    from dfc.app.job import prepare
 
     diag = Diagnostics()
     try:

@@ -379,7 +379,7 @@ class Recorder:
 
 
 def architecture_attributes(architecture: Any, seeds: Sequence[int], dtype: Any, batch: int, noise: str, command: str = "") -> dict[str, Any]:
-    import dfc
+    from dfc.version import __version__
 
     text = architecture.to_yaml()
     return {
@@ -391,7 +391,7 @@ def architecture_attributes(architecture: Any, seeds: Sequence[int], dtype: Any,
         "seeds": json.dumps([int(s) for s in seeds]),
         "dt_ms": float(architecture.dt_ms),
         "dtype": np.dtype(dtype).name,
-        "dfc_version": dfc.__version__,
+        "dfc_version": __version__,
         "parameters": json.dumps(architecture.parameters, default=str),
         "batch": int(batch),
         "noise": noise,

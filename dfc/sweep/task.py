@@ -12,7 +12,7 @@ from typing import Any
 from dfc.lang.diagnostics import DiagnosticError, Diagnostics, Location, did_you_mean
 from dfc.lang.overrides import COMMAND_LINE
 from dfc.runtime.files import FileError, OutputLock, os_reason
-from dfc.runtime.job import Job
+from dfc.app.job import Job
 from dfc.sweep.metrics import compute_metrics
 from dfc.sweep.outputs import now, recording_record, write_json
 from dfc.sweep.spec import PRESET_AXIS, WORLD_AXIS, Metric, Run, Sweep, is_file_option, resolve_world, settings_of
@@ -81,7 +81,7 @@ def run_task(task: Task) -> dict[str, Any]:
     """Run one task (in any process); returns its record. Never raises for a failure of the run."""
     import time
 
-    from dfc.runtime.job import default_probes, execute, prepare, start
+    from dfc.app.job import default_probes, execute, prepare, start
 
     os.environ["OPENBLAS_NUM_THREADS"] = "1"
     directory = task.directory

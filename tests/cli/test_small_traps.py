@@ -18,7 +18,7 @@ import h5py
 import pytest
 
 import dfc
-from dfc.runtime.job import default_probes
+from dfc.app.job import default_probes
 
 ROOT = Path(__file__).resolve().parents[2]
 DFC = [sys.executable, "-m", "dfc.cli.main"]

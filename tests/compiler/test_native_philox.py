@@ -15,16 +15,16 @@ from test_equivalence import _max_difference, architectures
 from test_native import _assert_identical, _drive_both
 
 import dfc
-from dfc.compiler.cbuild import compiler
+from dfc.compiler.cbuild import compiler, philox_probe_library
 from dfc.graph.network import build_network
-from dfc.runtime import philox
+from dfc.semantics import philox
 
 pytestmark = pytest.mark.skipif(compiler() is None, reason="no C compiler")
 
 
 @pytest.fixture(scope="module")
 def lib():
-    return philox.probe_library()
+    return philox_probe_library()
 
 
 def test_the_c_philox_gives_the_numpy_words(lib):

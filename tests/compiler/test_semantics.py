@@ -9,8 +9,9 @@ import pytest
 import scipy.ndimage
 
 import dfc
-from dfc.compiler.convolution import available_methods, make_convolution, reference_convolve, symmetric
-from dfc.compiler.kernels import KernelError, kernel_terms
+from dfc.compiler.convolution import available_methods, make_convolution, symmetric
+from dfc.semantics.convolution import reference_convolve
+from dfc.semantics.kernels import KernelError, kernel_terms
 from dfc.lang.schema import ArrayKernel, BoxKernel, DogKernel, GaussKernel
 from dfc.runtime.simulator import Simulator
 

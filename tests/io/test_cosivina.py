@@ -372,8 +372,8 @@ def test_classes_and_orders_match_emulator(make, backend: str, tmp_path: Path) -
 
 
 def test_kernel_rule_is_cosivinas() -> None:
-    """dfc.compiler.kernels' `discretization: cosivina` samples what computeKernelRange and gauss sample."""
-    from dfc.compiler.kernels import kernel_terms
+    """dfc.semantics.kernels' `discretization: cosivina` samples what computeKernelRange and gauss sample."""
+    from dfc.semantics.kernels import kernel_terms
     from dfc.lang.schema import GaussKernel
 
     for sigma in (0.3, 1, 2.5, 5, 20):

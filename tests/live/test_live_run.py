@@ -14,7 +14,7 @@ from dfc.lang.loader import load
 from dfc.live.frames import Snapshots, decode, encode, shown_elements
 from dfc.live.runner import LiveRun
 from dfc.live.tuning import Tuning, carry_state, parameters, retuned
-from dfc.runtime.job import Job, prepare, start
+from dfc.app.job import Job, prepare, start
 
 ROOT = Path(__file__).resolve().parents[2]
 DETECTION = ROOT / "examples" / "detection.yaml"

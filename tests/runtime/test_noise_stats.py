@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from dfc.runtime import philox
-from dfc.runtime.noise import DEFAULT, NoiseSource
+from dfc.semantics import philox
+from dfc.semantics.noise import DEFAULT, NoiseSource
 
 CELLS = 1_000_000  # one "field" of 10^6 cells; ten of its steps are the 10^7 numbers
 

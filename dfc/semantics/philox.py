@@ -161,7 +161,7 @@ def c_source() -> str:
 #include <math.h>
 #include <stdint.h>
 #include <string.h>
-/* Philox4x32-10 (Salmon et al., SC '11) and the inverse-CDF normal of dfc/runtime/philox.py: the same
+/* Philox4x32-10 (Salmon et al., SC '11) and the inverse-CDF normal of dfc/semantics/philox.py: the same
    float32 operations in the same order as its NumPy version, so both give the same bits */
 static inline void dfc_philox(uint32_t k0, uint32_t k1, uint32_t c0, uint32_t c1, uint32_t c2, uint32_t c3, uint32_t *r) {{
     uint64_t p0, p1;
@@ -271,18 +271,3 @@ void dfc_box_muller_n(const uint32_t *ra, const uint32_t *rb, float *za, float *
 void dfc_noise_f_n(uint32_t *c, float *dst, long n, float scale) { dfc_noise_f(c, dst, n, scale); }
 void dfc_noise_d_n(uint32_t *c, double *dst, long n, double scale) { dfc_noise_d(c, dst, n, scale); }
 """
-
-
-def probe_library():  # pragma: no cover - needs a C compiler; tests skip without one
-    """The probe library built (and cached) by the native kernels' builder, with its functions typed."""
-    import ctypes
-
-    from dfc.compiler.cbuild import library_path
-
-    lib = ctypes.CDLL(str(library_path(probe_source())))
-    p, n = ctypes.c_void_p, ctypes.c_long
-    for name, args in (("dfc_philox_block", [p, p, p]), ("dfc_box_muller_n", [p, p, p, p, n]),
-                       ("dfc_noise_f_n", [p, p, n, ctypes.c_float]), ("dfc_noise_d_n", [p, p, n, ctypes.c_double])):
-        getattr(lib, name).argtypes = args
-        getattr(lib, name).restype = None
-    return lib

@@ -9,7 +9,7 @@ run with seed b alone draws.
 
 Generators (``method``):
 
-``philox`` (the default) Philox4x32-10 + Box-Muller (dfc/runtime/philox.py), fresh normals every step:
+``philox`` (the default) Philox4x32-10 + Box-Muller (dfc/semantics/philox.py), fresh normals every step:
            the number at (element, step, cell) is a pure function of the run seed, the element's path and
            the counter (step, cell), computed by the same float32 operations in NumPy and inside the native
            kernels (bit-identical); a stream's state is its step count.
@@ -26,11 +26,11 @@ its noise as one vector per step; a lone 0-D element is a group of one and draws
 from __future__ import annotations
 
 import zlib
-from typing import Callable, Sequence
+from typing import Callable, Optional, Sequence
 
 import numpy as np
 
-from dfc.runtime import philox
+from dfc.semantics import philox
 
 METHODS = ("philox", "numpy", "torch", "pool")
 DEFAULT = "philox"
@@ -367,3 +367,13 @@ class NoiseSource:
         for path, streams in self.streams.items():
             for stream, saved in zip(streams, state[path]):
                 stream.set_state(saved)
+
+
+def seeds_for(seed: Optional[int], batch: int, seeds: Optional[Sequence[int]] = None) -> list[int]:
+    """Instance b of a batch run with run seed s uses seed s + b, unless seeds are given one by one."""
+    if seeds is not None:
+        if len(seeds) != batch:
+            raise ValueError(f"{len(seeds)} seeds given for a batch of {batch}")
+        return [int(s) for s in seeds]
+    base = 0 if seed is None else int(seed)
+    return [base + b for b in range(batch)]

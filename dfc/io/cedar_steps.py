@@ -252,12 +252,11 @@ CLASSES["cedar.processing.steps.StaticGain"] = CLASSES["cedar.processing.StaticG
 CLASSES["cedar.processing.steps.Projection"] = CLASSES["cedar.processing.Projection"]
 
 
-def field_outputs(p: Params) -> dict[str, Optional[str]]:
-    """A NeuralField's connectable outputs: `activation` only with `activation as output`."""
-    outputs: dict[str, Optional[str]] = ("sigmoided activation",)
+def field_outputs(p: Params) -> tuple[str, ...]:
+    """A NeuralField's connectable output slots: `activation` (u) only with `activation as output`."""
     if p.flag("activation as output", False):
-        outputs["activation"] = "activation"
-    return outputs
+        return ("sigmoided activation", "activation")
+    return ("sigmoided activation",)
 
 
 # ----------------------------------------------------------------------------------------------

@@ -19,6 +19,7 @@ import numpy as np
 
 from dfc.graph.network import Network, Node
 from dfc.graph.state import initial_value
+from dfc.lang.kinds import KINDS, default_output, output_shape
 from dfc.lang.model import Step
 from dfc.semantics.convolution import reference_convolve
 from dfc.semantics.kernels import centre_value, kernel_terms
@@ -125,10 +126,9 @@ class ReferenceInterpreter:
 
     def reset(self, seeds: Optional[Sequence[int]] = None) -> None:
         for node in self.network.nodes.values():
-            if node.kind in ("field", "memory_trace", "slow_boost", "iterative_boost"):
-                self.state[node.id] = self._zeros(node.shape) + np.asarray(initial_value(node), dtype=self.dtype)
-            elif node.kind == "hebbian":
-                self.state[node.id] = self._zeros(tuple(node.spec.pre_shape) + tuple(node.spec.post_shape))
+            for output in _state_outputs(node):
+                shape = output_shape(node.kind, node.spec, node.shape, output)
+                self.state[node.id] = self._zeros(shape) + np.asarray(initial_value(node), dtype=self.dtype)
         for pid, node in self.ports.items():
             self.port_values[pid] = self._zeros(node.shape) + node.spec.default
         self.noise.reseed(seeds if seeds is not None else self.noise.seeds)
@@ -148,10 +148,8 @@ class ReferenceInterpreter:
     def read(self, element: str, output: Optional[str] = None) -> np.ndarray:
         node = self.network.nodes[element]
         if output is None:
-            output = {"field": "sigmoid", "hebbian": "to_pre"}.get(node.kind, "activation" if node.dynamic else "output")
-        if node.kind in ("field", "memory_trace", "slow_boost", "iterative_boost") and output == "activation":
-            return self.state[element]
-        if node.kind == "hebbian" and output == "weights":
+            output = default_output(node.kind)
+        if output in _state_outputs(node):
             return self.state[element]
         return self.values[(element, output)]
 
@@ -176,7 +174,7 @@ class ReferenceInterpreter:
                 u = self.state[node.id]
                 self.values[(node.id, "activation")] = u.copy()
                 self.values[(node.id, "sigmoid")] = sigmoid(node.spec.sigmoid, u)
-            elif node.kind in ("memory_trace", "slow_boost", "iterative_boost"):
+            elif "activation" in _state_outputs(node):  # a memory trace, slow boost or boost ramp
                 self.values[(node.id, "activation")] = self.state[node.id].copy()
 
     def _flow(self, node: Node, first: bool) -> None:
@@ -325,6 +323,11 @@ class ReferenceInterpreter:
         self.noise.set_state(state["noise"])
         self.step_index = int(state["step_index"])
         self._outputs()
+
+
+def _state_outputs(node: Node) -> tuple[str, ...]:
+    """The outputs of ``node`` that are its state (one at most per kind: a field's activation, the weights)."""
+    return KINDS[node.kind].state if node.kind in KINDS else ()
 
 
 def _expand(value: Any, shape: tuple[int, ...]) -> Any:

@@ -18,7 +18,7 @@ import networkx as nx
 from dfc.graph.checks import check_dead_ends, check_kernels, check_single_inputs, check_stability
 from dfc.lang.diagnostics import DiagnosticError, Diagnostics, Location
 from dfc.lang.model import Architecture, Element, Step
-from dfc.lang.schema import DYNAMIC_KINDS
+from dfc.lang.kinds import KINDS, output_shape, slot_shape
 
 Shape = tuple[int, ...]
 
@@ -46,19 +46,16 @@ class Node:
 
     @property
     def dynamic(self) -> bool:
-        return self.kind in DYNAMIC_KINDS
+        return self.kind in KINDS and KINDS[self.kind].dynamic
 
     @property
     def in_flow(self) -> bool:
         """Evaluated in phase 2 (topological order): processing steps, sources, ports, and the Hebbian
         element, whose outputs W.post / pre.W read its current inputs."""
-        return not self.dynamic or self.kind == "hebbian"
+        return self.kind not in KINDS or KINDS[self.kind].in_flow
 
     def output_shape(self, output: str) -> Shape:
-        if self.kind == "hebbian":
-            pre, post = tuple(self.spec.pre_shape), tuple(self.spec.post_shape)
-            return {"to_pre": pre, "to_post": post, "weights": pre + post}[output]
-        return self.shape
+        return output_shape(self.kind, self.spec, self.shape, output)
 
 
 @dataclass
@@ -72,15 +69,6 @@ class Network:
     def dt_ms(self) -> float:
         return self.architecture.dt_ms
 
-    def dynamic_nodes(self) -> list[Node]:
-        return [n for n in self.nodes.values() if n.dynamic]
-
-    def of_kind(self, *kinds: str) -> list[Node]:
-        return [n for n in self.nodes.values() if n.kind in kinds]
-
-    def consumers(self, node: str) -> list[tuple[str, str]]:
-        """(node, slot) pairs that read ``node``."""
-        return [(n.id, slot) for n in self.nodes.values() for slot, sigs in n.inputs.items() for s in sigs if s.node == node]
 
 
 def _is_gate(node: Node, upstream: str) -> bool:
@@ -93,17 +81,8 @@ def _declared_shape(element: Element) -> Optional[Shape]:
 
 
 def _slot_shape(node: Node, slot: str) -> Optional[Shape]:
-    """The shape a slot expects; None for processing inputs (inferred)."""
-    kind, spec = node.kind, node.spec
-    if kind == "hebbian":
-        return {"pre": tuple(spec.pre_shape), "post": tuple(spec.post_shape), "gate": ()}[slot]
-    if kind == "boost":
-        return ()
-    if kind in ("field", "memory_trace", "slow_boost", "iterative_boost", "input_port", "output_port"):
-        if slot == "gate":
-            return None  # 0-D or the trace's shape
-        return node.shape
-    return None
+    """The shape a slot expects (``dfc.lang.kinds.slot_shape``); None for processing inputs (inferred) and gates."""
+    return slot_shape(node.kind, node.spec, node.shape, slot)
 
 
 def build_network(architecture: Architecture, diagnostics: Optional[Diagnostics] = None) -> Network:
@@ -158,7 +137,7 @@ def build_network(architecture: Architecture, diagnostics: Optional[Diagnostics]
 
     _infer_shapes(nodes, order, diag)
     for node in nodes.values():
-        if node.dynamic or node.kind in ("input_port", "output_port", "boost"):
+        if node.kind in KINDS and KINDS[node.kind].slot_rules:  # slots that expect a fixed shape
             _check_slots(node, nodes, diag)
     check_kernels(nodes, diag)
     check_single_inputs(nodes, diag)

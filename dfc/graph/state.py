@@ -1,9 +1,12 @@
-"""The state a dynamic element starts from: a field its resting level h (or its `initial`), a trace or a boost its
-`initial` (0 unless given), an imported element the array its file held (Cedar's .data)."""
+"""The state a dynamic element starts from: the rule of its kind (``dfc.lang.kinds``: a field its resting level
+h or its `initial`, a trace or a boost its `initial`, 0 unless given), or the array its file held (``initial_file``,
+Cedar's .data)."""
 
 from __future__ import annotations
 
 from typing import Any
+
+from dfc.lang.kinds import initial_value as kind_initial_value
 
 
 def initial_value(node: Any) -> Any:
@@ -11,7 +14,4 @@ def initial_value(node: Any) -> Any:
     element = node.element
     if element is not None and element.initial_array is not None:
         return element.initial_array
-    spec = node.spec
-    if node.kind == "field":
-        return spec.resting_level if spec.initial is None else spec.initial
-    return 0.0 if getattr(spec, "initial", None) is None else spec.initial
+    return kind_initial_value(node.kind, node.spec)

@@ -22,6 +22,7 @@ from pydantic import TypeAdapter, ValidationError
 from dfc.lang.diagnostics import DiagnosticError, Diagnostics, Location, did_you_mean
 from dfc.lang.errors import validation_diagnostics
 from dfc.lang.model import Architecture, Connection, Element, Module, Step
+from dfc.lang.kinds import KINDS
 from dfc.lang.overrides import Override, parse_assignment, read_preset
 from dfc.lang.params import Scope, substitute_tree
 from dfc.lang.schema import (
@@ -31,8 +32,6 @@ from dfc.lang.schema import (
     KernelSpec,
     ModuleBody,
     ModuleInstance,
-    OUTPUTS,
-    SLOTS,
 )
 from dfc.lang.yamlsource import SourceMap, read_yaml_file
 
@@ -565,7 +564,7 @@ class _Loader:
         dst = self._endpoint(coupling.target, "target", module_path, source.value(base + ("to",)))
         if src is None or dst is None:
             return
-        slots = SLOTS[dst.kind]
+        slots = KINDS[dst.kind].slots
         slot = coupling.slot or (slots[0] if slots else "")
         if not slots:
             self.diag.error(f"`{coupling.target}` ({dst.kind}) takes no inputs", source.value(base + ("to",)), code="slot")
@@ -582,7 +581,7 @@ class _Loader:
                 code="slot",
             )
             return
-        outputs = tuple(o for o in OUTPUTS[src.kind] if o != "weights")
+        outputs = KINDS[src.kind].coupling_outputs
         output = coupling.output or outputs[0]
         if output not in outputs:
             hint = did_you_mean(output, outputs) or f"outputs of a {src.kind}: {', '.join(outputs)}"

@@ -24,10 +24,9 @@ from dfc.lang.schema import (
     ElementSpec,
     KernelSpec,
     ModuleBody,
-    OUTPUTS,
     ProjectionOp,
-    SLOTS,
 )
+from dfc.lang.kinds import KINDS
 
 
 @dataclass(frozen=True)
@@ -83,11 +82,11 @@ class Element:
 
     @property
     def slots(self) -> tuple[str, ...]:
-        return SLOTS[self.kind]
+        return KINDS[self.kind].slots
 
     @property
     def outputs(self) -> tuple[str, ...]:
-        return OUTPUTS[self.kind]
+        return KINDS[self.kind].outputs
 
 
 @dataclass

@@ -30,6 +30,7 @@ from pydantic import (
 )
 from pydantic_core import CoreSchema
 
+from dfc.lang.kinds import KINDS, kinds_with
 from dfc.units import format_duration, format_rate, parse_duration_ms, parse_rate_per_ms
 
 NAME_PATTERN = r"^[A-Za-z_][A-Za-z0-9_]*$"
@@ -575,9 +576,9 @@ ElementSpec = Annotated[
     Field(discriminator="kind"),
 ]
 
-DYNAMIC_KINDS = ("field", "memory_trace", "slow_boost", "iterative_boost", "hebbian")
-SOURCE_KINDS = ("boost", "gauss_input", "input_port")
-PROCESSING_KINDS = ("gain", "projection", "convolution", "sum", "product", "resize", "output_port")
+DYNAMIC_KINDS = kinds_with("dynamic")
+SOURCE_KINDS = kinds_with("source")
+PROCESSING_KINDS = kinds_with("processing")
 
 
 # ----------------------------------------------------------------------------------------------
@@ -685,34 +686,11 @@ ModuleInstance.model_rebuild()
 ArchitectureFile.model_rebuild()
 
 
-SLOTS: dict[str, tuple[str, ...]] = {
-    "field": ("input",),
-    "memory_trace": ("input", "gate"),
-    "slow_boost": ("active", "threshold"),
-    "iterative_boost": ("ready", "stop"),
-    "boost": ("switch",),
-    "gauss_input": (),
-    "hebbian": ("pre", "post", "gate"),
-    "input_port": ("input",),
-    "output_port": ("input",),
-    "gain": ("input",),
-    "projection": ("input",),
-    "convolution": ("input",),
-    "sum": ("input",),
-    "product": ("input",),
-    "resize": ("input",),
-}
-"""Input slots per kind; the first is the default slot of a coupling."""
+SLOTS: dict[str, tuple[str, ...]] = {name: kind.slots for name, kind in KINDS.items()}
+"""Input slots per kind (from ``dfc.lang.kinds``); the first is the default slot of a coupling."""
 
-OUTPUTS: dict[str, tuple[str, ...]] = {
-    "field": ("sigmoid", "activation"),
-    "memory_trace": ("activation",),
-    "slow_boost": ("activation",),
-    "iterative_boost": ("activation",),
-    "hebbian": ("to_pre", "to_post", "weights"),
-    **{kind: ("output",) for kind in ("boost", "gauss_input", "input_port", "output_port", "gain", "projection", "convolution", "sum", "product", "resize")},
-}
-"""Outputs per kind; the first is the default output of a coupling. ``weights`` is readable by probes only."""
+OUTPUTS: dict[str, tuple[str, ...]] = {name: kind.outputs for name, kind in KINDS.items()}
+"""Outputs per kind (from ``dfc.lang.kinds``); the first is the default output. ``weights`` is readable by probes only."""
 
 
 # ----------------------------------------------------------------------------------------------

@@ -19,9 +19,10 @@ from typing import Any, Iterable, Optional
 
 import numpy as np
 
+from dfc.lang.kinds import KINDS
 from dfc.viz.vocabulary import describe
 
-SHOWN_KINDS = ("field", "memory_trace", "slow_boost", "iterative_boost")
+SHOWN_KINDS = tuple(name for name, kind in KINDS.items() if "activation" in kind.state)  # fields, traces, boosts
 MAX_SIDE = 128
 
 

@@ -52,11 +52,6 @@ EVENT_DTYPE = np.dtype(
 )
 
 
-def probe_dataset_name(name: str) -> str:
-    """HDF5 names cannot contain '/'; element paths never do, so the probe name is used as is."""
-    return name
-
-
 class OutputError(FileError):
     """The recording cannot be written (no room, no permission, another writer): the run stops; every
     step flushed before is in the file."""
@@ -179,7 +174,8 @@ class Recorder:
         self.series: dict[str, _Series] = {}
         for name, shape in probes.items():
             chunk_steps = max(1, min(256, (1 << 20) // max(1, int(np.prod(shape)) * np.dtype(dtype).itemsize)))
-            ds = group.create_dataset(probe_dataset_name(name), shape=(0,) + tuple(shape), maxshape=(None,) + tuple(shape), dtype=dtype, chunks=(chunk_steps,) + tuple(shape))
+            # element paths never contain "/": a probe's name is its dataset's name
+            ds = group.create_dataset(name, shape=(0,) + tuple(shape), maxshape=(None,) + tuple(shape), dtype=dtype, chunks=(chunk_steps,) + tuple(shape))
             self.series[name] = _Series(ds, np.empty((self.flush_every,) + tuple(shape), dtype=dtype))
         self._chunks = [_geometry(self.time, 8)] + [_geometry(s.dataset, np.dtype(dtype).itemsize) for s in self.series.values()]
         world = self.file.create_group("world")

@@ -28,6 +28,7 @@ from matplotlib.figure import Figure  # noqa: E402
 
 from dfc.adapters.world import EVENT_KINDS  # noqa: E402
 from dfc.lang.diagnostics import DiagnosticError  # noqa: E402
+from dfc.lang.kinds import default_output  # noqa: E402
 from dfc.viz.run import RecordingError, Run, events_as_rows, network_from_text  # noqa: E402
 from dfc.viz.vocabulary import dims  # noqa: E402
 
@@ -107,7 +108,7 @@ def quantity(run: Run, name: str) -> str:
     kind = _kinds(str(run.attrs.get("architecture") or ""), run.name).get(element)
     if kind is None:
         return "value"
-    default = {"field": "sigmoid", "hebbian": "to_pre"}.get(kind, "activation" if kind in ("memory_trace", "slow_boost", "iterative_boost") else "output")
+    default = default_output(kind)
     return QUANTITIES.get((kind, output or default), f"{output or default}")
 
 

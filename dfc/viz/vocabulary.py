@@ -8,7 +8,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from dfc.lang.model import Connection, Element, kernel_label
-from dfc.lang.schema import OUTPUTS, SLOTS
+from dfc.lang.kinds import KINDS
 
 Shape = tuple[int, ...]
 
@@ -80,8 +80,8 @@ def describe(element: Element, shape: Shape) -> str:
         return f"∏ · {dims(shape)}"
     if kind == "resize":
         return f"resize → {dims(shape)}"
-    names = {"memory_trace": "memory trace", "slow_boost": "slow boost", "iterative_boost": "boost ramp", "gauss_input": "gauss input", "input_port": "in", "output_port": "out"}
-    return f"{names[kind]} · {dims(shape)}"
+    names = {"input_port": "in", "output_port": "out"}
+    return f"{names.get(kind, KINDS[kind].title)} · {dims(shape)}"
 
 
 def tooltip(element: Element, shape: Shape) -> str:
@@ -105,9 +105,9 @@ def edge_labels(connection: Connection, source_kind: str, target_kind: str) -> d
     """Graphviz label attributes of a coupling: the steps (kernel, projection, gain) as ``label``, a
     non-default source output as ``taillabel``, a non-default target slot as ``headlabel``."""
     labels = {"label": " ".join(_step_text(step) for step in connection.steps)}
-    if connection.output != OUTPUTS[source_kind][0]:
+    if connection.output != KINDS[source_kind].default_output:
         labels["taillabel"] = connection.output
-    slots = SLOTS[target_kind]
+    slots = KINDS[target_kind].slots
     if slots and connection.slot != slots[0]:
         labels["headlabel"] = connection.slot
     return {k: v for k, v in labels.items() if v}

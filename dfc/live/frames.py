@@ -20,6 +20,7 @@ from typing import Any, Iterable, Optional
 import numpy as np
 
 from dfc.lang.kinds import KINDS
+from dfc.runtime.stepper import Stepper
 from dfc.viz.vocabulary import describe
 
 SHOWN_KINDS = tuple(name for name, kind in KINDS.items() if "activation" in kind.state)  # fields, traces, boosts
@@ -58,11 +59,10 @@ def shown_elements(network: Any) -> list[Shown]:
 OUTPUT_OF = {"u": "activation", "f": "sigmoid"}
 
 
-def channel_view(stepper: Any, shown: Shown, channel: str) -> np.ndarray:
-    """The live array of one channel of instance 0 (a view: the caller copies it)."""
+def channel_view(stepper: Stepper, shown: Shown, channel: str) -> np.ndarray:
+    """The array of one channel of instance 0 (a view: the caller copies it)."""
     output = "output" if shown.kind == "input_port" else OUTPUT_OF[channel]
-    live = stepper.ns[stepper.location(shown.id, output)] if hasattr(stepper, "ns") else stepper.read(shown.id, output)
-    return live[0, ...]
+    return stepper.read(shown.id, output)[0, ...]
 
 
 class Snapshots:
@@ -74,10 +74,10 @@ class Snapshots:
         self._views: Optional[dict[tuple[str, str], np.ndarray]] = None
         self._stepper: Any = None
 
-    def take(self, stepper: Any, wanted: Iterable[tuple[str, str]]) -> dict[tuple[str, str], np.ndarray]:
+    def take(self, stepper: Stepper, wanted: Iterable[tuple[str, str]]) -> dict[tuple[str, str], np.ndarray]:
         """(element, channel) -> the live array of instance 0 (a 2-D one strided to ``MAX_SIDE``); unknown pairs
         are skipped."""
-        if stepper is not self._stepper or not hasattr(stepper, "ns"):  # a new compiled step: its views again
+        if stepper is not self._stepper or not stepper.live_views:  # a new stepper, or one whose arrays change: look again
             self._views, self._stepper = {}, stepper
         views = self._views
         assert views is not None

@@ -26,6 +26,7 @@ import numpy as np
 from dfc.runtime.checkpoint import CheckpointError, check_compatible, load_checkpoint, save_checkpoint
 from dfc.runtime.recording import Recorder
 from dfc.runtime.schedule import PortSchedule, Schedule
+from dfc.runtime.stepper import Stepper
 from dfc.units import parse_duration_ms
 
 InputSource = Union[float, np.ndarray, Callable[[float], Any]]
@@ -53,7 +54,7 @@ def parse_probe(text: str) -> tuple[str, Optional[str]]:
 class Simulator:
     def __init__(
         self,
-        stepper: Any,
+        stepper: Stepper,
         schedule: Optional[Schedule] = None,
         recorder: Optional[Recorder] = None,
         probes: Sequence[str] = (),
@@ -143,18 +144,16 @@ class Simulator:
         self.recorder.record(self.time_ms, self._probe_values())
 
     def _probe_values(self) -> dict[str, np.ndarray]:
-        """Each probe's value now: a compiled step's live arrays stay put, so their views are found once (and
-        read without ``read()``'s hand-over of a port's array to the caller); the reference interpreter's
-        arrays are looked up each step."""
+        """Each probe's value now: a stepper with ``live_views`` (the compiled step) keeps its arrays in place,
+        so their views are found once; the reference interpreter's arrays are looked up each step."""
         if self._probe_views is not None:
             return self._probe_views
         squeeze = self.stepper.batch == 1
-        live = hasattr(self.stepper, "ns")
         values = {}
         for name, (element, output) in self.probes.items():
-            value = self.stepper.ns[self.stepper.location(element, output)] if live else self.stepper.read(element, output)
+            value = self.stepper.read(element, output)
             values[name] = value[0, ...] if squeeze else value  # a view, also of a 0-D element
-        if live:
+        if self.stepper.live_views:
             self._probe_views = values
         return values
 
@@ -162,7 +161,7 @@ class Simulator:
         """A quick test: the sum over each buffer that holds a checked value is finite (a compiled step's
         buffers stay put, so they are found once). A sum that overflows only sends ``_non_finite`` looking."""
         if self._finite_owners is None:
-            if not hasattr(self.stepper, "ns"):  # the reference interpreter: its arrays may be new each step
+            if not self.stepper.live_views:  # the reference interpreter: its arrays may be new each step
                 return False
             owners: dict[int, np.ndarray] = {}
             for element, output in self._checked():

@@ -43,21 +43,25 @@ def _clamp(index: np.ndarray, n: int) -> np.ndarray:
     return np.clip(index, 0, n - 1)
 
 
+def _two_taps(row: np.ndarray, lo: int, f: float) -> None:
+    """row[lo] += 1 − f, row[lo + 1] += f, with cv::resize's clamping at both ends (weight 1 on the edge cell)."""
+    n = row.shape[0]
+    if lo < 0:
+        lo, f = 0, 0.0
+    if lo >= n - 1:
+        lo, f = n - 1, 0.0
+    row[lo] += 1.0 - f
+    if f:
+        row[lo + 1] += f
+
+
 def _linear_weights(n_in: int, n_out: int) -> np.ndarray:
     """(n_out, n_in) matrix of cv::resize INTER_LINEAR along one axis."""
     scale = n_in / n_out
     w = np.zeros((n_out, n_in))
     for t in range(n_out):
         s = (t + 0.5) * scale - 0.5
-        lo = math.floor(s)
-        f = s - lo
-        if lo < 0:
-            lo, f = 0, 0.0
-        if lo >= n_in - 1:
-            lo, f = n_in - 1, 0.0
-        w[t, lo] += 1.0 - f
-        if f:
-            w[t, lo + 1] += f
+        _two_taps(w[t], math.floor(s), s - math.floor(s))
     return w
 
 
@@ -90,14 +94,7 @@ def _area_up_weights(n_in: int, n_out: int) -> np.ndarray:
     for t in range(n_out):
         s = math.floor(t * scale)
         f = (t + 1) - (s + 1) / scale
-        f = 0.0 if f <= 0 else f - math.floor(f)
-        if s < 0:
-            s, f = 0, 0.0
-        if s >= n_in - 1:
-            s, f = n_in - 1, 0.0
-        w[t, s] += 1.0 - f
-        if f:
-            w[t, s + 1] += f
+        _two_taps(w[t], s, 0.0 if f <= 0 else f - math.floor(f))
     return w
 
 

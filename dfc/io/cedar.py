@@ -30,6 +30,7 @@ from dfc.io.cedar_graph import End, Graph, Node
 from dfc.io.cedar_json import CedarImportError, Group, Step, read_architecture
 from dfc.io.checked import out_of_range
 from dfc.io.cedar_params import Params, number
+from dfc.io.cedar_library import CEDAR_NAMESPACES, PORT_CLASSES, port_role
 from dfc.io.cedar_steps import CLASSES, PLUGINS, Built, Context, is_plugin, plugin_settings
 from dfc.io.cedar_time import Timing, resolve_timing
 from dfc.io.cedar_write import ModuleText, write_tree
@@ -82,6 +83,10 @@ class Report:
         lines += ["", "groups -> modules:"] + [f"  {g or '(root)'} -> {f}" for g, f in self.modules]
         if self.collisions:
             lines += ["", "name collisions (numeric suffix added):"] + [f"  {f}: `{o}` -> {n}" for f, o, n in self.collisions]
+        ports = [r for r in self.rows if "port" in r.kind]
+        if ports:
+            lines += ["", "became ports (a world binds them; an unbound input port is 0):"]
+            lines += [f"  {r.cedar} ({r.cls}) -> {r.file}: {', '.join(r.names) or 'no port (unconnected)'}" for r in ports]
         if self.omitted:
             lines += ["", "connections not imported:"] + [f"  {o}" for o in self.omitted]
         return "\n".join(lines) + "\n"
@@ -214,6 +219,7 @@ class _Importer:
         plugin = PLUGINS.get(step.cls)
         settings = plugin_settings(step)
         names, kinds = [], []
+        what_kind = "step" if step.cls.startswith(CEDAR_NAMESPACES) else "plugin"
         for slot, direction in self.plugin_slots(step):
             name = m.plugin_ports[(step.name, slot)]
             if direction == "out":
@@ -223,14 +229,17 @@ class _Importer:
                 sources = [self.graph.shapes.get(e.source, ()) for e in self.graph.inputs(node, slot)]
                 shape = next((s for s in sources if s), ())
                 kind, what = "output_port", f"reads `{slot}`"
-            role = f": {plugin.role}" if plugin else " (a plugin dfc does not know: its shape is inferred from its connections)"
-            description = f"Cedar plugin {step.cls} `{step.path}` {what}{role}" + (f" ({settings})" if settings else "")
+            role = f": {plugin.role}" if plugin else port_role(step.cls)
+            description = f"Cedar {what_kind} {step.cls} `{step.path}` {what}{role}" + (f" ({settings})" if settings else "")
             spec = {"kind": kind, "shape": list(shape), "description": description}
-            m.text.elements.append((name, spec, f"Cedar plugin {step.cls} `{step.name}`, slot `{slot}`"))
+            m.text.elements.append((name, spec, f"Cedar {what_kind} {step.cls} `{step.name}`, slot `{slot}`"))
             m.exposed.append((name, spec))
             names.append(name)
             kinds.append(kind)
-        note = "plugin: a port, bound by a world" + ("" if plugin else "; unknown plugin, ports from its connections")
+        if step.cls in PORT_CLASSES:
+            note = "no meaning off the robot: a port, bound by a world"
+        else:
+            note = "plugin: a port, bound by a world" + ("" if plugin else "; unknown plugin, ports from its connections")
         if not names:
             note = "plugin without connections: nothing to bind, no port"
         self.report.rows.append(Row(step.path, step.cls, m.rel, names, " + ".join(dict.fromkeys(kinds)) or "-", note))
@@ -313,7 +322,13 @@ class _Importer:
             *self.timing.lines,
         ]
         if main.exposed:
-            main.text.header.append("Cedar plugins (ROS side) are ports: an input_port for what a plugin provides, an output_port for what it reads; all are re-exported here for a world to bind.")
+            if any("port" in r.kind and "." in r.cls for r in self.report.rows):
+                main.text.header.append(
+                    "Cedar plugins and Cedar steps with no meaning off the robot (images, cameras, network) are ports:"
+                    " an input_port for what the step provides, an output_port for what it reads; all are re-exported here for a world to bind."
+                )
+            else:
+                main.text.header.append("Cedar plugins (ROS side) are ports: an input_port for what a plugin provides, an output_port for what it reads; all are re-exported here for a world to bind.")
         main.text.top = {"name": self.path.name.split(".")[0] or "cedar", "description": f"Imported from Cedar: {self.path.name}", "dt": format_duration(self.timing.dt_ms)}
         self.report.notes = [*self.timing.lines, *(x for g in self.root.walk() for x in g.extras), *self.report.notes]
         return {m.rel: m.text for m in self.modules.values()}

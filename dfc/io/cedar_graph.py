@@ -16,7 +16,8 @@ from typing import Optional
 
 from dfc.io.cedar_json import CedarImportError, Connection, Group, Step
 from dfc.io.cedar_params import Params
-from dfc.io.cedar_steps import CLASSES, PLUGINS, field_outputs, is_plugin, projection_shape
+from dfc.io.cedar_library import PENDING, pending_message
+from dfc.io.cedar_steps import CLASSES, PLUGINS, field_outputs, is_plugin
 
 Shape = tuple[int, ...]
 UNSUPPORTED_SLOTS = {("cedar.processing.steps.Convolution", "kernel"): "a kernel given as an input matrix (the `kernel` slot) is not supported"}
@@ -62,6 +63,8 @@ class Graph:
             for name, is_input in g.connectors.items():
                 self.nodes.append(Node(g.path, name, "source" if is_input else "sink"))
         for step in self.steps.values():
+            if step.cls in PENDING and not is_plugin(step.cls):
+                raise CedarImportError(f"`{step.path}`: {pending_message(step.cls)} (see docs/import-cedar.md)")
             if not is_plugin(step.cls) and step.cls not in CLASSES:
                 raise CedarImportError(f"`{step.path}`: unknown step type `{step.cls}` (see docs/import-cedar.md for the supported classes)")
         self.edges = [self._resolve(c) for g in self.groups.values() for c in g.connections]
@@ -165,8 +168,8 @@ class Graph:
             return None
         shape = self.in_shape(node)
         step = self.steps.get(node)
-        if step is not None and CLASSES[step.cls].kind == "projection":
-            return projection_shape(Params(step), shape)
+        if step is not None and CLASSES[step.cls].out_shape is not None:
+            return CLASSES[step.cls].out_shape(Params(step), shape)  # type: ignore[misc]
         return shape
 
     def _infer(self) -> None:
@@ -205,13 +208,24 @@ class Graph:
         for slot in slots or {"output"}:
             self.shapes.setdefault(End(node, slot), shape)
 
-    def _reader_shape(self, edge: Edge) -> Optional[Shape]:
-        step = self.steps.get(edge.target.node)
-        if step is None or is_plugin(step.cls):
+    def _reader_shape(self, edge: Edge, seen: Optional[set[Node]] = None) -> Optional[Shape]:
+        """The shape a reader needs: a field's or Preshape's own; through shape-keeping steps (gains, sums,
+        products, convolutions) what their readers need; a Resize's input takes its output size (any input
+        size is valid there, so the one that makes it the identity is chosen)."""
+        node = edge.target.node
+        step = self.steps.get(node)
+        seen = seen if seen is not None else set()
+        if step is None or is_plugin(step.cls) or node in seen:
             return None
-        kind = CLASSES[step.cls].kind
-        if kind in ("field", "memory_trace") and edge.target.slot == "input":
-            return CLASSES[step.cls].shape(Params(step))  # type: ignore[misc]
+        seen.add(node)
+        cls = CLASSES[step.cls]
+        if cls.kind in ("field", "memory_trace") and edge.target.slot == "input":
+            return cls.shape(Params(step))  # type: ignore[misc]
+        if cls.kind in ("gain", "sum", "product", "convolution"):
+            return next((s for s in (self._reader_shape(e, seen) for e in self.outputs(node)) if s is not None), None)
+        if cls.kind == "resize":
+            sizes = [int(s) for s in Params(step).vector("output size", [])]
+            return tuple(sizes) if 1 <= len(sizes) <= 2 and all(s >= 1 for s in sizes) else None
         return None
 
     # ------------------------------------------------------------------------------------------
@@ -243,7 +257,7 @@ class Graph:
             raise Params(step).error(f"size mismatch: `{source}` gives {_text(given)} but the Preshape has {_text(own or ())}")
         if (cls.kind == "memory_trace" and slot == "peak detector" or cls.kind == "iterative_boost") and given:
             raise Params(step).error(f"`{slot}` must be 0-D; `{source}` gives {_text(given)}")
-        if cls.kind == "sum":
+        if cls.kind in ("sum", "product"):
             full = {s for s in (self.shapes.get(e.source, ()) for e in self.inputs(edge.target.node)) if s}
             if len(full) > 1:
                 raise Params(step).error(f"size mismatch: the terms have shapes {sorted(list(s) for s in full)}")

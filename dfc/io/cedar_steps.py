@@ -8,13 +8,15 @@ plugin too (its ports come from its connections). A dotted class id not listed i
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Callable, Optional
 
 from pydantic import TypeAdapter
 
 from dfc.semantics.kernels import centre_value, kernel_terms
+from dfc.io.cedar_classes import Built, Class, Context, Shape
 from dfc.io.cedar_json import Step
+from dfc.io.cedar_library import LIBRARY, is_port_class
 from dfc.io.cedar_params import (
     DEFAULT_GAUSS,
     FIELD_SIGMOID,
@@ -30,38 +32,7 @@ from dfc.io.cedar_params import (
 from dfc.lang.schema import KernelSpec
 from dfc.units import format_duration
 
-Shape = tuple[int, ...]
 _KERNEL = TypeAdapter(KernelSpec)
-
-
-@dataclass
-class Built:
-    """A dfc element spec (``kind`` included) and a note for the mapping table."""
-
-    spec: dict[str, Any]
-    note: str = ""
-
-
-@dataclass
-class Context:
-    """What builders need beyond the step's own parameters."""
-
-    in_shape: Shape = ()  # the shape of the (main) input, for processing steps
-    tick_ms: float = 20.0  # the period of the trigger that steps the element
-
-
-@dataclass(frozen=True)
-class Class:
-    """What one Cedar class becomes."""
-
-    kind: str  # the dfc kind ("" for plugins, which become ports)
-    inputs: dict[str, Optional[str]]  # Cedar input slot -> dfc slot; None: accepted but ignored
-    outputs: tuple[str, ...]  # Cedar output slots (all are the kind's default output)
-    build: Optional[Callable[[Params, Context], Built]] = None
-    shape: Optional[Callable[[Params], Shape]] = None  # own shape (sources, dynamics); None: from the input
-    multi: tuple[str, ...] = ()  # input slots that sum several connections (all others take one)
-    looped: bool = False  # stepped by a trigger (Cedar's looped steps)
-    ignored: dict[str, str] = field(default_factory=dict)  # ignored input slot -> why
 
 
 def _ms(value: float) -> str:
@@ -243,13 +214,14 @@ CLASSES: dict[str, Class] = {
     "cedar.processing.sources.Boost": Class("boost", {}, ("boost",), _boost, lambda p: ()),
     "cedar.processing.sources.GaussInput": Class("gauss_input", {}, ("Gauss input",), _gauss_input, _field_shape),
     "cedar.processing.StaticGain": Class("gain", {"input": "input"}, ("output",), _gain),
-    "cedar.processing.Projection": Class("projection", {"input": "input"}, ("output",), _projection),
+    "cedar.processing.Projection": Class("projection", {"input": "input"}, ("output",), _projection, out_shape=projection_shape),
     "cedar.processing.steps.Convolution": Class("convolution", {"matrix": "input"}, ("result",), _convolution),
     "cedar.processing.steps.Sum": Class("sum", {"terms": "input"}, ("sum",), _sum, multi=("terms",)),
     "IterativeBoost": Class("iterative_boost", {"peak stop": "stop", "ready": "ready"}, ("boost",), _iterative_boost, lambda p: (), looped=True),
 }
 CLASSES["cedar.processing.steps.StaticGain"] = CLASSES["cedar.processing.StaticGain"]
 CLASSES["cedar.processing.steps.Projection"] = CLASSES["cedar.processing.Projection"]
+CLASSES.update(LIBRARY)
 
 
 def field_outputs(p: Params) -> tuple[str, ...]:
@@ -295,8 +267,10 @@ PLUGINS: dict[str, Plugin] = {
 
 
 def is_plugin(cls: str) -> bool:
-    """A plugin class: one of the paper's, or any class id without a dot (plugins use bare class names)."""
-    return cls in PLUGINS or (cls not in CLASSES and "." not in cls)
+    """A class that becomes ports: one of the paper's plugins, any class id without a dot (plugins use bare
+    class names), a Cedar I/O step with no meaning off the robot, or a dotted plugin id outside Cedar's own
+    namespaces (``dfc.io.cedar_library.is_port_class``)."""
+    return cls in PLUGINS or (cls not in CLASSES and ("." not in cls or is_port_class(cls)))
 
 
 def plugin_settings(step: Step) -> str:

@@ -2,6 +2,10 @@
 
 * A NeuralField saved with ``"activation as output": "true"`` offers its activation u: a coupling from
   it reads u (not f(u)), held to a NumPy integration of the two fields.
+* Resize LINEAR, ComponentMultiply and MatrixTypeConverter import as dfc's resize, product and sum and give
+  Cedar's numbers (dfc.semantics.cedar, itself held to cv2.resize); other interpolations are a clear error.
+* Steps with no meaning off the robot and dotted plugin ids become ports, listed in the report; the rest runs.
+* Files without a fixed step: the dt chosen and why, in the report and the YAML.
 """
 
 from __future__ import annotations
@@ -9,8 +13,12 @@ from __future__ import annotations
 import numpy as np
 
 import dfc
-from dfc.io.cedar import import_cedar
-from test_cedar import conn, encode, gauss_kernel, neural_field, sig, transfer
+import pytest
+
+from dfc.io.cedar import CedarImportError, import_cedar
+from dfc.semantics.cedar.elementwise import component_multiply
+from dfc.semantics.cedar.resize import resize
+from test_cedar import conn, encode, gauss_input, gauss_kernel, neural_field, sig, transfer
 
 
 def _activation_as_output(value: str) -> list:
@@ -43,3 +51,143 @@ def test_activation_as_output_couples_the_activation(tmp_path):
     assert abs(compiled.read("u", "activation")[0] - u) < 1e-9 and abs(compiled.read("v", "activation")[0] - v) < 1e-9
     # v settles at -2 + 0.5·u = -1 with u = 2; reading f(u) ≈ 1 instead it would settle at -1.5
     assert abs(v + 1) < 1e-3 and abs(float(transfer("ExpSigmoid", np.array(2.0), 4)) - 1) < 1e-3
+
+
+# ----------------------------------------------------------------------------------------------
+# Classes that map onto existing dfc kinds: held to dfc.semantics.cedar (Cedar's numbers)
+
+N_IN, N_OUT = 20, 13
+
+
+def _library_file(interpolation: str = "LINEAR", resize_id: str = "cedar.processing.Resize") -> list:
+    return [
+        ("meta", [("format", "1")]),
+        ("steps", [
+            ("cedar.processing.sources.GaussInput", [("name", "g"), ("dimensionality", "1"), ("sizes", [str(N_IN)]), ("amplitude", "2"), ("centers", ["6"]), ("sigma", ["3"]), ("cyclic", "false")]),
+            (resize_id, [("name", "rs"), ("output size", [str(N_OUT)]), ("interpolation", interpolation)]),
+            ("cedar.processing.sources.GaussInput", [("name", "h"), ("dimensionality", "1"), ("sizes", [str(N_OUT)]), ("amplitude", "1.5"), ("centers", ["4"]), ("sigma", ["2"]), ("cyclic", "false")]),
+            ("cedar.processing.sources.Boost", [("name", "b"), ("strength", "-0.5"), ("active", "true"), ("deactivate on reset", "false")]),
+            ("cedar.processing.ComponentMultiply", [("name", "prod")]),
+            ("cedar.processing.steps.MatrixTypeConverter", [("name", "cast"), ("target type", "Float")]),
+            neural_field("u", [N_OUT], 20, -1, sig("ExpSigmoid", 4), 0, [gauss_kernel(0, [3], 5)]),
+        ]),
+        ("triggers", [("cedar.processing.LoopedTrigger", [("name", "t"), ("step size", "0.01 s"), ("loop mode", "fake deltaT"), ("fake Euler step size", "0.01 s"), ("listeners", ["u"])])]),
+        ("connections", [
+            conn("g.Gauss input", "rs.input"), conn("rs.output", "prod.operands"), conn("h.Gauss input", "prod.operands"), conn("b.boost", "prod.operands"),
+            conn("prod.product", "cast.matrix"), conn("cast.converted matrix", "u.input"),
+        ]),
+    ]
+
+
+def test_resize_component_multiply_and_cast_run_with_cedars_numbers(tmp_path):
+    source = tmp_path / "lib.json"
+    source.write_text(encode(_library_file()))
+    report = import_cedar(source, tmp_path / "out")
+    kinds = {r.cedar: r.kind for r in report.rows}
+    assert (kinds["rs"], kinds["prod"], kinds["cast"]) == ("resize", "product", "sum")
+    compiled = dfc.compile(dfc.load(tmp_path / "out" / "main.yaml"))
+    compiled.step()
+    g = gauss_input((N_IN,), [6], [3], 2.0, False)
+    h = gauss_input((N_OUT,), [4], [2], 1.5, False)
+    want = component_multiply([resize(g, [N_OUT], "LINEAR"), h, np.array(-0.5)])
+    assert np.abs(compiled.read("prod")[0] - want).max() < 1e-12
+    assert np.abs(compiled.read("cast")[0] - want).max() < 1e-12
+    u = np.full(N_OUT, -1.0) + 10 / 20 * (-np.full(N_OUT, -1.0) - 1 + want)
+    assert np.abs(compiled.read("u", "activation")[0] - u).max() < 1e-12
+
+
+@pytest.mark.parametrize("interpolation", ["NEAREST", "AREA", "CUBIC", "LANCZOS4"])
+def test_resize_other_interpolations_wait_for_their_kind(tmp_path, interpolation):
+    source = tmp_path / "lib.json"
+    source.write_text(encode(_library_file(interpolation, "cedar.processing.steps.Resize")))
+    with pytest.raises(CedarImportError, match=f"Resize {interpolation}: its semantics are written .*step-IR refactor"):
+        import_cedar(source, tmp_path / "out")
+    assert not (tmp_path / "out").exists()
+
+
+# ----------------------------------------------------------------------------------------------
+# Steps with no meaning off the robot, and dotted plugins, become ports
+
+def _ports_file() -> list:
+    return [
+        ("meta", [("format", "1")]),
+        ("steps", [
+            ("cedar.processing.sources.TCPReader", [("name", "reader"), ("port", "50000")]),
+            ("cedar.proc.steps.RewardHebbTrace", [("name", "reward trace"), ("learning rate", "0.1")]),
+            ("cedar.processing.StaticGain", [("name", "g"), ("gain factor", "2")]),
+            neural_field("u", [8], 20, -1, sig("ExpSigmoid", 4), 0, [gauss_kernel(0, [3], 5)]),
+            ("cedar.processing.sinks.TCPWriter", [("name", "writer")]),
+            ("cedar.processing.steps.Component", [("name", "arm")]),
+        ]),
+        ("triggers", [("cedar.processing.LoopedTrigger", [("name", "t"), ("step size", "0.02 s"), ("loop mode", "real deltaT"), ("listeners", ["u"])])]),
+        ("connections", [
+            conn("reader.output", "g.input"), conn("g.output", "u.input"), conn("u.sigmoided activation", "writer.input"),
+            conn("reward trace.trace", "u.input"), conn("u.sigmoided activation", "reward trace.input"),
+        ]),
+    ]
+
+
+def test_off_robot_steps_and_dotted_plugins_become_ports(tmp_path):
+    source = tmp_path / "ports.json"
+    source.write_text(encode(_ports_file()))
+    report = import_cedar(source, tmp_path / "out")
+    rows = {r.cedar: r for r in report.rows}
+    assert rows["reader"].kind == "input_port" and rows["writer"].kind == "output_port"
+    assert rows["reward trace"].kind == "input_port + output_port" and "plugin" in rows["reward trace"].note
+    assert rows["arm"].kind == "-" and "no port" in report.table()  # unconnected: nothing to bind
+    assert "became ports" in report.table() and "reader (cedar.processing.sources.TCPReader) -> main.yaml: reader" in report.table()
+    arch = dfc.load(tmp_path / "out" / "main.yaml")
+    assert set(arch.input_ports()) == {"reader", "reward_trace_trace"} and set(arch.output_ports()) == {"writer", "reward_trace_input"}
+    assert arch.elements["reader"].spec.shape == [8]  # the field it feeds through the gain
+    compiled = dfc.compile(arch)
+    compiled.set_input("reader", 1.0)
+    for _ in range(100):
+        compiled.step()
+    assert abs(compiled.read("u", "activation")[0][0] - 1.0) < 1e-3  # u -> -1 + 2·1
+    # a wall-clock trigger with no fixed step: its step size, said in the report and the YAML
+    text = (tmp_path / "out" / "main.yaml").read_text()
+    assert "no `fake Euler step size` in the file: the trigger's nominal step size" in text
+    assert any("nominal step size" in n for n in report.notes) and arch.dt_ms == 20.0
+
+
+def test_unknown_cedar_classes_stay_errors_and_pending_ones_say_why(tmp_path):
+    for cls, message in (
+        ("cedar.processing.steps.Foo", "unknown step type `cedar.processing.steps.Foo`"),
+        ("cedar.processing.Flip", "its semantics are written (dfc.semantics.cedar.elementwise.flip, read from Cedar's cedar/processing/steps/Flip.cpp)"),
+        ("cedar.dynamics.SpaceToRateCode", "dfc.semantics.cedar.rate_code.space_to_rate_step"),
+    ):
+        data = _ports_file()
+        data[1] = ("steps", [*data[1][1], (cls, [("name", "x")])])
+        source = tmp_path / "bad.json"
+        source.write_text(encode(data))
+        with pytest.raises(CedarImportError) as error:
+            import_cedar(source, tmp_path / "out")
+        assert message in str(error.value)
+
+
+# ----------------------------------------------------------------------------------------------
+# Time: files without a fixed step
+
+
+def _trigger_file(trigger: list) -> list:
+    return [
+        ("meta", [("format", "1")]),
+        ("steps", [neural_field("u", [], 20, -1, sig("ExpSigmoid", 4), 0, [gauss_kernel(0, [3], 5)])]),
+        ("triggers", [("cedar.processing.LoopedTrigger", [("name", "t"), *trigger, ("listeners", ["u"])])]),
+    ]
+
+
+@pytest.mark.parametrize(("trigger", "dt_ms", "why"), [
+    ([("loop mode", "real deltaT")], 20.0, "no step size in the file: 20 ms, current Cedar's default step"),
+    ([("loop mode", "RealTime"), ("step size", "5")], 5.0, "a number without a unit, from a Cedar before time units: milliseconds"),
+    ([("loop mode", "Fixed"), ("step size", "2"), ("idle time", "0.01")], 2.0, "milliseconds, the unit of its LoopedThread"),
+    ([("loop mode", "fake deltaT"), ("step size", "0.02 s"), ("fake Euler step size", "0.01 s")], 10.0, ""),
+])
+def test_dt_of_files_without_a_fixed_step_is_said(tmp_path, trigger, dt_ms, why):
+    source = tmp_path / "t.json"
+    source.write_text(encode(_trigger_file(trigger)))
+    report = import_cedar(source, tmp_path / "out")
+    main = tmp_path / "out" / "main.yaml"
+    assert dfc.load(main).dt_ms == dt_ms
+    dt_line = next(n for n in report.notes if n.startswith("dt = "))
+    assert why in dt_line and f"# {dt_line}" in main.read_text()

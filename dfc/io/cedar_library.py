@@ -1,0 +1,151 @@
+"""Cedar's step library beyond mid.json's classes: what imports now, what becomes a port, what waits for a kind.
+
+* ``LIBRARY``: classes whose Cedar semantics equal an existing dfc kind exactly (checked in
+  tests/semantics and tests/io/test_cedar_steps.py against dfc.semantics.cedar): ComponentMultiply ->
+  ``product``, Resize LINEAR of a 1-D or 2-D input -> ``resize`` (linear), MatrixTypeConverter -> ``sum`` of
+  its one input (a cast, the identity in float).
+* ``PORT_CLASSES``: steps that have no meaning off the robot (images, cameras, network, robot components):
+  each becomes ports named after it, like the paper's plugins (``dfc.io.cedar_steps.PLUGINS``). Any class
+  id outside Cedar's own namespaces (``cedar.proc.steps.RewardHebbTrace``: a plugin) does too.
+* ``PENDING``: Cedar classes whose semantics are written (dfc/semantics/cedar) but whose dfc kind comes with
+  the step-IR refactor; importing one is an error that says so.
+"""
+
+from __future__ import annotations
+
+from dfc.io.cedar_classes import Built, Class, Context, Shape
+from dfc.io.cedar_params import Params
+
+CEDAR_NAMESPACES = ("cedar.processing.", "cedar.dynamics.")
+
+
+def _aliases(name: str) -> tuple[str, str]:
+    """Cedar declares processing steps as ``cedar.processing.X``; files also carry ``cedar.processing.steps.X``."""
+    return (f"cedar.processing.{name}", f"cedar.processing.steps.{name}")
+
+
+# ----------------------------------------------------------------------------------------------
+# Resize (cedar/processing/steps/Resize.cpp; semantics: dfc/semantics/cedar/resize.py)
+
+
+def resize_size(p: Params, in_shape: Shape) -> Shape:
+    """``output size``, one entry per input dimension (Cedar resizes the vector to the input's, padding with 1)."""
+    if "output size" not in p.obj and "outputSize" in p.obj:
+        raise p.error("`outputSize` is the parameter of Cedar's Resize before 2013, which passed the sizes to cv::resize as (width, height) the other way round; re-save the file with a current Cedar")
+    sizes = [int(s) for s in p.vector("output size", [])]
+    if any(s < 1 for s in sizes):
+        raise p.error(f"`output size` {sizes} must be >= 1")
+    ndim = len(in_shape)
+    if ndim == 0:
+        raise p.error("a 0-D input: Cedar's Resize has nothing to resize (its output size is then empty)")
+    return tuple((sizes + [1] * ndim)[:ndim])
+
+
+def _resize(p: Params, ctx: Context) -> Built:
+    interpolation = p.text("interpolation", "LINEAR")
+    shape = resize_size(p, ctx.in_shape)
+    if interpolation != "LINEAR" or len(shape) > 2:
+        what = f"{len(shape)}-D" if len(shape) > 2 else interpolation
+        raise p.error(
+            f"Resize {what}: its semantics are written (dfc/semantics/cedar/resize.py) but dfc's `resize` kind equals Cedar's only for LINEAR"
+            " of a 1-D or 2-D input (dfc's nearest is centre-aligned, cv::resize's INTER_NEAREST is not); the kind comes with the step-IR refactor"
+        )
+    saved = [int(s) for s in p.vector("output size", [])]
+    note = "" if saved == list(shape) else f"`output size` {saved} fitted to the input's {len(shape)} dimension(s) as Cedar does"
+    return Built({"kind": "resize", "shape": list(shape), "method": "linear"}, note)
+
+
+def _product(p: Params, ctx: Context) -> Built:
+    return Built({"kind": "product"})
+
+
+def _cast(p: Params, ctx: Context) -> Built:
+    target = p.text("target type", "Float")
+    return Built({"kind": "sum"}, f"a cast to {target}: the identity in float (a dfc `sum` of its one input)")
+
+
+LIBRARY: dict[str, Class] = {}
+for _name in _aliases("Resize"):
+    LIBRARY[_name] = Class("resize", {"input": "input"}, ("output",), _resize, out_shape=resize_size)
+for _name in _aliases("ComponentMultiply"):
+    LIBRARY[_name] = Class("product", {"operands": "input"}, ("product",), _product, multi=("operands",))
+for _name in _aliases("MatrixTypeConverter"):
+    LIBRARY[_name] = Class("sum", {"matrix": "input"}, ("converted matrix",), _cast)
+
+
+# ----------------------------------------------------------------------------------------------
+# Steps with no meaning off the robot -> ports (role, Cedar source)
+
+_IO = {
+    "sources.Picture": ("an image read from a file (`PictureGrabber` filename)", "cedar/processing/sources/Picture.cpp"),
+    "sources.Camera": ("camera frames", "cedar/processing/sources/Camera.cpp"),
+    "sources.CameraStream": ("camera frames from a stream", "cedar/processing/sources/CameraStream.cpp"),
+    "sources.VirtualCamera": ("frames of a simulated camera", "cedar/processing/sources/VirtualCamera.cpp"),
+    "sources.RealSense": ("RealSense depth frames", "cedar/processing/sources/RealSense.cpp"),
+    "sources.Video": ("video frames", "cedar/processing/sources/Video.cpp"),
+    "sources.TCPReader": ("a matrix received over TCP", "cedar/processing/sources/TCPReader.cpp"),
+    "sources.NetReader": ("a matrix received over the network (YARP)", "cedar/processing/sources/NetReader.cpp"),
+    "sinks.TCPWriter": ("sends its input over TCP", "cedar/processing/sinks/TCPWriter.cpp"),
+    "sinks.NetWriter": ("sends its input over the network (YARP)", "cedar/processing/steps/NetWriter.cpp"),
+    "steps.NetWriter": ("sends its input over the network (YARP)", "cedar/processing/steps/NetWriter.cpp"),
+    "steps.ChannelSplit": ("splits a colour image into its channels", "cedar/processing/steps/ChannelSplit.cpp"),
+    "steps.ChannelMerge": ("merges channels into a colour image", "cedar/processing/steps/ChannelMerge.cpp"),
+    "steps.ColorConversion": ("converts a colour image (`source type` -> `target type`)", "cedar/processing/steps/ColorConversion.cpp"),
+    "steps.Component": ("reads or drives a robot component (joint angles, velocities)", "cedar/processing/steps/Component.cpp"),
+}
+PORT_CLASSES: dict[str, tuple[str, str]] = {}
+for _key, _value in _IO.items():
+    PORT_CLASSES[f"cedar.processing.{_key}"] = _value
+    if _key.startswith("steps."):
+        PORT_CLASSES[f"cedar.processing.{_key[6:]}"] = _value
+
+
+def is_port_class(cls: str) -> bool:
+    """An I/O step of Cedar's, a device step, or a plugin with a dotted id outside Cedar's own namespaces."""
+    return cls in PORT_CLASSES or cls.startswith("cedar.dev.") or ("." in cls and not cls.startswith(CEDAR_NAMESPACES))
+
+
+def port_role(cls: str) -> str:
+    if cls in PORT_CLASSES:
+        role, source = PORT_CLASSES[cls]
+        return f": {role} (Cedar {source}); it has no meaning off the robot"
+    return " (a plugin dfc does not know: its shape is inferred from its connections)"
+
+
+# ----------------------------------------------------------------------------------------------
+# Semantics written, dfc kind pending (the step-IR refactor)
+
+_PENDING = {
+    ("Flip",): ("elementwise.flip", "cedar/processing/steps/Flip.cpp"),
+    ("TransferFunction", "Sigmoid"): ("elementwise.transfer_function", "cedar/processing/steps/TransferFunction.cpp"),
+    ("Threshold",): ("elementwise.threshold", "cedar/processing/steps/Threshold.cpp"),
+    ("Normalization",): ("elementwise.normalization", "cedar/processing/steps/Normalization.cpp"),
+    ("MatrixSlice",): ("slicing.matrix_slice", "cedar/processing/steps/MatrixSlice.cpp"),
+    ("ScalarsToVector",): ("slicing.scalars_to_vector", "cedar/processing/steps/ScalarsToVector.cpp"),
+    ("VectorToScalars",): ("slicing.vector_to_scalars", "cedar/processing/steps/VectorToScalars.cpp"),
+    ("ConstVector",): ("sources.const_vector", "cedar/processing/steps/ConstVector.cpp"),
+}
+_PENDING_SOURCES = {
+    "ConstMatrix": ("sources.const_matrix", "cedar/processing/sources/ConstMatrix.cpp"),
+    "BoxInput": ("sources.box_input", "cedar/processing/sources/BoxInput.cpp"),
+    "SpatialTemplate": ("sources.spatial_template", "cedar/processing/sources/SpatialTemplate.cpp"),
+}
+_PENDING_DYNAMICS = {
+    "SpaceToRateCode": ("rate_code.space_to_rate_step", "cedar/dynamics/steps/SpaceToRateCode.cpp"),
+    "RateMatrixToSpaceCode": ("rate_code.rate_matrix_to_space_code", "cedar/dynamics/steps/RateMatrixToSpaceCode.cpp"),
+}
+PENDING: dict[str, tuple[str, str]] = {}
+for _names, _value in _PENDING.items():
+    for _name in _names:
+        for _alias in _aliases(_name):
+            PENDING[_alias] = _value
+for _name, _value in _PENDING_SOURCES.items():
+    PENDING[f"cedar.processing.sources.{_name}"] = _value
+    PENDING[f"cedar.processing.source.{_name}"] = _value  # Cedar's deprecated ids
+for _name, _value in _PENDING_DYNAMICS.items():
+    PENDING[f"cedar.dynamics.{_name}"] = _value
+
+
+def pending_message(cls: str) -> str:
+    function, source = PENDING[cls]
+    return f"`{cls}` is not importable yet: its semantics are written (dfc.semantics.cedar.{function}, read from Cedar's {source}) but its dfc kind comes with the step-IR refactor"

@@ -42,10 +42,10 @@ class CompiledArchitecture:
         self.source = generated.source
         self.step_index = 0
         self.ns: dict[str, Any] = {}
-        for name, buf in generated.layout.buffers.items():
+        for name, buf in generated.buffers.items():
             dtype_ = np.bool_ if buf.boolean else self.dtype
             self.ns[name] = np.zeros(buf.shape, dtype_) if buf.zeroed else np.empty(buf.shape, dtype_)
-        for name, (base, index) in generated.layout.views.items():
+        for name, (base, index) in generated.views.items():
             self.ns[name] = eval(f"ns[{base!r}]{index}", {"ns": self.ns})  # noqa: S307 - index built by dfc
         for name, value in generated.constants.items():
             if not isinstance(value, Strided):
@@ -141,12 +141,12 @@ class CompiledArchitecture:
         return self.generated.convolutions
 
     def state_names(self) -> list[str]:
-        return [n for n, b in self.generated.layout.buffers.items() if b.role in ("state", "port")]
+        return [n for n, b in self.generated.buffers.items() if b.role in ("state", "port")]
 
     def reset(self, seeds: Optional[Sequence[int]] = None) -> None:
         """Back to the initial state; with ``seeds``, the noise restarts from those seeds."""
         self._port_values = {}
-        for name, buf in self.generated.layout.buffers.items():
+        for name, buf in self.generated.buffers.items():
             if buf.role != "constant":
                 self.ns[name][...] = 0
         for node in self.network.nodes.values():

@@ -10,6 +10,7 @@ import scipy.ndimage
 
 import dfc
 from dfc.compiler.convolution import available_methods, make_convolution, symmetric
+from dfc.ir.ops import Ufunc, View, walk
 from dfc.semantics.convolution import reference_convolve
 from dfc.semantics.kernels import KernelError, kernel_terms
 from dfc.lang.schema import ArrayKernel, BoxKernel, DogKernel, GaussKernel
@@ -242,11 +243,11 @@ def test_symmetric_taps_are_summed_in_pairs():
                              (GaussKernel(kind="gauss", sigma=[2.5], shift=[0.5]), None)):
         terms = kernel_terms(kernel, (30, 20), "zero")
         conv = make_convolution("taps", "c", terms, (30, 20), "zero", 1, np.float64)
-        lines = conv.emit("x", "out", accumulate=False).lines
+        lines = conv.method.emit(View("x"), View("out"), accumulate=False).lines
         taps = terms[0].taps
         assert symmetric(list(taps[0])) == (products is not None)
         expected = products if products is not None else len(taps[0]) + len(taps[1])
-        assert sum(line.count("np.multiply(") for line in lines) == expected, kernel
+        assert sum(isinstance(op, Ufunc) and op.op == "multiply" for op in walk(lines)) == expected, kernel
         assert np.abs(conv.apply(x) - reference_convolve(x, terms, "zero")).max() <= 1e-12
 
 

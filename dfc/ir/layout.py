@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from dfc.graph.network import Network, Node
+from dfc.ir.ops import Buffer, Role
 
 SIGMOID_ORDER = ("abs", "exp", "heaviside", "relu", "semilinear", "linear")
 
@@ -43,15 +44,6 @@ class FieldGroup:
 
 
 @dataclass
-class Buffer:
-    shape: tuple[int, ...]
-    role: str  # "state", "output", "input", "scratch", "constant", "port"
-    description: str = ""
-    zeroed: bool = True
-    boolean: bool = False
-
-
-@dataclass
 class Layout:
     network: Network
     batch: int
@@ -68,7 +60,7 @@ class Layout:
     def add(self, name: str, shape: tuple[int, ...], role: str, description: str = "", zeroed: bool = True, boolean: bool = False) -> str:
         if name in self.buffers:
             raise ValueError(f"buffer {name} defined twice")
-        self.buffers[name] = Buffer(self.full(shape), role, description, zeroed, boolean)
+        self.buffers[name] = Buffer(self.full(shape), Role(role), description, zeroed, boolean)
         return name
 
     def ident(self, node: Node) -> str:
@@ -143,9 +135,5 @@ def read_locations(layout: Layout) -> dict[tuple[str, str], str]:
     return out
 
 
-def state_buffers(layout: Layout) -> list[str]:
-    return [name for name, b in layout.buffers.items() if b.role in ("state", "port")]
-
-
-__all__ = ["Buffer", "FieldGroup", "Layout", "build_layout", "identifier", "read_locations", "state_buffers"]
+__all__ = ["Buffer", "FieldGroup", "Layout", "build_layout", "identifier", "read_locations"]
 

@@ -1,0 +1,42 @@
+"""Lowering a network (dfc/graph) to the step IR (dfc/ir/plan.py): ``lower(network, ...) -> Plan``.
+
+The analyses (analysis.py) decide slot buffers, fusion, folds and shared terms; then the fields' outputs and zero
+flags (fields.py), the flow (flow.py: one function per kind, registry.py) and the updates (dynamics.py) are
+emitted in step order.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from dfc.graph.network import Network
+from dfc.ir.lower.analysis import count_shared_terms, plan_folds, plan_slots
+from dfc.ir.lower.context import Lowering, Options
+from dfc.ir.lower.dynamics import lower_updates
+from dfc.ir.lower.fields import lower_field_outputs, lower_other_flags
+from dfc.ir.lower.flow import lower_flow
+from dfc.ir.plan import Plan
+
+
+def lower(network: Network, batch: int = 1, dtype: Any = np.float64, options: Options = Options()) -> Plan:
+    ctx = Lowering(network, batch, np.dtype(dtype), options)
+    plan_slots(ctx)
+    plan_folds(ctx)
+    count_shared_terms(ctx)
+    lower_field_outputs(ctx)
+    lower_other_flags(ctx)
+    lower_flow(ctx)
+    lower_updates(ctx)
+    arch = network.architecture
+    return Plan(
+        name=arch.name, file=str(arch.file), dt_ms=arch.dt_ms, batch=batch, dtype=ctx.dtype,
+        buffers=ctx.layout.buffers, views=ctx.layout.views, bind_views=ctx.bind_views, constants=ctx.constants,
+        aliases=ctx.aliases, noise=ctx.noise, reads=ctx.reads, initial=ctx.initial, row_bounds=ctx.row_bounds,
+        convolutions=ctx.convolutions, outputs=ctx.outputs, flags=ctx.phase1, flow=ctx.phase2, updates=ctx.phase3,
+        fields=ctx.phase4,
+    )
+
+
+__all__ = ["Options", "lower"]

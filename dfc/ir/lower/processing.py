@@ -1,0 +1,153 @@
+"""Lowering the processing steps of couplings and processing elements (registry.PROCESSING):
+
+gain (out = c x), kernel/convolution (out = k * x), projection (a compression over dropped axes, the kept axes
+reordered), sum (its input sum), product (the factors' product), resize (linear maps along each axis).
+Each returns ``(items, flag)``: the items writing (or adding into, ``mode``) ``dst``, and the result's zero flag.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from typing import Optional
+
+import numpy as np
+
+from dfc.graph.network import Node
+from dfc.ir.lower.analysis import projection_key
+from dfc.ir.lower.context import Lowering
+from dfc.ir.lower.convolve import convolve
+from dfc.ir.lower.registry import register
+from dfc.ir.ops import Add, BoolOp, Cond, Copy, Line, MatMul, Operand, Reduce, Role, Ufunc, View, bcast, text
+from dfc.lang.model import Step, kernel_label
+from dfc.semantics.kernels import centre_value, kernel_terms
+
+
+@register("gain", "processing")
+def lower_gain(ctx: Lowering, node: Node, src: Operand, flag: Optional[Cond], dst: View, mode: str):
+    spec = node.spec
+    if node.id in ctx.folds:
+        # kernel then gain on one coupling: one convolution with the gain in its amplitudes
+        knode = ctx.folds[node.id]
+        src, flag = ctx.input_expr(knode)
+        factor = spec.gain
+        terms = [replace(t, amplitude=t.amplitude * factor) for k in knode.spec.kernels for t in kernel_terms(k, knode.shape, knode.spec.border)]
+        label = " + ".join(kernel_label(k) for k in knode.spec.kernels) + f" ×{factor:g}"
+        return convolve(ctx, f"cv_{ctx.ident(node)}", src, dst, mode == "add", terms, knode.shape, knode.spec.border, knode.label, label), flag
+    factor = spec.gain if isinstance(spec, Step) else spec.factor
+    if factor == 1.0:
+        return ctx.write(src, dst, mode, node.shape), flag
+    if factor == -1.0:
+        return [Ufunc("negative", (src,), dst) if mode == "write" else Ufunc("subtract", (dst, src), dst)], flag
+    return ctx.write(lambda out: Ufunc("multiply", (src, float(factor)), out), dst, mode, node.shape), flag
+
+
+@register("kernel", "processing")
+@register("convolution", "processing")
+def lower_kernel(ctx: Lowering, node: Node, src: Operand, flag: Optional[Cond], dst: View, mode: str):
+    spec = node.spec
+    kernels = spec.kernels if isinstance(spec, Step) else spec.kernel
+    border = spec.border
+    terms = [t for k in kernels for t in kernel_terms(k, node.shape, border)]
+    label = " + ".join(kernel_label(k) for k in kernels)
+    if not node.shape:
+        c = sum(centre_value(kernel_terms(k, (), border), border) for k in kernels)
+        return ctx.write(lambda out: Ufunc("multiply", (src, float(c)), out), dst, mode, node.shape), flag
+    return convolve(ctx, f"cv_{ctx.ident(node)}", src, dst, mode == "add", terms, node.shape, border, node.label, label, not node.starts_silent), flag
+
+
+@register("projection", "processing")
+def lower_projection(ctx: Lowering, node: Node, src: Operand, flag: Optional[Cond], dst: View, mode: str):
+    spec = node.spec
+    proj = spec.projection if isinstance(spec, Step) else spec
+    key = projection_key(ctx, node)
+    if key is not None and key in ctx.shared_terms:
+        if key not in ctx.shared_done:
+            buf = ctx.buffer(f"sh{len(ctx.shared_done)}_{ctx.ident(node)}", node.shape, Role.SCRATCH, f"projection shared by every use of {src}", zeroed=False)
+            ctx.shared_done[key] = (buf.text, 1.0)
+            body = _projection(ctx, node, src, buf, "write", proj.mapping, proj.compression)
+        else:
+            buf, body = View(ctx.shared_done[key][0]), []
+        return body + ctx.write(buf, dst, mode, node.shape), flag
+    return _projection(ctx, node, src, dst, mode, proj.mapping, proj.compression), flag
+
+
+@register("sum", "processing")
+def lower_sum(ctx: Lowering, node: Node, src: Operand, flag: Optional[Cond], dst: View, mode: str):
+    if node.id not in ctx.fused and "[" not in text(src) and not node.starts_silent and not (len(node.inputs["input"]) == 1 and ctx.field_output(node.inputs["input"][0])):
+        ctx.aliases[dst.text] = text(src)  # a sum element is its input sum
+        ctx.flags[(node.id, "output")] = flag
+        return None
+    return ctx.write(src, dst, mode, node.shape), flag
+
+
+@register("product", "processing")
+def lower_product(ctx: Lowering, node: Node, src: Operand, flag: Optional[Cond], dst: View, mode: str):
+    sigs = node.inputs["input"]
+    factors = [ctx.out(s.node, s.output).suffix(bcast(len(node.shape)) if not ctx.shape_of(s) and node.shape else "") for s in sigs]
+    t = dst if mode == "write" else ctx.tmp(node.shape)
+    body: list = [Copy(t, factors[0])] + [Ufunc("multiply", (t, f), t) for f in factors[1:]]
+    if mode == "add":
+        body.append(Add(dst, t))
+    flags = [ctx.flags.get((s.node, s.output)) for s in sigs]
+    known = tuple(f for f in flags if f is not None)
+    return body, (BoolOp("and", known) if known else None)
+
+
+@register("resize", "processing")
+def lower_resize(ctx: Lowering, node: Node, src: Operand, flag: Optional[Cond], dst: View, mode: str):
+    sig = node.inputs["input"][0]
+    in_shape = ctx.shape_of(sig)
+    mats = [ctx.const(f"rz_{ctx.ident(node)}_{a}", resize_matrix(in_shape[a], node.shape[a], node.spec.method)) for a in range(len(node.shape))]
+    if len(node.shape) == 1:
+        return ctx.write(lambda out: MatMul(src[":, None, :"], mats[0].suffix(".T"), out[":, None, :"]), dst, mode, node.shape), flag
+    mid = ctx.tmp((node.shape[0], in_shape[1]), "rz")
+    return [MatMul(mats[0], src, mid)] + ctx.write(lambda out: MatMul(mid, mats[1].suffix(".T"), out), dst, mode, node.shape), flag
+
+
+def _projection(ctx: Lowering, node: Node, src: View, dst: View, mode: str, mapping: list, compression: str) -> list:
+    sig = node.inputs["input"][0]
+    in_shape = ctx.shape_of(sig) if len(node.inputs["input"]) == 1 else node.shape
+    axes = tuple(i + 1 for i, m in enumerate(mapping) if m == "drop")
+    kept = [(i, m) for i, m in enumerate(mapping) if m != "drop"]
+    out_nd = len(node.shape)
+    reduced_shape = tuple(in_shape[i] for i, _ in kept)
+    in_order = [m for _, m in kept]
+    identity = in_order == sorted(in_order) and len(kept) == out_nd
+    if identity:
+        if axes:
+            return ctx.write(lambda out: Reduce(compression, src, axes, out), dst, mode, node.shape)
+        return ctx.write(src, dst, mode, node.shape)
+    if axes:
+        red = ctx.tmp(reduced_shape, "proj")
+        lines: list = [Reduce(compression, src, axes, red)]
+    else:
+        red, lines = src, []
+    order = sorted(range(len(kept)), key=lambda j: kept[j][1])
+    perm = (0,) + tuple(1 + j for j in order)
+    targets = {m for _, m in kept}
+    index = "[:, " + ", ".join(":" if d in targets else "None" for d in range(out_nd)) + "]" if out_nd else ""
+    view = red.suffix(f".transpose({perm}){index}" if perm != tuple(range(len(perm))) else index)
+    if axes or red.text in ctx.layout.buffers or red.text in ctx.layout.views:
+        vname = f"pv_{ctx.ident(node)}"
+        ctx.bind_views.append((vname, view))
+        view = View(vname)
+    lines.extend(ctx.write(view, dst, mode, node.shape))
+    return lines
+
+
+def resize_matrix(n_in: int, n_out: int, method: str) -> np.ndarray:
+    """Rows map output cells to input cells, cell centres aligned: x = (i + 0.5) n_in / n_out - 0.5."""
+    m = np.zeros((n_out, n_in))
+    for i in range(n_out):
+        x = (i + 0.5) * n_in / n_out - 0.5
+        if method == "nearest":
+            m[i, min(max(int(math.floor(x + 0.5)), 0), n_in - 1)] = 1.0
+            continue
+        x = min(max(x, 0.0), n_in - 1.0)
+        lo = int(math.floor(x))
+        hi = min(lo + 1, n_in - 1)
+        w = x - lo
+        m[i, lo] += 1.0 - w
+        m[i, hi] += w
+    return m

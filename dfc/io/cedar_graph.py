@@ -20,7 +20,13 @@ from dfc.io.cedar_library import PENDING, pending_message
 from dfc.io.cedar_steps import CLASSES, PLUGINS, field_outputs, is_plugin
 
 Shape = tuple[int, ...]
-UNSUPPORTED_SLOTS = {("cedar.processing.steps.Convolution", "kernel"): "a kernel given as an input matrix (the `kernel` slot) is not supported"}
+UNSUPPORTED_SLOTS = {
+    ("cedar.processing.steps.Convolution", "kernel"): (
+        "a kernel given as an input matrix (the `kernel` slot) is not importable yet: its semantics are written"
+        " (dfc.semantics.cedar.convolution_input, read from Cedar's cedar/processing/steps/Convolution.cpp: the computed kernel"
+        " takes precedence over the kernel list) but its dfc form comes with the step-IR refactor"
+    )
+}
 
 
 @dataclass(frozen=True)
@@ -62,9 +68,14 @@ class Graph:
                 self.nodes.append(node)
             for name, is_input in g.connectors.items():
                 self.nodes.append(Node(g.path, name, "source" if is_input else "sink"))
+        pending: dict[str, list[str]] = {}
         for step in self.steps.values():
             if step.cls in PENDING and not is_plugin(step.cls):
-                raise CedarImportError(f"`{step.path}`: {pending_message(step.cls)} (see docs/import-cedar.md)")
+                pending.setdefault(step.cls, []).append(f"`{step.path}`")
+        if pending:
+            lines = [f"{', '.join(steps)}: {pending_message(cls)}" for cls, steps in pending.items()]
+            raise CedarImportError("\n  ".join(lines) + "\n  (see docs/import-cedar.md)")
+        for step in self.steps.values():
             if not is_plugin(step.cls) and step.cls not in CLASSES:
                 raise CedarImportError(f"`{step.path}`: unknown step type `{step.cls}` (see docs/import-cedar.md for the supported classes)")
         self.edges = [self._resolve(c) for g in self.groups.values() for c in g.connections]

@@ -68,21 +68,25 @@ class Graph:
                 self.nodes.append(node)
             for name, is_input in g.connectors.items():
                 self.nodes.append(Node(g.path, name, "source" if is_input else "sink"))
-        pending: dict[str, list[str]] = {}
-        for step in self.steps.values():
-            if step.cls in PENDING and not is_plugin(step.cls):
-                pending.setdefault(step.cls, []).append(f"`{step.path}`")
-        if pending:
-            lines = [f"{', '.join(steps)}: {pending_message(cls)}" for cls, steps in pending.items()]
-            raise CedarImportError("\n  ".join(lines) + "\n  (see docs/import-cedar.md)")
-        for step in self.steps.values():
-            if not is_plugin(step.cls) and step.cls not in CLASSES:
-                raise CedarImportError(f"`{step.path}`: unknown step type `{step.cls}` (see docs/import-cedar.md for the supported classes)")
+        self._check_classes()
         self.edges = [self._resolve(c) for g in self.groups.values() for c in g.connections]
         self.empty = {e for e in self.edges if self._carries_nothing(e.source.node, set())}
         self.shapes: dict[End, Shape] = {}
         self._infer()
         self._check()
+
+    def _check_classes(self) -> None:
+        """Every class the import cannot take yet, in one error: the file's to-do list."""
+        pending: dict[str, list[str]] = {}
+        unknown: dict[str, list[str]] = {}
+        for step in self.steps.values():
+            if is_plugin(step.cls) or step.cls in CLASSES:
+                continue
+            (pending if step.cls in PENDING else unknown).setdefault(step.cls, []).append(f"`{step.path}`")
+        lines = [f"{', '.join(steps)}: {pending_message(cls)}" for cls, steps in pending.items()]
+        lines += [f"{', '.join(steps)}: unknown step type `{cls}`" for cls, steps in unknown.items()]
+        if lines:
+            raise CedarImportError("\n  ".join(lines) + "\n  (see docs/import-cedar.md for the supported classes)")
 
     # ------------------------------------------------------------------------------------------
     def step_of(self, node: Node) -> Optional[Step]:

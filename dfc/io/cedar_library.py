@@ -123,6 +123,8 @@ _PENDING = {
     ("TransferFunction", "Sigmoid"): ("elementwise.transfer_function", "cedar/processing/steps/TransferFunction.cpp"),
     ("Threshold",): ("elementwise.threshold", "cedar/processing/steps/Threshold.cpp"),
     ("Normalization",): ("elementwise.normalization", "cedar/processing/steps/Normalization.cpp"),
+    ("RemoveMean",): ("elementwise.remove_mean", "cedar/processing/steps/RemoveMean.cpp"),
+    ("ScalarDivision",): ("elementwise.scalar_division", "cedar/processing/steps/ScalarDivision.cpp"),
     ("MatrixSlice",): ("slicing.matrix_slice", "cedar/processing/steps/MatrixSlice.cpp"),
     ("ScalarsToVector",): ("slicing.scalars_to_vector", "cedar/processing/steps/ScalarsToVector.cpp"),
     ("VectorToScalars",): ("slicing.vector_to_scalars", "cedar/processing/steps/VectorToScalars.cpp"),

@@ -23,6 +23,7 @@ RUNS = {  # file -> (dt in ms, Cedar classes that became ports)
 STOPS = {  # file -> the classes it still needs, each named in the error
     "cedar_tutorial_first_architecture_step_2.json": ["cedar.dynamics.SpaceToRateCode"],
     "cedar_example_epuck_braitenberg.json": ["cedar.processing.sources.BoxInput", "cedar.processing.MatrixSlice", "cedar.processing.TransferFunction"],
+    "cedar_plugins_object_recognition_backward_path.json": ["cedar.processing.Normalization", "cedar.processing.RemoveMean"],
 }
 
 
@@ -56,4 +57,5 @@ def test_stops_naming_what_it_needs(tmp_path, name):
         import_cedar(CORPUS / name, tmp_path / "out")
     for cls in STOPS[name]:
         assert f"`{cls}` is not importable yet: its semantics are written" in str(error.value)
+    assert "unknown step type" not in str(error.value) and "CrossCorrelation" not in str(error.value)  # a dotted plugin: a port
     assert not (tmp_path / "out").exists()

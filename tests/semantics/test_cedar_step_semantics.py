@@ -125,6 +125,13 @@ def test_convolution_kernel_input_takes_precedence():
     assert convolution_input.convolve_with_kernel(np.array([0.0, 0.0, 0.0, 1.0]), np.array([1.0, 0.0, 0.0]), "cyclic").tolist() == [0.0, 0.0, 1.0, 0.0]
 
 
+def test_remove_mean_and_scalar_division():
+    assert elementwise.remove_mean(np.array([[1.0, 2.0], [3.0, 6.0]])).tolist() == [[-2, -1], [0, 3]]
+    assert elementwise.scalar_division(np.array([1.0, -2.0]), 4.0).tolist() == [0.25, -0.5]
+    assert elementwise.scalar_division(np.array([1.0]), 1e-8).tolist() == [1e6]  # |d| <= FLT_EPSILON: d -> 1e-6
+    assert elementwise.scalar_division(np.array([1.0]), 1e-8, treat_zero=False).tolist() == [1e8]
+
+
 def test_matrix_type_converter_is_the_identity():
     x = np.array([[1.5, -2.0]])
     assert np.array_equal(elementwise.matrix_type_converter(x), x)

@@ -19,6 +19,10 @@
   every 1-D line along it divided by its own norm. Other cases Cedar throws (not implemented).
 * MatrixTypeConverter (MatrixTypeConverter.cpp): ``target type`` (Float, Double, ...): a cast; in float it is
   the identity (dfc computes in float64 or float32 throughout).
+* RemoveMean (RemoveMean.cpp): input ``matrix``, output ``mean-free matrix`` = x − mean(x) over all cells.
+* ScalarDivision (ScalarDivision.cpp): inputs ``matrix`` and ``divisor`` (0-D), output ``result`` = x / d; with
+  ``treat division by zero`` (default true) a divisor |d| ≤ FLT_EPSILON (float32's, 1.19e-7) is replaced by
+  ``zero divisor replacement`` (default 1e-6).
 """
 
 from __future__ import annotations
@@ -105,3 +109,20 @@ def normalization(x: np.ndarray, kind: str = "L2Norm", dimensions: Sequence[bool
 def matrix_type_converter(x: np.ndarray) -> np.ndarray:
     """A cast (MatrixTypeConverter.cpp): the identity in float."""
     return np.asarray(x, dtype=np.float64).copy()
+
+
+def remove_mean(x: np.ndarray) -> np.ndarray:
+    """x − mean(x) (RemoveMean.cpp)."""
+    x = np.asarray(x, dtype=np.float64)
+    return x - float(np.mean(x))
+
+
+FLT_EPSILON = float(np.finfo(np.float32).eps)
+
+
+def scalar_division(x: np.ndarray, divisor: float, treat_zero: bool = True, replacement: float = 1e-6) -> np.ndarray:
+    """x / d, a near-zero d replaced when ``treat division by zero`` (ScalarDivision.cpp)."""
+    x = np.asarray(x, dtype=np.float64)
+    if treat_zero and abs(divisor) <= FLT_EPSILON:
+        return x / replacement
+    return x / divisor

@@ -14,9 +14,9 @@ v = 1 − h·s/τ, v_r = 1 − h_r·s/τ, S_T = (1 − v^T)/(1 − v) (T when v 
 
     x ← v_r·(v^T·x + h·o/τ·S_T) + h_r·o/τ.
 
-``jump to fixed point``: x ← o/s at once. The buffer ``fix point`` is o/s; for s = 0 (no peak) the 2019
-version (commit 038bcee) sets it, and the jump, to 0 ("workaround"), the later one (eeda0d6, without the jump
-option) divides, giving NaN: ``nan_if_no_peak`` chooses. Cedar holds x in float32; these functions in float64.
+``jump to fixed point``: x ← o/s at once. The buffer ``fix point`` is o/s; for s = 0 (no peak) one stored
+version of the file (commit 038bcee) sets it, and the jump, to 0 ("workaround"), another (eeda0d6, without the
+jump option) divides, giving NaN: ``nan_if_no_peak`` chooses. Cedar holds x in float32; these functions in float64.
 
 RateMatrixToSpaceCode (cedar/dynamics/steps/RateMatrixToSpaceCode.cpp and .h): input ``bin map`` B (1-D N x 1
 or 2-D), optional ``values`` V of the same size; ``lower limit`` l (0), ``upper limit`` u (1), ``number of

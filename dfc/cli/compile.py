@@ -38,11 +38,12 @@ def compile_command(
 
     compiled = guarded(action)
     if c_output:
-        if not compiled.wait_native():
-            print("error: no native kernels (no C compiler, or --no-native): nothing to write for --c", file=sys.stderr)
+        if not native:
+            print("error: --no-native: no native kernels to write for --c", file=sys.stderr)
             raise typer.Exit(1)
-        c_output.write_text(compiled.native.c_source, encoding="utf-8")
-        print(f"wrote {c_output}: {compiled.native.kernels} kernels replacing {compiled.native.statements} NumPy statements", file=sys.stderr)
+        plan = compiled.native_plan()  # the C backend renders the plan: no compiler and no build needed
+        c_output.write_text(plan.c_source, encoding="utf-8")
+        print(f"wrote {c_output}: {len(plan.translator.kernels)} kernels replacing {plan.translator.replaced} NumPy statements", file=sys.stderr)
     if output:
         output.write_text(compiled.source, encoding="utf-8")
         print(f"wrote {output}: {compiled.source.count(chr(10))} lines, compiled in {compiled.compile_seconds * 1000:.0f} ms", file=sys.stderr)

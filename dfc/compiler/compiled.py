@@ -19,7 +19,7 @@ import numpy as np
 from dfc.compiler.codegen import ConvChoice, Generated, generate
 from dfc.compiler.cbuild import BackgroundBuild, NativeUnavailable, build_in_background, cached_library, check_compiler, compiler, library_path
 from dfc.compiler.convolution import Strided
-from dfc.compiler.native import NativePlan, NativeStep, closure_env, translate_step
+from dfc.compiler.native import NativePlan, NativeStep, noise_bindings, translate_plan
 from dfc.graph.network import Network
 from dfc.graph.state import initial_value
 from dfc.semantics.noise import DEFAULT as NOISE_DEFAULT
@@ -81,9 +81,7 @@ class CompiledArchitecture:
         """Translate the step into kernels. A cached library is used at once; otherwise ``required`` builds
         it now, and the default builds it on a thread while the NumPy step runs (``_poll_native``)."""
         try:
-            names = set(self.generated.reads.values()) | set(self.state_names())
-            keep = tuple(self.ns[n] for n in sorted(names) if isinstance(self.ns.get(n), np.ndarray))
-            plan = translate_step(self.generated.source, closure_env(self._step, self._outputs), self.network.architecture.name, keep)
+            plan = self.native_plan()
             library = cached_library(plan.c_source)
             if library is None:
                 check_compiler()  # a missing or broken compiler is known now, not after the run has started
@@ -91,11 +89,17 @@ class CompiledArchitecture:
                     self._building = (plan, build_in_background(plan.c_source))
                     return
                 library = library_path(plan.c_source)
-            self._use(plan.bind(library))
+            self._use(plan.bind(library, self.ns))
         except NativeUnavailable as exc:
             if required:
                 raise
             _native_off(exc, stacklevel=5)
+
+    def native_plan(self) -> NativePlan:
+        """The C backend's kernels of this step and the Python step calling them (no compiler, no build): the
+        plan's operations translated on their symbolic views, with this step's noise adders."""
+        keep = set(self.generated.reads.values()) | set(self.state_names())
+        return translate_plan(self.generated.plan, noise_bindings(self.generated.plan, self.ns), self.network.architecture.name, keep)
 
     def _use(self, native: NativeStep) -> None:
         """Step with the kernels from now on: the same buffers, and results bit-identical to the NumPy step's."""
@@ -109,7 +113,7 @@ class CompiledArchitecture:
             return
         self._building = None
         try:
-            self._use(plan.bind(build.result()))
+            self._use(plan.bind(build.result(), self.ns))
         except (NativeUnavailable, OSError, AttributeError) as exc:  # the build failed, or its library will not load
             _native_off(exc, stacklevel=4)
 

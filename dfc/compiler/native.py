@@ -1,42 +1,55 @@
-"""Native kernels: the generated step's element-wise NumPy statements, compiled to C in runs.
+"""The C backend: a plan's element-wise operations compiled to C kernels, in runs.
 
-The generated step (codegen.py) is NumPy source, one call per operation: ~600 calls for the paper's
-architecture, most of them on small arrays where NumPy's 1-3 us per call is the whole cost, and the rest
-memory-bound passes over the 100x100 stacks. This pass reads that source back (``ast``) together with the
-arrays it binds, finds every maximal run of statements it can translate (native_ir.py), and has each run
-written as one C function ``int kN(void **P)`` over the same buffers (native_c.py; ``P``: their base pointers):
+The NumPy step is one call per operation: ~600 calls for the paper's architecture, most of them on small arrays
+where NumPy's 1-3 us per call is the whole cost, and the rest memory-bound passes over the 100x100 stacks. This
+backend walks the plan (dfc/ir), finds every maximal run of operations it can run as C (``Translator``) and has
+each run written as one C function ``int kN(void **P)`` over the same buffers (native_c.py; ``P``: their base
+pointers, bound when the library is loaded):
 
-* element-wise ufunc calls with ``out=`` (add, subtract, multiply, divide, maximum, minimum, abs,
-  negative, the comparisons), ``np.copyto`` (also with ``where=``), ``x.fill(v)``;
-* ``np.maximum.reduce`` / ``np.minimum.reduce`` over axes;
-* the zero flags ``nz = x.any()`` and the ``if`` guards built from ``.any()``, flags, ``and/or/not``;
-* the pool-noise windows (noise.py; their offsets are still drawn by each element's own stream, just before
-  the kernel runs) and the counter-based noise (``philox``: generated inside the kernel, bit for bit the
-  numbers of the NumPy step, dfc/semantics/philox.py).
+* ``Ufunc`` (add, subtract, multiply, divide, maximum, minimum, abs, negative, the comparisons), ``Copy`` (also
+  with ``where``), ``Fill``; ``Reduce`` with max or min;
+* the zero flags (``SetFlag``) and the ``Guard`` blocks whose conditions are built from them and ``AnyOf``;
+* the pool-noise windows (their offsets are still drawn by each element's own stream, just before the kernel
+  runs) and the counter-based noise (``philox``: generated inside the kernel, bit for bit the numbers of the
+  NumPy step, dfc/semantics/philox.py).
 
-The step then calls the kernels where the runs were; matrix products, FFTs, ``np.add.reduce`` (NumPy sums
-pairwise), ``tanh`` and the 0-D noise groups stay NumPy calls. The arithmetic is NumPy's: the same IEEE
-operations in the same order and the same types (a float32 step computes in float32; a Python literal takes
-the array's type, as NumPy's weak scalars do), compiled without contraction into fused multiply-adds, so the
-native step is bit-identical to the NumPy step (tests/compiler/test_native.py).
+Every operand's base, offset and strides come from its view's text (dfc/ir/views.py), so the C source needs no
+array; aliasing is decided on those symbolic layouts. Matrix products, FFTs, sums (NumPy sums pairwise), ``tanh``
+and the 0-D noise groups stay NumPy statements, rendered by the NumPy backend around the kernel calls. The
+arithmetic is NumPy's: the same IEEE operations in the same order and types (a float32 step computes in float32;
+a literal takes the array's type, as NumPy's weak scalars do), compiled without contraction into fused
+multiply-adds, so the native step is bit-identical to the NumPy step (tests/compiler/test_native.py).
 """
 
 from __future__ import annotations
 
-import ast
 import ctypes
 import functools
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Optional, Union
+from typing import Any, Optional
 
 import numpy as np
 
 from dfc.compiler.native_c import CRenderer
-from dfc.compiler.native_ir import _BINARY, _COMPARE, _CTYPE, _MINMAX, _UNARY, Access, Any_, BoolOp, Elementwise, Flag, FlagRef, If, Item, Not, Operand, PhiloxNoise, Reduce, Untranslatable
-from dfc.compiler.native_ir import owner as _owner
-from dfc.compiler.native_ir import squeezed
+from dfc.compiler.native_ir import _BINARY, _COMPARE, _CTYPE, _MINMAX, _UNARY, Access, Any_, BoolOp, Elementwise, Flag, FlagRef, If, Item, Not, Operand, PhiloxNoise, Reduce, Untranslatable, compute_dtype, squeezed
+from dfc.compiler.numpy_backend import render
+from dfc.ir import ops as o
+from dfc.ir.plan import Plan
+from dfc.ir.views import Layout, Resolver, Unresolvable
+
+
+@dataclass(frozen=True)
+class NoiseBinding:
+    """How the runtime adds one noise request: ``pool`` windows (``streams`` instances) or ``philox`` streams;
+    anything else stays a NumPy call."""
+
+    kind: str  # "pool" | "philox"
+    instances: int
+    shape: tuple[int, ...]
+    scale: float = 0.0
+
 
 @dataclass
 class NativeStep:
@@ -49,188 +62,153 @@ class NativeStep:
     namespace: dict[str, Any] = field(default_factory=dict)
 
 
-class Translator(CRenderer):
-    """Reads a generated step (``translate``) into kernels and rewrites it to call them."""
+_ELEMENTWISE = set(_BINARY) | set(_COMPARE) | set(_MINMAX) | _UNARY
 
-    def __init__(self, env: dict[str, Any], keep: tuple = ()):
-        self.env = env
-        self.keep = keep  # arrays read from outside the step (probes, outputs): never kept in registers
-        self.owners: list[np.ndarray] = []
-        self._owner_index: dict[int, int] = {}
+
+class Translator:
+    """Finds the runs of a plan's operations the kernels run (``items``) and the C items of each run."""
+
+    def __init__(self, plan: Plan, noise: dict[str, NoiseBinding], keep: set[str]):
+        self.plan = plan
+        self.res = Resolver(plan)
+        self.noise = noise
+        self.bases: list[tuple[str, Any]] = []  # ("array", name) | ("table", nz|starts|literals) | ("pool"|"ctr", adder, b)
+        self.dtypes: list[np.dtype] = []
+        self._index: dict[tuple, int] = {}
         self.flags: dict[str, int] = {}
-        self.kernels: list[list] = []  # the items of each C function, rendered by c_source()
-        self._locals: set[tuple[int, int]] = set()  # (loop, base): a temporary living in a register
-        self._seen: dict[int, list] = {}  # base -> [(loop, first access is a write)], or None: not a loop's
+        self.kernels: list[list] = []
+        self.streams: list[tuple[str, int]] = []  # pool-noise slots: (adder, instance)
+        self._pending: list[int] = []
+        self.fillers: dict[str, list[int]] = {}  # name -> the stream slots whose starts it draws before a kernel
+        self.philox = False
         self.replaced = 0
-        self.nz = np.zeros(0, np.uint8)
-        self.starts = np.zeros(0, np.int64)  # this step's window start of every pool-noise stream
-        self.streams: list[Any] = []
-        self._pending: list[int] = []  # stream slots the run being built reads
-        self.fillers: dict[str, Any] = {}  # name -> the (slot, stream) pairs whose starts it draws before a kernel
-        self.philox = False  # a kernel generates counter-based noise: the C source includes its generator
-        self._label = 0
-        self._loops = 0
-        self._hoisted: dict[int, tuple[str, str]] = {}  # access -> (C name, "value" | "offset") in the loop being rendered
+        self.outside: set[str] = {self._owner(n) for n in keep}  # bases read or written outside the kernels
+        self.nz_base = self._base(("table", "nz"), np.dtype(np.uint8))
+        self.starts_base = self._base(("table", "starts"), np.dtype(np.int64))
+        self.literal_base = self._base(("table", "literals"), np.dtype(np.float64))
+
+    def _owner(self, name: str) -> str:
+        try:
+            return self.res.name(name).base
+        except Unresolvable:
+            return name
+
+    def _base(self, key: tuple, dtype: np.dtype) -> int:
+        if key not in self._index:
+            self._index[key] = len(self.bases)
+            self.bases.append(key)
+            self.dtypes.append(np.dtype(dtype))
+        return self._index[key]
 
     # ---------------------------------------------------------------- operands
-    def _base(self, owner: np.ndarray) -> int:
-        key = id(owner)
-        if key not in self._owner_index:
-            self._owner_index[key] = len(self.owners)
-            self.owners.append(owner)
-        return self._owner_index[key]
-
-    def _value(self, node: ast.expr) -> Any:
-        if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)) and not isinstance(node.value, bool):
-            return float(node.value)
-        if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub) and isinstance(node.operand, ast.Constant):
-            return -float(node.operand.value)
+    def _layout(self, view: Any) -> Layout:
+        if not isinstance(view, o.View):
+            raise Untranslatable("not a view")
         try:
-            value = eval(compile(ast.Expression(node), "<operand>", "eval"), {"np": np}, self.env)  # noqa: S307 - dfc's own source
-        except Exception as exc:  # noqa: BLE001 - anything it cannot evaluate stays NumPy
-            raise Untranslatable(f"cannot evaluate {ast.unparse(node)}") from exc
-        if isinstance(value, np.ndarray):
-            return value
-        raise Untranslatable(f"{ast.unparse(node)} is not an array or a literal")
+            lay = self.res.view(view)
+        except Unresolvable as exc:
+            raise Untranslatable(str(exc)) from exc
+        if lay.dtype not in _CTYPE:
+            raise Untranslatable(f"dtype {lay.dtype}")
+        return lay
 
-    def _access(self, arr: np.ndarray, shape: tuple[int, ...]) -> Access:
-        if arr.dtype not in _CTYPE:
-            raise Untranslatable(f"dtype {arr.dtype}")
-        owner = _owner(arr)
-        if not owner.flags.owndata:  # e.g. a strided window (as_strided): other views of its memory hide
-            raise Untranslatable("an array that does not own its memory")
-        if owner.dtype != arr.dtype:
-            raise Untranslatable("a view with another dtype")
+    def _access(self, lay: Layout, shape: tuple[int, ...]) -> Access:
         try:
-            view = np.broadcast_to(arr, shape)
-        except ValueError as exc:
-            raise Untranslatable("shapes do not broadcast") from exc
-        size = arr.itemsize
-        delta = arr.__array_interface__["data"][0] - owner.__array_interface__["data"][0]
-        if delta % size or any(s % size for s in view.strides):
-            raise Untranslatable("unaligned view")
-        return Access(self._base(owner), arr.dtype, delta // size, tuple(s // size for s in view.strides))
+            strides = lay.broadcast(shape)
+        except Unresolvable as exc:
+            raise Untranslatable(str(exc)) from exc
+        return Access(self._base(("array", lay.base), lay.dtype), lay.dtype, lay.offset, strides)
 
-    def _operand(self, node: ast.expr, shape: tuple[int, ...]) -> Operand:
-        value = self._value(node)
-        return value if isinstance(value, float) else self._access(value, shape)
+    def _operand(self, a: o.Operand, shape: tuple[int, ...]) -> Operand:
+        if isinstance(a, float):
+            return a
+        return self._access(self._layout(a), shape)
 
-    # ---------------------------------------------------------------- statements
-    def item(self, st: ast.stmt, top: bool) -> Item:
-        if isinstance(st, ast.Expr) and isinstance(st.value, ast.Call):
-            return self._call(st.value)
-        if isinstance(st, ast.Assign) and top and len(st.targets) == 1 and isinstance(st.targets[0], ast.Name):
-            name = st.targets[0].id
-            if name in self._assigned_once:
-                src = self._any_source(st.value)
-                if src is not None:
-                    arr = self._value(src)
-                    if isinstance(arr, np.ndarray):
-                        slot = self.flags.setdefault(name, len(self.flags))
-                        return Flag(name, slot, self._access(arr, arr.shape), arr.shape)
-        if isinstance(st, ast.If):
-            cond = self._cond(st.test)
+    # ---------------------------------------------------------------- operations
+    def item(self, op: Any, top: bool) -> Any:
+        if isinstance(op, o.Guard):
+            cond = self._cond(op.cond)
             pending = len(self._pending)
-            body, orelse = [self.item(s, False) for s in st.body], [self.item(s, False) for s in st.orelse]
+            body = [x for it in op.body for x in self._items(it, False)]
+            orelse = [x for it in op.orelse for x in self._items(it, False)]
             if len(self._pending) != pending:  # noise drawn only on some steps: its starts cannot be drawn ahead
                 raise Untranslatable("noise under a guard")
             return If(cond, body, orelse)
-        raise Untranslatable(type(st).__name__)
-
-    @staticmethod
-    def _any_source(node: ast.expr) -> Optional[ast.expr]:
-        if isinstance(node, ast.Call) and not node.args and not node.keywords and isinstance(node.func, ast.Attribute) and node.func.attr == "any":
-            return node.func.value
-        return None
-
-    def _cond(self, node: ast.expr) -> Any:
-        src = self._any_source(node)
-        if src is not None:
-            arr = self._value(src)
-            if not isinstance(arr, np.ndarray):
-                raise Untranslatable("any() of a literal")
-            return Any_(self._access(arr, arr.shape), arr.shape)
-        if isinstance(node, ast.Name) and node.id in self.flags:
-            return FlagRef(self.flags[node.id])
-        if isinstance(node, ast.Constant) and isinstance(node.value, bool):
-            return node.value
-        if isinstance(node, ast.BoolOp):
-            return BoolOp("and" if isinstance(node.op, ast.And) else "or", [self._cond(v) for v in node.values])
-        if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.Not):
-            return Not(self._cond(node.operand))
-        raise Untranslatable(f"condition {ast.unparse(node)}")
-
-    def _call(self, call: ast.Call) -> Union[Item, list]:
-        func = call.func
-        kw = {k.arg: k.value for k in call.keywords}
-        if isinstance(func, ast.Name) and hasattr(self.env.get(func.id), "pool_windows") and len(call.args) == 1 and not kw:
-            return self._pool_noise(self.env[func.id].pool_windows, self._value(call.args[0]))
-        if isinstance(func, ast.Name) and hasattr(self.env.get(func.id), "philox_streams") and len(call.args) == 1 and not kw:
-            return self._philox_noise(self.env[func.id].philox_streams, self._value(call.args[0]))
-        if isinstance(func, ast.Attribute) and func.attr == "fill" and len(call.args) == 1 and not kw:
-            out = self._value(func.value)
-            value = self._value(call.args[0])
-            if not isinstance(out, np.ndarray) or not isinstance(value, float):
-                raise Untranslatable("fill")
-            return squeezed(Elementwise(out.shape, self._access(out, out.shape), "fill", [value]))
-        name = ast.unparse(func)
-        if name in ("np.maximum.reduce", "np.minimum.reduce"):
-            return self._reduce(call, name.split(".")[1], kw)
-        if not name.startswith("np."):
-            raise Untranslatable(name)
-        op = name[3:]
-        if op == "copyto":
-            if len(call.args) != 2 or set(kw) - {"where"}:
-                raise Untranslatable("copyto arguments")
-            dst = self._value(call.args[0])
-            if not isinstance(dst, np.ndarray):
-                raise Untranslatable("copyto target")
+        if isinstance(op, o.SetFlag):
+            if not top:
+                raise Untranslatable("a flag set under a guard")
+            lay = self._layout(op.src)
+            slot = self.flags.setdefault(op.flag, len(self.flags))
+            return Flag(op.flag, slot, self._access(lay, lay.shape), lay.shape)
+        if isinstance(op, o.Noise):
+            return self._noise(op)
+        if isinstance(op, o.Fill):
+            lay = self._layout(op.out)
+            return squeezed(Elementwise(lay.shape, self._access(lay, lay.shape), "fill", [float(op.value)]))
+        if isinstance(op, o.Copy):
+            lay = self._layout(op.out)
             where = None
-            if "where" in kw:
-                mask = self._value(kw["where"])
-                if not isinstance(mask, np.ndarray) or mask.dtype != np.bool_:
+            if op.where is not None:
+                mask = self._layout(op.where)
+                if mask.dtype != np.bool_:
                     raise Untranslatable("copyto where")
-                where = self._access(mask, dst.shape)
-            stmt = Elementwise(dst.shape, self._access(dst, dst.shape), "copy", [self._operand(call.args[1], dst.shape)], where)
-            return self._checked(stmt)
-        nin = 1 if op in _UNARY else 2 if op in _BINARY or op in _COMPARE or op in _MINMAX else 0
-        if not nin or len(call.args) != nin or set(kw) != {"out"}:
-            raise Untranslatable(name)
-        out = self._value(kw["out"])
-        if not isinstance(out, np.ndarray):
-            raise Untranslatable("out")
-        stmt = Elementwise(out.shape, self._access(out, out.shape), op, [self._operand(a, out.shape) for a in call.args])
-        return self._checked(stmt)
+                where = self._access(mask, lay.shape)
+            return self._checked(Elementwise(lay.shape, self._access(lay, lay.shape), "copy", [self._operand(op.src, lay.shape)], where))
+        if isinstance(op, o.Ufunc) and op.op in _ELEMENTWISE:
+            lay = self._layout(op.out)
+            return self._checked(Elementwise(lay.shape, self._access(lay, lay.shape), op.op, [self._operand(a, lay.shape) for a in op.args]))
+        if isinstance(op, o.Reduce) and op.fn in ("max", "min"):
+            return self._reduce(op)
+        raise Untranslatable(type(op).__name__)
 
-    def _pool_noise(self, windows: tuple, dst: Any) -> list:
-        """dst[b] += this step's window of instance b's pre-scaled pool (noise.py's pool adder)."""
-        streams, pools, shape = windows
-        if not isinstance(dst, np.ndarray) or dst.shape != (len(streams),) + tuple(shape):
-            raise Untranslatable("noise target")
-        items = []
-        for b, (stream, pool) in enumerate(zip(streams, pools)):
-            slot = len(self.streams)
-            self.streams.append(stream)
-            self._pending.append(slot)
-            window = self._access(pool[: int(np.prod(shape))].reshape(shape), tuple(shape))
-            window = Access(window.base, window.dtype, 0, window.strides, f"(long)b{self._starts_base}[{slot}]")
-            target = self._access(dst[b], tuple(shape))
-            items.append(squeezed(Elementwise(tuple(shape), target, "add", [target, window])))
-        return items
+    def _items(self, it: Any, top: bool) -> list:
+        ops = it.ops if isinstance(it, o.Line) else [] if isinstance(it, o.Comment) else [it]
+        found: list = []
+        for op in ops:
+            x = self.item(op, top)
+            found.extend(x if isinstance(x, list) else [x])
+        return found
 
-    def _philox_noise(self, spec: tuple, dst: Any) -> list:
-        """dst[b] += scale * xi_b, xi_b this step's numbers of instance b's counter-based stream (noise.py)."""
-        streams, shape, scale = spec
-        if not isinstance(dst, np.ndarray) or dst.shape != (len(streams),) + tuple(shape) or dst.dtype.kind != "f":
+    def _cond(self, cond: Any) -> Any:
+        if isinstance(cond, o.AnyOf):
+            lay = self._layout(cond.src)
+            return Any_(self._access(lay, lay.shape), lay.shape)
+        if isinstance(cond, o.FlagRef) and cond.name in self.flags:
+            return FlagRef(self.flags[cond.name])
+        if isinstance(cond, o.Const):
+            return cond.value
+        if isinstance(cond, o.BoolOp):
+            return BoolOp(cond.op, [self._cond(v) for v in cond.values])
+        raise Untranslatable(f"condition {cond}")
+
+    def _noise(self, op: o.Noise) -> list:
+        binding = self.noise.get(op.adder)
+        if binding is None:
+            raise Untranslatable("noise drawn by NumPy")
+        lay = self._layout(op.out)
+        shape = binding.shape
+        if lay.shape != (binding.instances,) + tuple(shape):
             raise Untranslatable("noise target")
         n = int(np.prod(shape))
         items: list = []
-        for b, stream in enumerate(streams):
-            row = dst[b]
-            if not row.flags.c_contiguous:
-                raise Untranslatable("noise target not contiguous")
-            items.append(PhiloxNoise(self._access(stream.ctr, (4,)), self._access(row.reshape(n), (n,)), n, float(scale)))
-        self.philox = True
+        for b in range(binding.instances):
+            row = Layout(lay.base, lay.dtype, lay.offset + b * lay.strides[0], lay.shape[1:], lay.strides[1:])
+            target = self._access(row, tuple(shape))
+            if binding.kind == "pool":
+                slot = len(self.streams)
+                self.streams.append((op.adder, b))
+                self._pending.append(slot)
+                pool = self._base(("pool", op.adder, b), lay.dtype)
+                strides = tuple(int(np.prod(shape[d + 1:])) for d in range(len(shape)))  # the window, row-major
+                window = Access(pool, lay.dtype, 0, strides, f"(long)b{self.starts_base}[{slot}]")
+                items.append(squeezed(Elementwise(tuple(shape), target, "add", [target, window])))
+            else:
+                if lay.dtype.kind != "f" or not row.contiguous():
+                    raise Untranslatable("noise target not contiguous")
+                ctr = Access(self._base(("ctr", op.adder, b), np.dtype(np.uint32)), np.dtype(np.uint32), 0, (1,))
+                flat = Access(target.base, lay.dtype, row.offset, (1,))
+                items.append(PhiloxNoise(ctr, flat, n, float(binding.scale)))
+                self.philox = True
         return items
 
     def _checked(self, stmt: Elementwise) -> Elementwise:
@@ -241,39 +219,24 @@ class Translator(CRenderer):
         kinds = {a.dtype.kind for a in stmt.args if isinstance(a, Access)}
         if kinds - {"f", "b"} or stmt.out.dtype.kind not in "fb":
             raise Untranslatable("types")
-        if stmt.op in _BINARY or stmt.op in _MINMAX or stmt.op in _UNARY:
-            if self._compute_dtype(stmt).kind != "f":
-                raise Untranslatable("arithmetic on booleans")
+        if (stmt.op in _BINARY or stmt.op in _MINMAX or stmt.op in _UNARY) and compute_dtype(stmt).kind != "f":
+            raise Untranslatable("arithmetic on booleans")
         return squeezed(stmt)
 
-    def _reduce(self, call: ast.Call, kind: str, kw: dict) -> Reduce:
-        if len(call.args) != 1 or set(kw) != {"axis", "out"}:
-            raise Untranslatable("reduce arguments")
-        src, out = self._value(call.args[0]), self._value(kw["out"])
-        axes = ast.literal_eval(kw["axis"])
-        axes = (axes,) if isinstance(axes, int) else tuple(axes)
-        if not isinstance(src, np.ndarray) or not isinstance(out, np.ndarray) or src.dtype.kind != "f" or out.dtype != src.dtype:
+    def _reduce(self, op: o.Reduce) -> Reduce:
+        src, out = self._layout(op.src), self._layout(op.out)
+        if src.dtype.kind != "f" or out.dtype != src.dtype:
             raise Untranslatable("reduce operands")
-        axes = tuple(a % src.ndim for a in axes)
+        axes = tuple(a % len(src.shape) for a in op.axes)
         kept = tuple(n for d, n in enumerate(src.shape) if d not in axes)
-        if out.shape != kept or _owner(out) is _owner(src) or any(src.shape[a] == 0 for a in axes):
+        if out.shape != kept or out.base == src.base or any(src.shape[a] == 0 for a in axes):
             raise Untranslatable("reduce shape")
-        return Reduce("max" if kind == "maximum" else "min", self._access(out, out.shape), self._access(src, src.shape), src.shape, axes)
-
-    @staticmethod
-    def _compute_dtype(stmt: Elementwise) -> np.dtype:
-        arrays = [a.dtype for a in stmt.args if isinstance(a, Access)]
-        floats = [d for d in arrays if d.kind == "f"]
-        if floats:
-            return np.result_type(*floats)
-        if arrays:
-            return np.dtype(np.bool_)
-        return stmt.out.dtype if stmt.out.dtype.kind == "f" else np.dtype(np.float64)
+        return Reduce(op.fn, self._access(out, out.shape), self._access(src, src.shape), src.shape, axes)
 
     # ---------------------------------------------------------------- blocks
-    def block(self, stmts: list[ast.stmt], top: bool) -> list[ast.stmt]:
-        """The statements with every translatable run replaced by a kernel call."""
-        new: list[ast.stmt] = []
+    def block(self, items: list, top: bool) -> list:
+        """The items with every translatable run replaced by a kernel call (``o.Statement``s)."""
+        new: list = []
         run: list[Item] = []
         count = [0]
 
@@ -281,61 +244,113 @@ class Translator(CRenderer):
             if not run:
                 return
             self.kernels.append(list(run))
-            name = f"_k{len(self.kernels) - 1}"
+            k = len(self.kernels) - 1
             if self._pending:
-                new.append(ast.parse(f"_s{name}()").body[0])
-                self.fillers[f"_s{name}"] = [(slot, self.streams[slot]) for slot in self._pending]
+                new.append(o.Statement(f"_s_k{k}()"))
+                self.fillers[f"_s_k{k}"] = list(self._pending)
                 self._pending = []
-            new.append(ast.parse(f"if (_e := {name}()):\n    _fp_errors(_e, {name[2:]})").body[0])
+            new.append(o.Statement(f"if (_e := _k{k}()):\n    _fp_errors(_e, {k})"))
             flags = [it for it in run if isinstance(it, Flag)]
             if flags:
                 lo, hi = flags[0].slot, flags[-1].slot + 1
-                targets = ", ".join(f.name for f in flags)
-                new.append(ast.parse(f"{targets}, = _NZ[{lo}:{hi}].tolist()").body[0])
+                new.append(o.Statement(f"{', '.join(f.name for f in flags)}, = _NZ[{lo}:{hi}].tolist()"))
             self.replaced += count[0]
             run.clear()
             count[0] = 0
 
-        for st in stmts:
-            pending = len(self._pending)
-            try:
-                it = self.item(st, top)
-            except Untranslatable:
-                del self._pending[pending:]
-                flush()
-                if isinstance(st, ast.If):
-                    st.body = self.block(st.body, False) or [ast.Pass()]
-                    st.orelse = self.block(st.orelse, False)
-                new.append(st)
-                continue
-            run.extend(it if isinstance(it, list) else [it])
-            count[0] += _count(st)
+        for it in items:
+            ops = it.ops if isinstance(it, o.Line) else [it]
+            for op in ops:
+                if isinstance(op, o.Comment):
+                    continue
+                pending = len(self._pending)
+                try:
+                    found = self.item(op, top)
+                except Untranslatable:
+                    del self._pending[pending:]
+                    flush()
+                    if isinstance(op, o.Guard):
+                        op = o.Guard(op.cond, self.block(op.body, False), self.block(op.orelse, False))
+                    self._python(op)
+                    new.append(op)
+                    continue
+                run.extend(found if isinstance(found, list) else [found])
+                count[0] += _calls(op)
         flush()
         return new
 
-    def translate(self, tree: ast.Module, functions: tuple[str, ...]) -> None:
-        bind = next(n for n in tree.body if isinstance(n, ast.FunctionDef) and n.name == "bind")
-        # the flag and noise-start tables: placeholders now, sized once their slots are known (below)
-        self._nz_base = self._base(self.nz)
-        self._starts_base = self._base(self.starts)
-        # at most one table slot per literal of the source (values filled in by c_source)
-        count = sum(isinstance(n, ast.Constant) and isinstance(n.value, float) or isinstance(n, ast.Constant) and type(n.value) is int for n in ast.walk(tree))
-        self.literals = np.zeros(max(count, 1), np.float64)
-        self._literal_base = self._base(self.literals)
-        for fn in bind.body:
-            if isinstance(fn, ast.FunctionDef) and fn.name in functions:
-                assigned: dict[str, int] = {}
-                for node in ast.walk(fn):
-                    if isinstance(node, ast.Name) and isinstance(node.ctx, ast.Store):
-                        assigned[node.id] = assigned.get(node.id, 0) + 1
-                self._assigned_once = {n for n, k in assigned.items() if k == 1}
-                fn.body = self.block(fn.body, True)
-        self.nz = self.owners[self._nz_base] = np.zeros(max(len(self.flags), 1), np.uint8)
-        self.starts = self.owners[self._starts_base] = np.zeros(max(len(self.streams), 1), np.int64)
-        self.fillers = {name: _starts_filler(slots, self.starts) for name, slots in self.fillers.items()}
-        names = [f"_k{i}" for i in range(len(self.kernels))] + ["_NZ", "_fp_errors"] + sorted(self.fillers)
-        bind.body[:0] = [ast.parse(f"{n} = ns[{n!r}]").body[0] for n in names]
-        ast.fix_missing_locations(tree)
+    def _python(self, op: Any) -> None:
+        """Record the bases a statement left to NumPy touches: they stay in memory."""
+        if isinstance(op, o.Guard):
+            for view in _cond_views(op.cond):
+                self.outside.add(self._owner(view.text))
+            return
+        for view in (*op.reads, *op.writes):
+            self.outside.add(self._owner(view.text))
+
+    def candidates(self) -> set[int]:
+        return {i for i, key in enumerate(self.bases) if key[0] == "array" and key[1] not in self.outside and key[1] in self.plan.buffers}
+
+
+def _calls(op: Any) -> int:
+    if isinstance(op, o.Guard):
+        return sum(1 for _ in _cond_views(op.cond)) + sum(_calls(x) for it in op.body + op.orelse for x in (it.ops if isinstance(it, o.Line) else [it]) if not isinstance(x, o.Comment))
+    return 1
+
+
+def _cond_views(cond: Any) -> list[o.View]:
+    if isinstance(cond, o.AnyOf):
+        return [cond.src]
+    if isinstance(cond, o.BoolOp):
+        return [v for c in cond.values for v in _cond_views(c)]
+    return []
+
+
+@dataclass
+class NativePlan:
+    """A translated plan whose kernels' library may not be built yet: ``bind`` it to the built library and the
+    step's arrays."""
+
+    python_source: str
+    c_source: str
+    translator: Translator
+    literal_values: list[float]
+
+    def bind(self, library: Path, ns: dict[str, Any]) -> NativeStep:
+        tr = self.translator
+        nz = np.zeros(max(len(tr.flags), 1), np.uint8)
+        starts = np.zeros(max(len(tr.streams), 1), np.int64)
+        literals = np.array(self.literal_values or [0.0], np.float64)
+        tables = {"nz": nz, "starts": starts, "literals": literals}
+        owners: list[np.ndarray] = []
+        for key in tr.bases:
+            if key[0] == "table":
+                owners.append(tables[key[1]])
+            elif key[0] == "array":
+                owners.append(_owning(ns[key[1]]))
+            elif key[0] == "pool":
+                owners.append(ns[key[1]].pool_windows[1][key[2]])
+            else:
+                owners.append(ns[key[1]].philox_streams[0][key[2]].ctr)
+        for arr, dtype in zip(owners, tr.dtypes):
+            assert arr.dtype == dtype and arr.flags.c_contiguous, "a kernel's base array is not what the plan says"
+        lib = ctypes.CDLL(str(library))
+        table = (ctypes.c_void_p * len(owners))(*[a.ctypes.data for a in owners])
+        fillers = {name: _starts_filler([(slot, ns[tr.streams[slot][0]].pool_windows[0][tr.streams[slot][1]]) for slot in slots], starts) for name, slots in tr.fillers.items()}
+        namespace: dict[str, Any] = {"_NZ": nz, "_fp_errors": _fp_errors, "_native_table": table, "_native_owners": owners, "_native_lib": lib, **fillers}
+        for i in range(len(tr.kernels)):
+            fn = getattr(lib, f"k{i}")
+            fn.restype = ctypes.c_int
+            fn.argtypes = [ctypes.c_void_p]
+            namespace[f"_k{i}"] = functools.partial(fn, ctypes.addressof(table))  # an int converts fastest
+        return NativeStep(self.python_source, self.c_source, len(tr.kernels), tr.replaced, namespace)
+
+
+def _owning(arr: np.ndarray) -> np.ndarray:
+    """The array owning a buffer's memory (a buffer is allocated whole; a constant may be a view of one)."""
+    while isinstance(arr.base, np.ndarray):
+        arr = arr.base
+    return arr
 
 
 def _fp_errors(bits: int, number: int) -> None:
@@ -363,48 +378,34 @@ def _starts_filler(slots: list[tuple[int, Any]], starts: np.ndarray) -> Any:
     return fill
 
 
-def _count(st: ast.stmt) -> int:
-    return sum(isinstance(n, ast.Call) for n in ast.walk(st))
+def translate_plan(plan: Plan, noise: dict[str, NoiseBinding], title: str, keep: Optional[set[str]] = None) -> NativePlan:
+    """The kernels of a plan and the Python step calling them (no array and no compiler needed). ``noise``: how
+    the runtime adds each noise request (``noise_bindings``); ``keep``: the names read from outside the step
+    (every output location and state), which stay in memory."""
+    tr = Translator(plan, noise, keep or set())
+    translated = {phase: tr.block(plan.phase(phase), True) for phase in ("outputs", "flags", "flow", "updates", "fields")}
+    renderer = CRenderer(tr.kernels, tr.dtypes, tr.nz_base, tr.starts_base, tr.literal_base, tr.candidates(), tr.philox)
+    c_source = renderer.c_source(title)
+    names = [f"_k{i}" for i in range(len(tr.kernels))] + ["_NZ", "_fp_errors"] + sorted(tr.fillers)
+    native = _with_phases(plan, translated)
+    return NativePlan(render(native, names), c_source, tr, renderer.literal_values)
 
 
-def closure_env(*functions: Any) -> dict[str, Any]:
-    """The names a generated step binds (its closure), for evaluating the operands of its statements."""
-    env: dict[str, Any] = {}
-    for fn in functions:
-        for name, cell in zip(fn.__code__.co_freevars, fn.__closure__ or ()):
-            try:
-                env[name] = cell.cell_contents
-            except ValueError:  # a cell not filled yet (the other nested function)
-                pass
-    return env
+def _with_phases(plan: Plan, phases: dict[str, list]) -> Plan:
+    from dataclasses import replace
+
+    return replace(plan, **phases)
 
 
-@dataclass
-class NativePlan:
-    """A translated step whose kernels' library may not be built yet: ``bind`` it to the built library."""
-
-    python_source: str
-    c_source: str
-    translator: Translator
-
-    def bind(self, library: Path) -> NativeStep:
-        tr = self.translator
-        lib = ctypes.CDLL(str(library))
-        table = (ctypes.c_void_p * len(tr.owners))(*[o.ctypes.data for o in tr.owners])
-        namespace: dict[str, Any] = {"_NZ": tr.nz, "_fp_errors": _fp_errors, "_native_table": table, "_native_owners": tr.owners, "_native_lib": lib, **tr.fillers}
-        for i in range(len(tr.kernels)):
-            fn = getattr(lib, f"k{i}")
-            fn.restype = ctypes.c_int
-            fn.argtypes = [ctypes.c_void_p]
-            namespace[f"_k{i}"] = functools.partial(fn, ctypes.addressof(table))  # an int converts fastest
-        return NativeStep(self.python_source, self.c_source, len(tr.kernels), tr.replaced, namespace)
-
-
-def translate_step(source: str, env: dict[str, Any], title: str, keep: tuple = ()) -> NativePlan:
-    """Translate a generated step into kernels (no compiler needed yet). ``keep``: the buffers read from
-    outside the step (every output location), which stay in memory."""
-    tree = ast.parse(source)
-    tr = Translator(env, keep)
-    tr.translate(tree, ("outputs", "step"))
-    c_source = tr.c_source(title, tree)
-    return NativePlan(ast.unparse(tree), c_source, tr)
+def noise_bindings(plan: Plan, ns: dict[str, Any]) -> dict[str, NoiseBinding]:
+    """How the runtime's adders (``ns``) add each noise request: pool windows, philox streams or NumPy."""
+    found = {}
+    for request in plan.noise:
+        adder = ns.get(request.name)
+        if hasattr(adder, "pool_windows"):
+            streams, _, shape = adder.pool_windows
+            found[request.name] = NoiseBinding("pool", len(streams), tuple(shape))
+        elif hasattr(adder, "philox_streams"):
+            streams, shape, scale = adder.philox_streams
+            found[request.name] = NoiseBinding("philox", len(streams), tuple(shape), float(scale))
+    return found

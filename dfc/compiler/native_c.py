@@ -1,4 +1,4 @@
-"""C source of the native kernels (the rendering half of ``native.Translator``).
+"""C source of the native kernels (native.py finds them in a plan; this renders them).
 
 Each run of statements is one ``int kN(void **P)`` that calls its body with the base pointers as ``restrict``
 parameters (GCC trusts restrict on parameters, not on locals). The body holds the statements —
@@ -11,20 +11,12 @@ them (and nothing outside the kernels reads), which the second keeps in register
 
 from __future__ import annotations
 
-import ast
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
-from dfc.compiler.native_ir import _BINARY, _COMPARE, _CTYPE, _MINMAX, Access, Any_, Elementwise, Flag, FlagRef, Item, Not, Operand, PhiloxNoise, Reduce, bounds
+from dfc.compiler.native_ir import _BINARY, _COMPARE, _CTYPE, _MINMAX, Access, Any_, Elementwise, Flag, FlagRef, Item, Not, Operand, PhiloxNoise, Reduce, compute_dtype
 from dfc.semantics import philox
-
-if TYPE_CHECKING:
-    from dfc.compiler.native import Translator
-
-    _Base = Translator
-else:
-    _Base = object
 
 _PRELUDE = """\
 #include <fenv.h>
@@ -44,8 +36,25 @@ static inline double dfc_mind(double a, double b) { return (a <= b || a != a) ? 
 """
 
 
-class CRenderer(_Base):
-    """The C-writing methods of ``native.Translator``."""
+class CRenderer:
+    """Writes the kernels (lists of items over the base table ``P``) as one C file.
+
+    ``dtypes``: each base's element type; ``nz_base``, ``starts_base``, ``literal_base``: the bases of the zero
+    flags, the noise windows' starts and the literal table; ``candidates``: the bases nothing outside the kernels
+    reads or writes (scratch that may live in registers)."""
+
+    def __init__(self, kernels: list[list], dtypes: list[np.dtype], nz_base: int, starts_base: int, literal_base: int, candidates: set[int], philox: bool):
+        self.kernels = kernels
+        self.dtypes = dtypes
+        self._nz_base, self._starts_base, self._literal_base = nz_base, starts_base, literal_base
+        self.candidates = candidates
+        self.philox = philox
+        self.literal_values: list[float] = []
+        self._locals: set[tuple[int, int]] = set()  # (loop, base): a temporary living in a register
+        self._seen: dict[int, Any] = {}  # base -> [(loop, first access is a write)], or None: not a loop's
+        self._label = 0
+        self._loops = 0
+        self._hoisted: dict[int, tuple[str, str]] = {}  # access -> (C name, "value" | "offset") in the loop being rendered
 
     def _render(self, k: int, items: list[Item]) -> str:
         self._used: dict[int, str] = {}
@@ -132,7 +141,7 @@ class CRenderer(_Base):
         if not dims and temps:  # a block of its own, so that two such groups may both declare their temporaries
             opened, inner, closed = [f"{ind}{{"], ind + "    ", [f"{ind}}}"]
         lines += opened
-        lines += [f"{inner}{_CTYPE[self.owners[b].dtype]} t{b};" for b in temps]
+        lines += [f"{inner}{_CTYPE[self.dtypes[b]]} t{b};" for b in temps]
         for st in group:
             lines.append(inner + self._statement(st, index, loop) + ";")
         lines += closed
@@ -176,7 +185,7 @@ class CRenderer(_Base):
         return f"{self._ptr(a)}[{' + '.join(terms) or '0'}]"
 
     def _statement(self, st: Elementwise, index: dict, loop: int) -> str:
-        ct = self._compute_dtype(st)
+        ct = compute_dtype(st)
         c = _CTYPE[ct] if ct.kind == "f" else "int"
 
         def load(a: Operand) -> str:
@@ -303,32 +312,19 @@ class CRenderer(_Base):
         text = f"b{self._literal_base}[{slot}]"
         return f"((float){text})" if ctype == "float" else f"({text})"
 
-    def c_source(self, title: str, tree: ast.Module) -> str:
-        """Render every kernel twice: the first pass finds the scratch buffers that every loop touching them
-        writes before it reads them, that no Python statement reads and that no probe reads (``keep``), such
-        as ``tmpN_t = x * c; s += tmpN_t`` or the sigmoid's ``T``: the second pass keeps them in registers."""
-        bind = next(n for n in tree.body if isinstance(n, ast.FunctionDef) and n.name == "bind")
-        loads = {n.id for fn in bind.body if isinstance(fn, ast.FunctionDef) for n in ast.walk(fn) if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Load)}
-        # memory that Python statements or outside readers touch, under any name (views, strided windows)
-        outside = [bounds(v) for n, v in self.env.items() if isinstance(v, np.ndarray) and n in loads]
-        outside += [bounds(v) for v in self.keep]
-        candidates = set()
-        for base, owner in enumerate(self.owners):
-            lo, hi = bounds(owner)
-            if not any(a < hi and lo < b for a, b in outside):
-                candidates.add(base)
+    def c_source(self, title: str) -> str:
+        """Render every kernel twice: the first pass finds the candidate buffers that every loop touching them
+        writes before it reads them, such as ``tmpN_t = x * c; s += tmpN_t`` or the sigmoid's ``T``: the second
+        pass keeps them in registers. ``literal_values`` holds the literal table's values afterwards."""
         self._loops, self._label, self.literal_values = 0, 0, []
         for k, items in enumerate(self.kernels):
             self._render(k, items)
         for base, seen in self._seen.items():
             # every loop touching it writes it first: no value of it ever passes from one loop to another
-            if base in candidates and seen and all(written for _, written in seen):
+            if base in self.candidates and seen and all(written for _, written in seen):
                 self._locals.update((loop, base) for loop, _ in seen)
         self._loops, self._label, self.literal_values = 0, 0, []
         kernels = [self._render(k, items) for k, items in enumerate(self.kernels)]
-        if len(self.literal_values) > len(self.literals):  # noise scales are literals of no source line
-            self.literals = self.owners[self._literal_base] = np.zeros(len(self.literal_values), np.float64)
-        self.literals[: len(self.literal_values)] = self.literal_values
         prelude = _PRELUDE + (philox.c_source() if self.philox else "")
         return f"/* {title}: kernels of the native step, generated by dfc (dfc/compiler/native.py) */\n{prelude}\n" + "\n\n".join(kernels) + "\n"
 

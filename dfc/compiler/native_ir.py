@@ -1,4 +1,4 @@
-"""The native kernels' intermediate form: what native.py reads out of a NumPy step, and native_c.py writes as C.
+"""The native kernels' intermediate form: what native.py makes of a plan's operations, and native_c.py writes as C.
 
 An ``Access`` is an array as C sees it (a base pointer, an offset and strides in elements over the iteration
 shape of its statement); a statement is an ``Elementwise`` ufunc/copy/fill, a ``Reduce`` (max or min over axes),
@@ -125,12 +125,13 @@ class If:
 Item = Union[Elementwise, Reduce, Flag, If, PhiloxNoise]
 
 
-def owner(arr: np.ndarray) -> np.ndarray:
-    """The array that owns the memory of a view."""
-    while isinstance(arr.base, np.ndarray):
-        arr = arr.base
-    return arr
-
-
-def bounds(arr: np.ndarray) -> tuple[int, int]:
-    return np.lib.array_utils.byte_bounds(arr)
+def compute_dtype(stmt: Elementwise) -> np.dtype:
+    """The type NumPy computes a statement in: its float arrays' (a literal takes the array's type, as NumPy's
+    weak scalars do), bool for comparisons of booleans, else the output's."""
+    arrays = [a.dtype for a in stmt.args if isinstance(a, Access)]
+    floats = [d for d in arrays if d.kind == "f"]
+    if floats:
+        return np.result_type(*floats)
+    if arrays:
+        return np.dtype(np.bool_)
+    return stmt.out.dtype if stmt.out.dtype.kind == "f" else np.dtype(np.float64)

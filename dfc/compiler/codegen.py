@@ -13,15 +13,16 @@ closed gates, ports at zero) is skipped with a runtime check, which changes the 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, Optional
 
 import numpy as np
 
+from dfc.compiler.backend import NUMPY, C
 from dfc.compiler.numpy_backend import render
 from dfc.graph.network import Network
 from dfc.ir.convolution import Strided
-from dfc.ir.lower import Options, lower
+from dfc.ir.lower import lower
 from dfc.ir.plan import ConvChoice, NoiseRequest, Plan
 
 
@@ -70,10 +71,11 @@ class Generated:
 
 
 def generate(network: Network, batch: int = 1, dtype: Any = np.float64, convolution: Optional[str] = None, native: bool = False) -> Generated:
-    """The plan of a network and its NumPy source; ``native``: plan for the C backend (its lowering options)."""
-    options = Options(taps=native, split_starts=native, convolution=convolution)
-    plan = lower(network, batch, np.dtype(dtype), options)
+    """The plan of a network, prepared for the NumPy backend or (``native``) the C backend, and its NumPy source."""
+    backend = C if native else NUMPY
+    options = replace(backend.options, convolution=convolution)
+    plan = backend.prepare(lower(network, batch, np.dtype(dtype), options))
     return Generated(plan, render(plan))
 
 
-__all__ = ["Generated", "NoiseRequest", "ConvChoice", "generate", "Strided"]
+__all__ = ["ConvChoice", "Generated", "NoiseRequest", "Strided", "generate"]

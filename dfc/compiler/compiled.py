@@ -16,8 +16,16 @@ from typing import Any, Mapping, Optional, Sequence
 
 import numpy as np
 
+from dfc.compiler.cbuild import (
+    BackgroundBuild,
+    NativeUnavailable,
+    build_in_background,
+    cached_library,
+    check_compiler,
+    compiler,
+    library_path,
+)
 from dfc.compiler.codegen import ConvChoice, Generated, generate
-from dfc.compiler.cbuild import BackgroundBuild, NativeUnavailable, build_in_background, cached_library, check_compiler, compiler, library_path
 from dfc.compiler.convolution import Strided
 from dfc.compiler.native import NativePlan, NativeStep, noise_bindings, translate_plan
 from dfc.graph.network import Network
@@ -46,7 +54,7 @@ class CompiledArchitecture:
             dtype_ = np.bool_ if buf.boolean else self.dtype
             self.ns[name] = np.zeros(buf.shape, dtype_) if buf.zeroed else np.empty(buf.shape, dtype_)
         for name, (base, index) in generated.views.items():
-            self.ns[name] = eval(f"ns[{base!r}]{index}", {"ns": self.ns})  # noqa: S307 - index built by dfc
+            self.ns[name] = eval(f"ns[{base!r}]{index}", {"ns": self.ns})
         for name, value in generated.constants.items():
             if not isinstance(value, Strided):
                 self.ns[name] = value.astype(self.dtype) if isinstance(value, np.ndarray) and value.dtype.kind == "f" else value
@@ -74,7 +82,7 @@ class CompiledArchitecture:
     def _bind(self, source: str, kind: str) -> tuple[Any, Any]:
         name = self.network.architecture.name
         module: dict[str, Any] = {"__name__": f"dfc_generated_{name}"}
-        exec(compile(source, f"<dfc {kind}step of {name}>", "exec"), module)  # noqa: S102
+        exec(compile(source, f"<dfc {kind}step of {name}>", "exec"), module)
         return module["bind"](self.ns)
 
     def _accelerate(self, required: bool) -> None:

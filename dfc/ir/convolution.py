@@ -138,19 +138,19 @@ class MatrixConvolution(Convolution):
             m = [View(n) for n in names]
             if nd == 1:  # (B, 1, n) @ (n, n): one product per instance, so a batch equals its instances run alone
                 code.constants[names[0]] = np.ascontiguousarray(mats[0].T, dtype=self.dtype)
-                _accumulate(code.lines, lambda out: MatMul(src[":, None, :"], m[0], out[":, None, :"]), dst, acc, tmp)
+                _accumulate(code.lines, lambda out, m=m: MatMul(src[":, None, :"], m[0], out[":, None, :"]), dst, acc, tmp)
             elif nd == 2:
                 mid = View(f"{self.name}_r")
                 code.scratch[mid.text] = (full, False)
                 code.constants[names[0]] = np.ascontiguousarray(mats[0], dtype=self.dtype)
                 code.constants[names[1]] = np.ascontiguousarray(mats[1].T, dtype=self.dtype)
                 code.lines.append(MatMul(m[0], src, mid))
-                _accumulate(code.lines, lambda out: MatMul(mid, m[1], out), dst, acc, tmp)
+                _accumulate(code.lines, lambda out, m=m, mid=mid: MatMul(mid, m[1], out), dst, acc, tmp)
             else:  # 3-D: out[b,p,q,r] = sum M0[p,i] M1[q,j] M2[r,k] x[b,i,j,k]
                 for a in range(nd):
                     code.constants[names[a]] = np.ascontiguousarray(mats[a], dtype=self.dtype)
                 spec = "bijk,pi,qj,rk->bpqr"
-                _accumulate(code.lines, lambda out: Einsum(spec, (src, *m), out), dst, acc, tmp)
+                _accumulate(code.lines, lambda out, m=m, spec=spec: Einsum(spec, (src, *m), out), dst, acc, tmp)
         return code
 
 

@@ -144,7 +144,7 @@ class Ufunc(Op):
         return self.op == "add" and len(self.args) == 2 and self.args[0] == self.out
 
 
-def Add(out: View, value: Operand) -> Ufunc:  # noqa: N802 - an operation's constructor
+def Add(out: View, value: Operand) -> Ufunc:
     """out += value."""
     return Ufunc("add", (out, value), out)
 
@@ -356,7 +356,18 @@ class Guard:
     orelse: list = field(default_factory=list)
 
 
-Item = Union[Op, Line, Comment, Guard]
+@dataclass
+class Starts:
+    """The start of a stack's input sums (S = h, then each field's noise) in two equivalent forms: ``joined``, one
+    statement over the whole stack, or ``split``, field by field (each field's start and noise one pass of a fused
+    loop). A backend's pass picks one (passes.py); ``joined_constants`` are the constants only ``joined`` reads."""
+
+    joined: list
+    split: list
+    joined_constants: tuple[str, ...] = ()
+
+
+Item = Union[Op, Line, Comment, Guard, Starts]
 
 
 def walk(items: list) -> list[Op]:
@@ -367,6 +378,8 @@ def walk(items: list) -> list[Op]:
             ops.extend(it.ops)
         elif isinstance(it, Guard):
             ops.extend(walk(it.body) + walk(it.orelse))
+        elif isinstance(it, Starts):
+            ops.extend(walk(it.joined))
         elif isinstance(it, Op):
             ops.append(it)
     return ops

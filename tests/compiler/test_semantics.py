@@ -11,10 +11,10 @@ import scipy.ndimage
 import dfc
 from dfc.compiler.convolution import available_methods, make_convolution, symmetric
 from dfc.ir.ops import Ufunc, View, walk
-from dfc.semantics.convolution import reference_convolve
-from dfc.semantics.kernels import KernelError, kernel_terms
 from dfc.lang.schema import ArrayKernel, BoxKernel, DogKernel, GaussKernel
 from dfc.runtime.simulator import Simulator
+from dfc.semantics.convolution import reference_convolve
+from dfc.semantics.kernels import KernelError, kernel_terms
 
 
 def build(tmp_path, text: str, **compile_args):

@@ -7,7 +7,7 @@ emitted in step order.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Optional
 
 import numpy as np
 
@@ -20,8 +20,8 @@ from dfc.ir.lower.flow import lower_flow
 from dfc.ir.plan import Plan
 
 
-def lower(network: Network, batch: int = 1, dtype: Any = np.float64, options: Options = Options()) -> Plan:
-    ctx = Lowering(network, batch, np.dtype(dtype), options)
+def lower(network: Network, batch: int = 1, dtype: Any = np.float64, options: Optional[Options] = None) -> Plan:
+    ctx = Lowering(network, batch, np.dtype(dtype), options or Options())
     plan_slots(ctx)
     plan_folds(ctx)
     count_shared_terms(ctx)

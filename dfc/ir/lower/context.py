@@ -15,7 +15,21 @@ import numpy as np
 
 from dfc.graph.network import Network, Node, Signal
 from dfc.ir.layout import FieldGroup, Layout, build_layout, read_locations
-from dfc.ir.ops import FALSE, Copy, Cond, Fill, Guard, Line, Op, Operand, Role, Ufunc, View, bcast
+from dfc.ir.ops import (
+    FALSE,
+    Cond,
+    Copy,
+    Fill,
+    Guard,
+    Line,
+    Op,
+    Operand,
+    Role,
+    Ufunc,
+    View,
+    any_of,
+    bcast,
+)
 from dfc.ir.plan import ConvChoice, NoiseRequest
 from dfc.lang.model import Step
 
@@ -28,11 +42,10 @@ class Options:
     """What the backend running the plan asks of the lowering.
 
     ``taps``: the ``taps`` convolution is on offer, and a sum of kernels may use a method per term (a backend
-    with fused loops, the C kernels); ``split_starts``: each field's start (h, noise) is its own statement
-    (one pass of a fused loop each); ``convolution``: a method forced by the user."""
+    with fused loops, the C kernels); ``convolution``: a method forced by the user. (What else a backend wants
+    differently is a pass over the plan it chooses: dfc/ir/passes.py.)"""
 
     taps: bool = False
-    split_starts: bool = False
     convolution: Optional[str] = None
 
 
@@ -169,7 +182,7 @@ class Lowering:
                 expr = expr.suffix(bcast(len(node.shape)))
             return expr, self.flags.get((sig.node, sig.output))
         buf = self.slot_value(node, "input")
-        return (0.0 if buf is None else buf), any_flag([self.flags.get((s.node, s.output)) for s in sigs])
+        return (0.0 if buf is None else buf), any_of([self.flags.get((s.node, s.output)) for s in sigs])
 
     # ------------------------------------------------------------------------------------------ writes
     def guard(self, flag: Optional[Cond], body: list, otherwise: list, target: list) -> None:
@@ -215,10 +228,3 @@ class _Alias:
 
 
 ALIAS: Any = _Alias()
-
-
-def any_flag(flags: list[Optional[Cond]]) -> Optional[Cond]:
-    """The flag of a sum: None when one term may be nonzero without a flag, else (f1) or (f2) ... (FALSE: none)."""
-    from dfc.ir.ops import any_of
-
-    return any_of(flags)

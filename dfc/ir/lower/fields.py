@@ -15,7 +15,23 @@ import numpy as np
 from dfc.ir.layout import FieldGroup
 from dfc.ir.lower.context import Lowering
 from dfc.ir.lower.convolve import convolution, convolve, take
-from dfc.ir.ops import FALSE, Comment, Copy, Fill, FlagRef, Line, MatMul, Noise, Operand, Role, SetFlag, Ufunc, View, is_lit
+from dfc.ir.ops import (
+    FALSE,
+    Comment,
+    Copy,
+    Fill,
+    FlagRef,
+    Line,
+    MatMul,
+    Noise,
+    Operand,
+    Role,
+    SetFlag,
+    Starts,
+    Ufunc,
+    View,
+    is_lit,
+)
 from dfc.ir.plan import NoiseRequest
 from dfc.lang.model import kernel_label
 from dfc.semantics.kernels import centre_value, kernel_terms
@@ -83,9 +99,8 @@ def lower_field_outputs(ctx: Lowering) -> None:
             for attr in ("beta", "threshold", "factor", "offset"):
                 if hasattr(specs[0], attr):
                     params[attr] = ctx.group_params(group, start, stop, attr, [getattr(s, attr) for s in specs])
-            if kind == "abs":
-                if specs[0].beta:  # ranges never mix zero and non-zero slopes (layout._range_key)
-                    params["inv_beta"] = ctx.group_params(group, start, stop, "inv_beta", [1.0 / sp.beta for sp in specs])
+            if kind == "abs" and specs[0].beta:  # ranges never mix zero and non-zero slopes (layout._range_key)
+                params["inv_beta"] = ctx.group_params(group, start, stop, "inv_beta", [1.0 / sp.beta for sp in specs])
             if kind == "exp":
                 params["half_beta"] = ctx.group_params(group, start, stop, "half_beta", [s.beta / 2 for s in specs])
             names = ", ".join(f"`{m.id}`" for m in members)
@@ -148,16 +163,17 @@ def lower_group_inputs(ctx: Lowering, group: FieldGroup) -> None:
     else:
         out.append(Comment(f"resting level h of {', '.join(m.id for m in group.members)}"))
         starts = [float(level) for level in levels]
-        whole = None if ctx.options.split_starts else ctx.group_params(group, 0, group.k, "h", levels)
-    if ctx.options.split_starts:
-        # field by field, so that each field's start and noise are one pass of a fused loop
-        for m, start in zip(group.members, starts):
-            out.append(Copy(View(f"s_{ctx.ident(m)}"), start))
-            lower_noise(ctx, m, out)
-    else:
-        out.append(Copy(S, whole))
-        for m in group.members:
-            lower_noise(ctx, m, out)
+        known = set(ctx.constants)
+        whole = ctx.group_params(group, 0, group.k, "h", levels)
+    only_joined = tuple(n for n in ctx.constants if n not in known) if not any(gis) else ()
+    noise: list[list] = []
+    for m in group.members:
+        noise.append([])
+        lower_noise(ctx, m, noise[-1])
+    joined = [Copy(S, whole)] + [it for items in noise for it in items]
+    # field by field, so that each field's start and noise are one pass of a fused loop
+    split = [it for m, start, items in zip(group.members, starts, noise) for it in [Copy(View(f"s_{ctx.ident(m)}"), start), *items]]
+    out.append(Starts(joined, split, only_joined))
     for m in group.members:
         ident = ctx.ident(m)
         terms = [t for k in m.spec.lateral for t in kernel_terms(k, m.shape, m.spec.border)]

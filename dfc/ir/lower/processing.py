@@ -18,7 +18,20 @@ from dfc.ir.lower.analysis import projection_key
 from dfc.ir.lower.context import Lowering
 from dfc.ir.lower.convolve import convolve
 from dfc.ir.lower.registry import register
-from dfc.ir.ops import Add, BoolOp, Cond, Copy, Line, MatMul, Operand, Reduce, Role, Ufunc, View, bcast, text
+from dfc.ir.ops import (
+    Add,
+    BoolOp,
+    Cond,
+    Copy,
+    MatMul,
+    Operand,
+    Reduce,
+    Role,
+    Ufunc,
+    View,
+    bcast,
+    text,
+)
 from dfc.lang.model import Step, kernel_label
 from dfc.semantics.kernels import centre_value, kernel_terms
 
@@ -142,10 +155,10 @@ def resize_matrix(n_in: int, n_out: int, method: str) -> np.ndarray:
     for i in range(n_out):
         x = (i + 0.5) * n_in / n_out - 0.5
         if method == "nearest":
-            m[i, min(max(int(math.floor(x + 0.5)), 0), n_in - 1)] = 1.0
+            m[i, min(max(math.floor(x + 0.5), 0), n_in - 1)] = 1.0
             continue
         x = min(max(x, 0.0), n_in - 1.0)
-        lo = int(math.floor(x))
+        lo = math.floor(x)
         hi = min(lo + 1, n_in - 1)
         w = x - lo
         m[i, lo] += 1.0 - w

@@ -1,0 +1,67 @@
+"""The lowering (dfc/ir/lower): one registered function per kind, and the analyses' decisions visible in the plan."""
+
+from __future__ import annotations
+
+import textwrap
+
+import numpy as np
+
+import dfc
+from dfc.ir.lower import lower
+from dfc.ir.lower.registry import FLOW, PROCESSING, UPDATE
+from dfc.ir.ops import Copy, MatMul, Role, Ufunc, walk
+from dfc.ir.plan import PHASES
+from dfc.lang.schema import OUTPUTS
+
+
+def test_every_kind_has_its_lowering():
+    for kind in OUTPUTS:
+        assert kind in FLOW or kind in PROCESSING or kind == "field" or kind in UPDATE, kind
+    assert {"gain", "kernel", "projection"} <= set(PROCESSING)  # the ops of a coupling's steps
+    assert set(UPDATE) == {"memory_trace", "slow_boost", "iterative_boost", "hebbian"}
+
+
+def _network(tmp_path, text: str):
+    path = tmp_path / "a.yaml"
+    path.write_text(textwrap.dedent(text))
+    return dfc.network(str(path))
+
+
+def test_a_coupling_writes_into_its_fields_sum_and_a_gain_folds_into_its_kernel(tmp_path):
+    net = _network(tmp_path, """
+        name: t
+        dt: 10 ms
+        elements:
+          a: {kind: field, shape: [20], tau: 100 ms, resting_level: -5}
+          b: {kind: field, shape: [20], tau: 100 ms, resting_level: -5}
+        couplings:
+          - {from: a, to: b, kernel: {kind: gauss, sigma: [2], amplitude: 1}, gain: 2.0}
+    """)
+    plan = lower(net)
+    assert not [n for n in plan.buffers if n.startswith("i_")]  # fused: no input buffer of its own
+    assert len(plan.convolutions) == 1 and "×2" in plan.convolutions[0].kernels  # kernel and gain: one convolution
+    roles = {n: b.role for n, b in plan.buffers.items()}
+    assert roles["U_g0"] is Role.STATE and roles["F_g0"] is Role.OUTPUT and roles["S_g0"] is Role.INPUT
+    ops = [op for phase in PHASES for op in walk(plan.phase(phase))]
+    written = {w.name for op in ops for w in op.writes}
+    assert {"U_g0", "F_g0"} <= written
+    assert any(isinstance(op, (MatMul, Ufunc, Copy)) and "s_b" in {v.name for v in op.writes} for op in ops)
+
+
+def test_the_plan_needs_no_arrays_for_the_c_source(tmp_path):
+    from dfc.compiler.backend import C
+    from dfc.compiler.native import translate_plan
+
+    net = _network(tmp_path, """
+        name: t
+        dt: 10 ms
+        elements:
+          a: {kind: field, shape: [30], tau: 100 ms, resting_level: -2, sigmoid: {kind: heaviside}}
+          m: {kind: memory_trace, shape: [30], tau_build: 500 ms, tau_decay: 2000 ms}
+        couplings: [{from: a, to: m}]
+    """)
+    plan = C.prepare(lower(net, dtype=np.float32, options=C.options))
+    native = translate_plan(plan, {}, "t", keep=set(plan.reads.values()))
+    assert "int k0(void **P)" in native.c_source and "float *restrict" in native.c_source
+    assert native.translator.replaced > 10
+    assert "if (_e := _k0()):" in native.python_source

@@ -16,15 +16,7 @@ from typing import Any, Mapping, Optional, Sequence
 
 import numpy as np
 
-from dfc.compiler.cbuild import (
-    BackgroundBuild,
-    NativeUnavailable,
-    build_in_background,
-    cached_library,
-    check_compiler,
-    compiler,
-    library_path,
-)
+from dfc.compiler.cbuild import BackgroundBuild, NativeUnavailable, build_in_background, cached_library, check_compiler, compiler, library_path
 from dfc.compiler.codegen import ConvChoice, Generated, generate
 from dfc.compiler.convolution import Strided
 from dfc.compiler.native import NativePlan, NativeStep, noise_bindings, translate_plan

@@ -9,15 +9,7 @@ import numpy as np
 import scipy.fft
 
 from dfc.compiler.numpy_backend import render_items
-from dfc.ir.convolution import (
-    METHODS,
-    Convolution,
-    Strided,
-    available_methods,
-    choose_method,
-    estimated_cost_us,
-    symmetric,
-)
+from dfc.ir.convolution import METHODS, Convolution, Strided, available_methods, choose_method, estimated_cost_us, symmetric
 from dfc.ir.ops import View
 from dfc.semantics.kernels import Term
 

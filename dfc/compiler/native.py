@@ -33,27 +33,7 @@ from typing import Any, Optional
 import numpy as np
 
 from dfc.compiler.native_c import CRenderer
-from dfc.compiler.native_ir import (
-    _BINARY,
-    _COMPARE,
-    _CTYPE,
-    _MINMAX,
-    _UNARY,
-    Access,
-    Any_,
-    BoolOp,
-    Elementwise,
-    Flag,
-    FlagRef,
-    If,
-    Item,
-    Operand,
-    PhiloxNoise,
-    Reduce,
-    Untranslatable,
-    compute_dtype,
-    squeezed,
-)
+from dfc.compiler.native_ir import _BINARY, _COMPARE, _CTYPE, _MINMAX, _UNARY, Access, Any_, BoolOp, Elementwise, Flag, FlagRef, If, Item, Operand, PhiloxNoise, Reduce, Untranslatable, compute_dtype, squeezed
 from dfc.compiler.numpy_backend import render
 from dfc.ir import ops as o
 from dfc.ir.plan import Plan

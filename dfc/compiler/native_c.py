@@ -15,23 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from dfc.compiler.native_ir import (
-    _BINARY,
-    _COMPARE,
-    _CTYPE,
-    _MINMAX,
-    Access,
-    Any_,
-    Elementwise,
-    Flag,
-    FlagRef,
-    Item,
-    Not,
-    Operand,
-    PhiloxNoise,
-    Reduce,
-    compute_dtype,
-)
+from dfc.compiler.native_ir import _BINARY, _COMPARE, _CTYPE, _MINMAX, Access, Any_, Elementwise, Flag, FlagRef, Item, Not, Operand, PhiloxNoise, Reduce, compute_dtype
 from dfc.semantics import philox
 
 _PRELUDE = """\

@@ -5,26 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from dfc.compiler.numpy_backend import render_items
-from dfc.ir.ops import (
-    FALSE,
-    Add,
-    AnyOf,
-    BoolOp,
-    Buffer,
-    Comment,
-    Copy,
-    Fill,
-    FlagRef,
-    Guard,
-    Line,
-    Noise,
-    Role,
-    Starts,
-    Ufunc,
-    View,
-    any_of,
-    walk,
-)
+from dfc.ir.ops import FALSE, Add, AnyOf, BoolOp, Buffer, Comment, Copy, Fill, FlagRef, Guard, Line, Noise, Role, Starts, Ufunc, View, any_of, walk
 from dfc.ir.passes import join_starts, split_starts
 from dfc.ir.plan import Plan
 

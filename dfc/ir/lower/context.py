@@ -15,21 +15,7 @@ import numpy as np
 
 from dfc.graph.network import Network, Node, Signal
 from dfc.ir.layout import FieldGroup, Layout, build_layout, read_locations
-from dfc.ir.ops import (
-    FALSE,
-    Cond,
-    Copy,
-    Fill,
-    Guard,
-    Line,
-    Op,
-    Operand,
-    Role,
-    Ufunc,
-    View,
-    any_of,
-    bcast,
-)
+from dfc.ir.ops import FALSE, Cond, Copy, Fill, Guard, Line, Op, Operand, Role, Ufunc, View, any_of, bcast
 from dfc.ir.plan import ConvChoice, NoiseRequest
 from dfc.lang.model import Step
 

@@ -5,13 +5,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from dfc.ir.convolution import (
-    Convolution,
-    available_methods,
-    choose_method,
-    estimated_cost_us,
-    make_convolution,
-)
+from dfc.ir.convolution import Convolution, available_methods, choose_method, estimated_cost_us, make_convolution
 from dfc.ir.lower.analysis import share_key
 from dfc.ir.lower.context import Lowering
 from dfc.ir.ops import Buffer, Copy, Role, Ufunc, View

@@ -18,20 +18,7 @@ from dfc.ir.lower.context import Lowering
 from dfc.ir.lower.fields import sigmoid
 from dfc.ir.lower.registry import UPDATE, register
 from dfc.ir.lower.sources import hebbian_sizes
-from dfc.ir.ops import (
-    Add,
-    AnyOf,
-    BoolOp,
-    Comment,
-    Copy,
-    Fill,
-    Line,
-    RaiseRowBound,
-    Role,
-    Ufunc,
-    View,
-    bcast,
-)
+from dfc.ir.ops import Add, AnyOf, BoolOp, Comment, Copy, Fill, Line, RaiseRowBound, Role, Ufunc, View, bcast
 
 
 def lower_updates(ctx: Lowering) -> None:

@@ -15,23 +15,7 @@ import numpy as np
 from dfc.ir.layout import FieldGroup
 from dfc.ir.lower.context import Lowering
 from dfc.ir.lower.convolve import convolution, convolve, take
-from dfc.ir.ops import (
-    FALSE,
-    Comment,
-    Copy,
-    Fill,
-    FlagRef,
-    Line,
-    MatMul,
-    Noise,
-    Operand,
-    Role,
-    SetFlag,
-    Starts,
-    Ufunc,
-    View,
-    is_lit,
-)
+from dfc.ir.ops import FALSE, Comment, Copy, Fill, FlagRef, Line, MatMul, Noise, Operand, Role, SetFlag, Starts, Ufunc, View, is_lit
 from dfc.ir.plan import NoiseRequest
 from dfc.lang.model import kernel_label
 from dfc.semantics.kernels import centre_value, kernel_terms

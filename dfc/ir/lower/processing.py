@@ -18,20 +18,7 @@ from dfc.ir.lower.analysis import projection_key
 from dfc.ir.lower.context import Lowering
 from dfc.ir.lower.convolve import convolve
 from dfc.ir.lower.registry import register
-from dfc.ir.ops import (
-    Add,
-    BoolOp,
-    Cond,
-    Copy,
-    MatMul,
-    Operand,
-    Reduce,
-    Role,
-    Ufunc,
-    View,
-    bcast,
-    text,
-)
+from dfc.ir.ops import Add, BoolOp, Cond, Copy, MatMul, Operand, Reduce, Role, Ufunc, View, bcast, text
 from dfc.lang.model import Step, kernel_label
 from dfc.semantics.kernels import centre_value, kernel_terms
 

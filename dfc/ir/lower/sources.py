@@ -15,22 +15,7 @@ import numpy as np
 from dfc.graph.network import Node
 from dfc.ir.lower.context import ALIAS, Lowering
 from dfc.ir.lower.registry import register
-from dfc.ir.ops import (
-    FALSE,
-    AnyOf,
-    Comment,
-    Copy,
-    Fill,
-    FlagRef,
-    Line,
-    MatMul,
-    Role,
-    RowMatMul,
-    SetFlag,
-    Ufunc,
-    View,
-    bcast,
-)
+from dfc.ir.ops import FALSE, AnyOf, Comment, Copy, Fill, FlagRef, Line, MatMul, Role, RowMatMul, SetFlag, Ufunc, View, bcast
 
 
 def hebbian_sizes(node: Node) -> tuple[tuple[int, ...], tuple[int, ...], int, int]:

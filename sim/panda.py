@@ -44,6 +44,7 @@ from sim.channels import (
 )
 from sim.config import WorldConfig, objects_present_at_start, world_config
 from sim.controller import ArmController, Milestone
+from sim.events import PANDA_EVENTS, panda_event
 from sim.fixed_goals import FixedGoals
 from sim.perception import (
     CameraPerception,
@@ -151,6 +152,7 @@ class PandaWorld:
     def __init__(self, config: WorldConfig) -> None:
         self.config = config
         self.sensors, self.actuators = _channels(config)
+        self.event_schema = PANDA_EVENTS
         self._zeros = {name: _frozen(np.zeros(spec.shape)) for name, spec in {**self.sensors, **self.actuators}.items()}
         self._physics_ms = 1000.0 / config.physics_hz
         self._control_every = config.physics_hz // config.control_hz
@@ -346,7 +348,7 @@ class PandaWorld:
         return self._step * self._physics_ms
 
     def _event(self, kind: str, time_ms: float, **fields: Any) -> None:
-        self._events.append(WorldEvent(time_ms, kind, **fields))
+        self._events.append(panda_event(time_ms, kind, **fields))
 
     def _refresh_percepts(self) -> dict[str, ObjectPercept]:
         self._percepts = self._perception.perceive()
@@ -536,6 +538,10 @@ class PandaWorld:
             "error", now, object=goal.object_name, goal_angle=goal.angle, field_position=goal.field_position,
             value=error, detail=f"dmp {goal.index}: {detail}",
         )
+
+
+EVENT_SCHEMA = PANDA_EVENTS
+"""The events ``make_world``'s worlds report (read by a sweep before it builds a world)."""
 
 
 def make_world(**options: Any) -> PandaWorld:

@@ -28,7 +28,7 @@ from typing import Any, Callable, Mapping, Optional
 
 import numpy as np
 
-from dfc.adapters.world import World, WorldError, WorldEvent
+from dfc.adapters.world import GENERIC_EVENTS, EventSchema, World, WorldError, WorldEvent
 from dfc.lang.diagnostics import DiagnosticError, Diagnostics, Location, did_you_mean
 from dfc.lang.yamlsource import SourceMap, read_yaml, read_yaml_file
 from dfc.runtime.simulator import non_finite_at
@@ -138,6 +138,20 @@ def make_world(name: str, options: Mapping[str, Any], base: Optional[Path] = Non
     except (ImportError, AttributeError) as exc:
         raise ValueError(f"cannot load world `{name}` ({target}): {exc}") from None
     return factory(**options)
+
+
+def world_event_schema(name: str, base: Optional[Path] = None) -> EventSchema:
+    """The events world ``name`` reports, without building it: its module's ``EVENT_SCHEMA`` (the generic
+    schema, only ``failure``, when the module gives none). ValueError when the world cannot be loaded."""
+    target = world_target(name, base)
+    if ":" not in target:
+        raise ValueError(f"unknown world `{name}`; registered worlds: {', '.join(sorted(WORLDS))} (or give module:function or file.py:function)")
+    try:
+        module = _load_module(target.rpartition(":")[0])
+    except ImportError as exc:
+        raise ValueError(f"cannot load world `{name}` ({target}): {exc}") from None
+    schema = getattr(module, "EVENT_SCHEMA", None)
+    return schema if isinstance(schema, EventSchema) else GENERIC_EVENTS
 
 
 def _shown(value: Any) -> str:

@@ -35,7 +35,7 @@ from typing import Any, Mapping, Optional, Sequence
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from dfc.adapters.world import ChannelSpec, WorldEvent, WorldStatus
+from dfc.adapters.world import ChannelSpec, EventField, EventSchema, WorldEvent, WorldStatus
 from dfc.lang.diagnostics import DiagnosticError, Diagnostics
 from dfc.lang.errors import validation_diagnostics
 from dfc.lang.schema import Duration
@@ -44,6 +44,11 @@ from dfc.runtime.schedule import Bump, bump_array
 
 SIGMA = 3.0
 DMP_SLOTS = 20
+REPLAY_EVENTS = EventSchema(
+    kinds=("action_start", "action_end", "goal_discovered", "error"),
+    fields=(EventField("field_position", "the goal's position in the goal field", "cells (0..100)"),),
+)
+"""The replay's events: the actions, the scripted discoveries and the errors delivered for a goal."""
 
 
 class _Strict(BaseModel):
@@ -115,6 +120,8 @@ class _GoalState:
 
 class ReplayWorld:
     """See the module docstring. Implements ``dfc.adapters.world.World``."""
+
+    event_schema = REPLAY_EVENTS
 
     def __init__(self, script: Script):
         self.script = script
@@ -192,7 +199,7 @@ class ReplayWorld:
     def _deliver_error(self, goal: float, colour: float, value: float, at: float) -> None:
         self.pulses["error"].append(_Pulse(at, at + 1000.0, self._bump(goal, colour, value)))
         self.pulses["error_time"].append(_Pulse(at, at + 1000.0, np.array(1.0)))
-        self.scheduled.append(WorldEvent(at, "error", field_position=goal, value=value, detail=f"colour {colour:g}"))
+        self.scheduled.append(WorldEvent(at, "error", fields={"field_position": goal}, value=value, detail=f"colour {colour:g}"))
 
     def _discover(self, colour: float, goal: float, error: float, t: float, error_at: float) -> None:
         """A new goal: perceived for 2 s, a DMP created (1 s pulse), its first error delivered."""
@@ -203,7 +210,7 @@ class ReplayWorld:
         self.pulses["dmp_created"].append(_Pulse(t, t + 1000.0, one_hot))
         self._deliver_error(goal, colour, error, error_at)
         self.counters["goals_discovered"] += 1
-        self.events.append(WorldEvent(t, "goal_discovered", field_position=goal, value=error, detail=f"colour {colour:g}"))
+        self.events.append(WorldEvent(t, "goal_discovered", fields={"field_position": goal}, value=error, detail=f"colour {colour:g}"))
 
     def _outcome(self) -> None:
         """The action's movement is over: what did it yield?"""
@@ -272,6 +279,9 @@ class ReplayWorld:
 
     def close(self) -> None:
         pass
+
+
+EVENT_SCHEMA = REPLAY_EVENTS
 
 
 def make_world(script: str | Path | None = None, **overrides: Any) -> ReplayWorld:

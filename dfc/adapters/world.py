@@ -9,28 +9,19 @@ A world is stepped in lock-step with the architecture. Each tick of ``dt`` milli
 4. ``world.advance(dt_ms)`` moves the world forward by ``dt`` of simulated time (a physics world runs as
    many physics substeps as fit; it owns any fractional remainder).
 
-Nothing here knows about any particular robot: ``sim/`` implements this protocol for the Panda.
+Nothing here knows about any particular robot: ``sim/`` implements this protocol for the Panda. A world
+says which events it reports and which numbers they carry in its ``event_schema`` (``EventSchema``; the
+Panda's is ``sim.events.PANDA_EVENTS``); the recording stores it beside the events.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Mapping, Protocol, Sequence, runtime_checkable
 
 import numpy as np
 
-EVENT_KINDS = (
-    "action_start",
-    "action_end",
-    "goal_discovered",
-    "goal_perceived",
-    "error",
-    "respawn",
-    "object_introduced",
-    "failure",
-)
-"""Kinds of world event recorded under ``/world/events``."""
+from dfc.runtime.events import ADAPTER_KINDS, EARLIER_EVENTS, GENERIC_EVENTS, EventField, EventSchema, WorldEvent, schema_of
 
 
 @dataclass(frozen=True)
@@ -44,27 +35,6 @@ class ChannelSpec:
     shape: tuple[int, ...]
     description: str = ""
     dtype: str = "float64"
-
-
-@dataclass(frozen=True)
-class WorldEvent:
-    """Something that happened in the world, recorded beside the probes.
-
-    Times are milliseconds of simulated time. Fields that do not apply to an event are NaN / empty.
-    """
-
-    time_ms: float
-    kind: str
-    object: str = ""
-    goal_angle: float = math.nan  # rad, the paper's convention (relative to the +45 degree diagonal)
-    field_position: float = math.nan  # the goal angle in field units, 0..100
-    ee_position: tuple[float, float, float] = (math.nan, math.nan, math.nan)
-    value: float = math.nan  # e.g. the forward-model error of an ``error`` event
-    detail: str = ""
-
-    def __post_init__(self) -> None:
-        if self.kind not in EVENT_KINDS:
-            raise ValueError(f"unknown world event kind {self.kind!r}; expected one of {EVENT_KINDS}")
 
 
 @dataclass
@@ -84,6 +54,9 @@ class World(Protocol):
 
     sensors: Mapping[str, ChannelSpec]
     actuators: Mapping[str, ChannelSpec]
+    event_schema: EventSchema
+    """The kinds of its events and the fields they carry (a world written before worlds gave one records with
+    ``EARLIER_EVENTS``, the kinds and fields every world had then: see ``schema_of``)."""
 
     def reset(self, seed: int) -> None:
         """Build the initial scene; the same seed gives the same run."""
@@ -99,7 +72,7 @@ class World(Protocol):
         """Move the world forward by ``dt_ms`` of simulated time. Raises ``WorldError`` on failure."""
 
     def drain_events(self) -> Sequence[WorldEvent]:
-        """Events since the last call, in time order."""
+        """Events since the last call, in time order, of the kinds and with the fields of ``event_schema``."""
 
     def object_poses(self) -> Mapping[str, np.ndarray]:
         """Pose of every object: name -> (7,) array (x, y, z, qx, qy, qz, qw), metres."""
@@ -109,3 +82,8 @@ class World(Protocol):
 
     def close(self) -> None:
         """Release the world's resources (idempotent)."""
+
+
+__all__ = [
+    "ADAPTER_KINDS", "ChannelSpec", "EARLIER_EVENTS", "EventField", "EventSchema", "GENERIC_EVENTS", "World", "WorldError", "WorldEvent", "WorldStatus", "schema_of",
+]

@@ -129,6 +129,7 @@ def prepare(job: Job, diag: Diagnostics) -> Prepared:
 
 def start(job: Job, prepared: Prepared) -> Session:
     """The simulator, its world (bindings checked) and, if ``job.record``, the recorder."""
+    from dfc.adapters.world import GENERIC_EVENTS, schema_of
     from dfc.runtime.files import check_writable
     from dfc.runtime.recording import Recorder, architecture_attributes
     from dfc.runtime.simulator import Simulator
@@ -148,7 +149,8 @@ def start(job: Job, prepared: Prepared) -> Session:
             sim.load_state(job.load_state)
         if job.record:
             attributes = architecture_attributes(prepared.architecture, stepper.noise.seeds, stepper.dtype, job.batch, job.noise, command=job.command)
-            recorder = Recorder(job.record, attributes, sim.probe_shapes(), dtype=stepper.dtype)
+            events = schema_of(attached.world) if attached is not None else GENERIC_EVENTS
+            recorder = Recorder(job.record, attributes, sim.probe_shapes(), dtype=stepper.dtype, events=events)
     except BaseException:
         if attached is not None:
             attached.close()

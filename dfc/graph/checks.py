@@ -15,17 +15,15 @@ coarse and warns. dt/tau = 1 is legal (Cedar's own validation suite uses it).
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Iterator, Sequence
+from typing import Any, Iterator, Sequence
 
 import numpy as np
 
+from dfc.graph.nodes import Node
 from dfc.lang.diagnostics import Diagnostics, Location
 from dfc.lang.model import Architecture, Step
 from dfc.lang.schema import KernelSpec
 from dfc.units import format_duration
-
-if TYPE_CHECKING:
-    from dfc.graph.network import Node
 
 WARN_RATIO = 0.5
 ERROR_RATIO = 2.0
@@ -65,7 +63,7 @@ def check_stability(architecture: Architecture, diag: Diagnostics) -> None:
                 )
 
 
-def check_dead_ends(nodes: dict[str, "Node"], diag: Diagnostics) -> None:
+def check_dead_ends(nodes: dict[str, Node], diag: Diagnostics) -> None:
     """Warn about processing elements whose output goes nowhere (Cedar files often have some)."""
     read = {sig.node for node in nodes.values() for sigs in node.inputs.values() for sig in sigs}
     for node in nodes.values():
@@ -95,7 +93,7 @@ def kernel_misfit(kernel: KernelSpec, shape: tuple[int, ...]) -> str:
     return ""
 
 
-def _kernel_uses(node: "Node") -> Iterator[tuple[str, Sequence[KernelSpec], tuple[Location, ...]]]:
+def _kernel_uses(node: Node) -> Iterator[tuple[str, Sequence[KernelSpec], tuple[Location, ...]]]:
     """(what, kernels, where each is written) for every kernel list the node applies to its space."""
     if isinstance(node.spec, Step):
         if node.spec.op == "kernel":
@@ -110,7 +108,7 @@ def _kernel_uses(node: "Node") -> Iterator[tuple[str, Sequence[KernelSpec], tupl
         yield "kernel", node.spec.kernel, written.get("kernel", ())
 
 
-def check_kernels(nodes: dict[str, "Node"], diag: Diagnostics) -> None:
+def check_kernels(nodes: dict[str, Node], diag: Diagnostics) -> None:
     """Report kernels that do not fit the shape of the node applying them (see the module docstring)."""
     for node in nodes.values():
         for what, kernels, locations in _kernel_uses(node):
@@ -124,7 +122,7 @@ def check_kernels(nodes: dict[str, "Node"], diag: Diagnostics) -> None:
                     diag.error(f"`{node.label}`: {what}: {problem}", where, hint="match the kernel to the shape, or the shape to the kernel", code="kernel")
 
 
-def check_single_inputs(nodes: dict[str, "Node"], diag: Diagnostics) -> None:
+def check_single_inputs(nodes: dict[str, Node], diag: Diagnostics) -> None:
     """Report every coupling after the first into a projection or resize element."""
     for node in nodes.values():
         if node.element is None or node.kind not in ("projection", "resize"):

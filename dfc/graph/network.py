@@ -16,46 +16,10 @@ from typing import Any, Optional
 import networkx as nx
 
 from dfc.graph.checks import check_dead_ends, check_kernels, check_single_inputs, check_stability
-from dfc.lang.diagnostics import DiagnosticError, Diagnostics, Location
+from dfc.graph.nodes import Node, Shape, Signal
+from dfc.lang.diagnostics import DiagnosticError, Diagnostics
+from dfc.lang.kinds import KINDS, slot_shape
 from dfc.lang.model import Architecture, Element, Step
-from dfc.lang.kinds import KINDS, output_shape, slot_shape
-
-Shape = tuple[int, ...]
-
-
-@dataclass(frozen=True)
-class Signal:
-    """An input to a node: one output of an upstream node."""
-
-    node: str
-    output: str
-    location: Location
-
-
-@dataclass
-class Node:
-    id: str
-    kind: str  # an element kind, or a step op ("gain", "kernel", "projection") of a coupling
-    spec: Any  # the element's spec, or the Step
-    location: Location
-    inputs: dict[str, list[Signal]] = field(default_factory=dict)
-    shape: Shape = ()
-    element: Optional[Element] = None
-    starts_silent: bool = False
-    label: str = ""  # human-readable: the element path, or the coupling and its step
-
-    @property
-    def dynamic(self) -> bool:
-        return self.kind in KINDS and KINDS[self.kind].dynamic
-
-    @property
-    def in_flow(self) -> bool:
-        """Evaluated in phase 2 (topological order): processing steps, sources, ports, and the Hebbian
-        element, whose outputs W.post / pre.W read its current inputs."""
-        return self.kind not in KINDS or KINDS[self.kind].in_flow
-
-    def output_shape(self, output: str) -> Shape:
-        return output_shape(self.kind, self.spec, self.shape, output)
 
 
 @dataclass
@@ -328,4 +292,4 @@ def load_network(path: str, overrides: Optional[list[str]] = None, presets: Opti
     return build_network(load(path, overrides, presets, diag), diag)
 
 
-__all__ = ["Network", "Node", "Signal", "build_network", "load_network", "DiagnosticError"]
+__all__ = ["Network", "Node", "Shape", "Signal", "build_network", "load_network", "DiagnosticError"]

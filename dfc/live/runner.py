@@ -16,7 +16,6 @@ import math
 import queue
 import threading
 import time
-from dataclasses import asdict
 from typing import Any, Callable, Optional
 
 from dfc.live.frames import Shown, Snapshots, encode, shown_elements
@@ -289,7 +288,7 @@ class LiveRun:
         """The world's events from number ``first`` on (``status()["events"]`` counts them), as JSON values."""
         if self.attached is None:
             return []
-        return [{k: _plain(v) for k, v in asdict(e).items()} for e in self.attached.events[first:]]
+        return [{k: _plain(v) for k, v in _flat(e).items()} for e in self.attached.events[first:]]
 
     def _close_recording(self) -> None:
         if self.recorder is not None:
@@ -310,6 +309,11 @@ class LiveRun:
             except Exception:  # noqa: BLE001 - closing at exit: nothing more to do
                 pass
             self.attached = None
+
+
+def _flat(event: Any) -> dict[str, Any]:
+    """An event's common values and its world's fields side by side (``goal_angle`` beside ``kind``)."""
+    return {"time_ms": event.time_ms, "kind": event.kind, "object": event.object, **event.fields, "value": event.value, "detail": event.detail}
 
 
 def _plain(value: Any) -> Any:

@@ -32,6 +32,8 @@ LC_PROBES = {"explore": ("locus_coeruleus.explore_node", "explore"), "exploit": 
 WINDOW = 2
 """Half width (cells) of the window around a goal's bump where its LP is read."""
 EVENT_FIELDS = ("time_s", "kind", "object", "goal_angle", "field_position", "value", "detail")
+"""The columns of a compact ``events.json``: the Panda world's goal fields (``sim.events``) between the common ones;
+a recording of another world leaves them None."""
 COMPACT_MARKER = "compact.json"
 
 
@@ -288,8 +290,9 @@ def _event(row: Any) -> dict[str, Any]:
         value = float(value)
         return value if math.isfinite(value) else None
 
+    names = row.dtype.names  # the world's own fields, as the recording stored them; a field it lacks is None
     return {"time_s": float(row["time_ms"]) / 1000.0, "kind": text(row["kind"]), "object": text(row["object"]),
-            "goal_angle": number(row["goal_angle"]), "field_position": number(row["field_position"]),
+            **{name: number(row[name]) if name in names else None for name in EVENT_FIELDS[3:-2]},
             "value": number(row["value"]), "detail": text(row["detail"])}
 
 

@@ -4,7 +4,8 @@ Layout::
 
     /time                      (steps,) float64, ms of simulated time after each recorded step
     /probes/<name>             (steps, [batch,] *shape), name = element path, or path:output
-    /world/events              compound (time_ms, kind, object, goal_angle, field_position, ee_x, ee_y, ee_z, value, detail)
+    /world/events              compound (time_ms, kind, object, <the world's fields>, value, detail); attributes
+                               kinds and fields (JSON): the world's EventSchema (dfc.runtime.events)
     /world/objects/<object>    (steps, 7) pose (x, y, z, qx, qy, qz, qw) at the record rate
     attributes of /            architecture (resolved YAML), architecture_sha256, seed, seeds, dt_ms, dtype,
                                dfc_version, parameters (JSON), batch, noise, command, started
@@ -34,23 +35,8 @@ from typing import Any, Iterable, Mapping, Optional, Sequence
 import h5py
 import numpy as np
 
+from dfc.runtime.events import GENERIC_EVENTS, EventSchema
 from dfc.runtime.files import WRITABLE_HINT, FileError, OutputLock, check_writable, os_reason, reserve, trim_hdf5
-
-EVENT_DTYPE = np.dtype(
-    [
-        ("time_ms", "f8"),
-        ("kind", h5py.string_dtype()),
-        ("object", h5py.string_dtype()),
-        ("goal_angle", "f8"),
-        ("field_position", "f8"),
-        ("ee_x", "f8"),
-        ("ee_y", "f8"),
-        ("ee_z", "f8"),
-        ("value", "f8"),
-        ("detail", h5py.string_dtype()),
-    ]
-)
-
 
 class OutputError(FileError):
     """The recording cannot be written (no room, no permission, another writer): the run stops; every
@@ -64,8 +50,9 @@ AHEAD_BYTES = 4 << 20
 """Disk space allocated at once when a flush needs more (less if the disk has less): most flushes then
 need no allocation of their own."""
 
-EVENT_DISK_BYTES = 2 * (3 * 16 + 7 * 8)
-"""An upper bound of one world event's bytes in its chunk (three variable-length strings, seven floats)."""
+def event_disk_bytes(schema: EventSchema) -> int:
+    """An upper bound of one world event's bytes in its chunk (three variable-length strings, the floats)."""
+    return 2 * (3 * 16 + (2 + len(schema.fields)) * 8)
 
 FULL_HINT = "free space on that disk, or record elsewhere (--record PATH); fewer probes (--probe) or --every N record less"
 
@@ -123,8 +110,10 @@ def _h5_reason(exc: BaseException) -> str:
 class Recorder:
     """Appends probe values (and world data) to an HDF5 file."""
 
-    def __init__(self, path: str | Path, attributes: Mapping[str, Any], probes: Mapping[str, tuple[int, ...]], dtype: Any = np.float64, flush_every: int = 64):
+    def __init__(self, path: str | Path, attributes: Mapping[str, Any], probes: Mapping[str, tuple[int, ...]], dtype: Any = np.float64, flush_every: int = 64,
+                 events: EventSchema = GENERIC_EVENTS):
         self.path = Path(path)
+        self.event_schema = events
         self.flush_every = flush_every
         self.steps = 0
         self.rows = 0
@@ -179,7 +168,8 @@ class Recorder:
             self.series[name] = _Series(ds, np.empty((self.flush_every,) + tuple(shape), dtype=dtype))
         self._chunks = [_geometry(self.time, 8)] + [_geometry(s.dataset, np.dtype(dtype).itemsize) for s in self.series.values()]
         world = self.file.create_group("world")
-        self.events = world.create_dataset("events", shape=(0,), maxshape=(None,), dtype=EVENT_DTYPE, chunks=(256,))
+        self.events = world.create_dataset("events", shape=(0,), maxshape=(None,), dtype=self.event_schema.dtype(), chunks=(256,))
+        self.events.attrs.update(self.event_schema.attributes())
         self._events: list[tuple] = []
         self._event_rows = 0
         self.objects = world.create_group("objects")
@@ -202,8 +192,7 @@ class Recorder:
         if self.failure is not None:
             return
         for e in events:
-            ee = tuple(e.ee_position)
-            self._events.append((e.time_ms, e.kind, e.object, e.goal_angle, e.field_position, ee[0], ee[1], ee[2], e.value, e.detail))
+            self._events.append(self.event_schema.row(e))
 
     def object_poses(self, poses: Mapping[str, np.ndarray]) -> None:
         if self.failure is not None:
@@ -232,8 +221,8 @@ class Recorder:
         need = METADATA_BYTES + 4096 * len(self._chunks)
         need += sum(_new_chunk_bytes(rows, size, self.rows, n) for rows, size in self._chunks)
         if self._events:
-            strings = sum(len(str(e[1])) + len(str(e[2])) + len(str(e[9])) for e in self._events)
-            need += _new_chunk_bytes(256, 256 * EVENT_DISK_BYTES, self._event_rows, len(self._events)) + 2 * strings + 4096 + 48 * len(self._events)
+            strings = sum(len(str(e[1])) + len(str(e[2])) + len(str(e[-1])) for e in self._events)  # kind, object, detail
+            need += _new_chunk_bytes(256, 256 * event_disk_bytes(self.event_schema), self._event_rows, len(self._events)) + 2 * strings + 4096 + 48 * len(self._events)
         for name, rows in self._objects.items():
             need += _new_chunk_bytes(1024, 1024 * 7 * 8, self._object_rows.get(name, 0), len(rows)) + 4096
         return need
@@ -284,7 +273,7 @@ class Recorder:
         if self._events:
             start = self._event_rows
             self.events.resize((start + len(self._events),))
-            self.events[start:] = np.array(self._events, dtype=EVENT_DTYPE)
+            self.events[start:] = np.array(self._events, dtype=self.events.dtype)
             self._event_rows += len(self._events)
             self._events.clear()
         for name, rows in self._objects.items():
@@ -399,6 +388,6 @@ def read_recording(path: str | Path) -> dict[str, Any]:
     """A recording as plain arrays (for tests, plots and notebooks)."""
     with h5py.File(path, "r", swmr=True) as f:
         out: dict[str, Any] = {"time": f["time"][:], "probes": {k: f["probes"][k][:] for k in f["probes"]}, "attrs": dict(f.attrs)}
-        out["events"] = f["world/events"][:] if "world/events" in f else np.zeros(0, EVENT_DTYPE)
+        out["events"] = f["world/events"][:] if "world/events" in f else np.zeros(0, GENERIC_EVENTS.dtype())
         out["objects"] = {k: f["world/objects"][k][:] for k in f["world/objects"]} if "world/objects" in f else {}
     return out

@@ -6,7 +6,7 @@ import math
 from pathlib import Path
 from typing import Any, Mapping, Optional
 
-from dfc.adapters.world import EVENT_KINDS
+from dfc.runtime.events import recorded_schema
 from dfc.sweep.spec import Metric
 from dfc.units import parse_duration_ms
 
@@ -20,6 +20,7 @@ def compute_metrics(recording: Path, metrics: Mapping[str, Metric]) -> dict[str,
     with h5py.File(recording, "r") as f:
         time_s = f["time"][:] / 1000.0
         events = f["world/events"][:] if "world/events" in f else np.zeros(0)
+        kinds = recorded_schema(f["world/events"] if "world/events" in f else None).all_kinds
         rows = [(float(e["time_ms"]) / 1000.0, _text(e["kind"]), _text(e["object"]), _text(e["detail"])) for e in events]
 
         for name, m in metrics.items():
@@ -33,7 +34,7 @@ def compute_metrics(recording: Path, metrics: Mapping[str, Metric]) -> dict[str,
                 values = getattr(np, m.cells)(data.reshape(len(data), -1), axis=1) if data.ndim > 1 else data
                 out[name] = _probe_value(values, time_s, m)
             else:
-                out.update(_world_value(name, m, _selected(m, rows)))
+                out.update(_world_value(name, m, _selected(m, rows), kinds))
     return out
 
 
@@ -56,15 +57,15 @@ def _text(value: Any) -> str:
     return value.decode() if isinstance(value, bytes) else str(value)
 
 
-def _world_value(name: str, m: Metric, events: list[tuple[float, str, str, str]]) -> dict[str, Any]:
-    """A world metric from the (time s, kind, object, detail) of the run's events."""
-    kinds = [e[1] for e in events]
+def _world_value(name: str, m: Metric, events: list[tuple[float, str, str, str]], kinds: tuple[str, ...]) -> dict[str, Any]:
+    """A world metric from the (time s, kind, object, detail) of the run's events; ``kinds``: the world's."""
+    seen = [e[1] for e in events]
     if m.event is not None:
-        return {name: kinds.count(m.event)}
+        return {name: seen.count(m.event)}
     if m.world == "events":
-        return {f"{name}.{kind}": kinds.count(kind) for kind in EVENT_KINDS}
+        return {f"{name}.{kind}": seen.count(kind) for kind in kinds}
     if m.world in ("goals_discovered", "actions"):
-        return {name: kinds.count("goal_discovered" if m.world == "goals_discovered" else "action_end")}
+        return {name: seen.count("goal_discovered" if m.world == "goals_discovered" else "action_end")}
     if m.world == "first_discovery":
         return {name: next((t for t, k, _, _ in events if k == "goal_discovered"), None)}
     return {name: _first_exploitation(events)}

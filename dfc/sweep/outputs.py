@@ -100,7 +100,7 @@ def write_manifest(sweep: Sweep, out: Path) -> None:
 
 
 def summary_columns(sweep: Sweep) -> list[str]:
-    metrics = [c for name, m in sweep.metrics.items() for c in m.columns(name)]
+    metrics = [c for name, m in sweep.metrics.items() for c in m.columns(name, sweep.event_kinds)]
     return ["run", "status", *sweep.spec.grid, "seed", "steps", "wall_s", *metrics, "message"]
 
 
@@ -123,7 +123,7 @@ def summary_rows(sweep: Sweep, out: Path) -> list[dict[str, Any]]:
                     try:
                         values.update(compute_metrics(out / run.id / "run.h5", {name: m}))
                     except (KeyError, OSError) as exc:
-                        values.update(dict.fromkeys(m.columns(name)))
+                        values.update(dict.fromkeys(m.columns(name, sweep.event_kinds)))
                         problems.append(f"metrics: {exc.args[0] if exc.args else exc} (record it: --force redoes the runs)")
             row["message"] = "; ".join(problems)
             row.update(values)

@@ -8,15 +8,15 @@ import os
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Annotated, Any, Literal, Mapping, Optional
+from typing import Annotated, Any, Literal, Mapping, Optional, Sequence
 
-from pydantic import Field, StringConstraints, ValidationError, field_validator, model_validator
+from pydantic import Field, StringConstraints, ValidationError, ValidationInfo, field_validator, model_validator
 
-from dfc.adapters.world import EVENT_KINDS
 from dfc.lang.diagnostics import DiagnosticError, Diagnostics, Location, did_you_mean
 from dfc.lang.errors import validation_diagnostics
 from dfc.lang.schema import NAME_PATTERN, PATH_PATTERN, PositiveDuration, Strict
 from dfc.lang.yamlsource import SourceMap, read_yaml_file
+from dfc.runtime.events import GENERIC_EVENTS
 from dfc.units import format_duration, parse_duration_ms
 
 RESERVED_COLUMNS = ("run", "status", "seed", "steps", "wall_s", "message")
@@ -51,7 +51,7 @@ class Metric(Strict):
         return value
 
     @model_validator(mode="after")
-    def _one_kind(self) -> "Metric":
+    def _one_kind(self, info: ValidationInfo) -> "Metric":
         given = [k for k in ("probe", "world", "event") if getattr(self, k) is not None]
         if len(given) != 1:
             raise ValueError("a metric has exactly one of `probe`, `world` or `event`, e.g. `{probe: u, stat: max}` or `{world: goals_discovered}`")
@@ -62,13 +62,15 @@ class Metric(Strict):
             raise ValueError(f"`{of_probe[0]}` goes with `probe`")
         if self.probe is not None and (self.object is not None or self.until is not None):
             raise ValueError("`object` and `until` go with `world` and `event` metrics")
-        if self.event is not None and self.event not in EVENT_KINDS:
-            hint = did_you_mean(self.event, EVENT_KINDS) or f"one of: {', '.join(EVENT_KINDS)}"
+        kinds = (info.context or {}).get("event_kinds")  # the spec's world's (load_sweep gives them)
+        if self.event is not None and kinds is not None and self.event not in kinds:
+            hint = did_you_mean(self.event, kinds) or f"one of: {', '.join(kinds)}"
             raise ValueError(f"`{self.event}` is not a world event kind ({hint})")
         return self
 
-    def columns(self, name: str) -> list[str]:
-        return [f"{name}.{kind}" for kind in EVENT_KINDS] if self.world == "events" else [name]
+    def columns(self, name: str, kinds: Sequence[str]) -> list[str]:
+        """The summary's columns of this metric: one per event kind of the world (``kinds``) for ``world: events``."""
+        return [f"{name}.{kind}" for kind in kinds] if self.world == "events" else [name]
 
 
 MetricName = Annotated[str, StringConstraints(pattern=NAME_PATTERN)]
@@ -151,6 +153,8 @@ class Sweep:
     presets: list[Path]
     axes: dict[str, list[Any]]
     """Grid axes, preset values resolved to lists of files."""
+    event_kinds: tuple[str, ...] = ()
+    """The event kinds of the spec's world (its ``EventSchema``, the adapter's ``failure`` included)."""
 
     @property
     def name(self) -> str:
@@ -184,12 +188,13 @@ def load_sweep(path: str | Path) -> Sweep:
     if not isinstance(data, dict):
         diag.error("a sweep spec is a mapping with at least `architecture` and `duration`", source.value(()), hint="see docs/sweep.md")
         raise DiagnosticError(diag)
+    base = file.parent
+    kinds = _event_kinds(data.get("world"), base)
     try:
-        spec = SweepSpec.model_validate(data)
+        spec = SweepSpec.model_validate(data, context={"event_kinds": kinds})
     except ValidationError as exc:
         validation_diagnostics(exc, data, source, diag, SweepSpec)
         raise DiagnosticError(diag) from None
-    base = file.parent
     architecture = _existing(base / spec.architecture, source.value(("architecture",)), diag, "the architecture")
     presets = [_preset(p, base, architecture, source.value(("presets", i)), diag) for i, p in enumerate(spec.presets)]
     axes = _check_grid(spec, base, architecture, source, diag)
@@ -211,7 +216,20 @@ def load_sweep(path: str | Path) -> Sweep:
     if spec.world and _world_file(spec.world):
         _existing(base / _world_file(spec.world), source.value(("world",)), diag, "the world's file")
     diag.raise_if_errors()
-    return Sweep(spec, file, source, architecture, presets, axes)
+    return Sweep(spec, file, source, architecture, presets, axes, kinds or ())
+
+
+def _event_kinds(world: Any, base: Path) -> Optional[tuple[str, ...]]:
+    """The kinds of event a spec's world reports (its module's schema, read without building the world; the
+    adapter's ``failure`` alone without a world); None when the world cannot be loaded (a run says why)."""
+    from dfc.adapters.binding import world_event_schema
+
+    if not world:
+        return GENERIC_EVENTS.all_kinds
+    try:
+        return world_event_schema(str(world), base).all_kinds
+    except ValueError:
+        return None
 
 
 def _existing(path: Path, where: Location, diag: Diagnostics, what: str) -> Path:

@@ -26,7 +26,6 @@ from matplotlib import colors  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-from dfc.adapters.world import EVENT_KINDS  # noqa: E402
 from dfc.lang.diagnostics import DiagnosticError  # noqa: E402
 from dfc.lang.kinds import default_output  # noqa: E402
 from dfc.viz.run import RecordingError, Run, events_as_rows, network_from_text  # noqa: E402
@@ -37,7 +36,8 @@ SNAPSHOTS = 5
 WIDTH = 10.0
 HEIGHTS = {"timecourse": 2.3, "heatmap": 2.6, "snapshot": 2.6}
 MARGINS = {"left": 0.85, "right": 1.9, "bottom": 0.5, "top": 0.35}  # inches around each row's axes
-EVENT_COLOURS = dict(zip(EVENT_KINDS, ("#1f77b4", "#7f7f7f", "#2ca02c", "#17becf", "#d62728", "#ff7f0e", "#9467bd", "#000000")))
+EVENT_PALETTE = ("#1f77b4", "#7f7f7f", "#2ca02c", "#17becf", "#d62728", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#bcbd22")
+"""Colours of a world's event kinds, in the order its schema lists them (the adapter's ``failure`` is black)."""
 EVENT_STYLES = {"action_start": ":", "action_end": ":", "goal_perceived": "--"}
 
 
@@ -174,7 +174,7 @@ def _timecourse(row: Figure, run: Run, name: str, instance: Optional[int], _step
     ax.set_xlabel("time (s)")
     ax.set_ylabel(quantity(run, name) if not shape else f"max over cells:\n{quantity(run, name)}", fontsize=9)
     ax.grid(alpha=0.3)
-    _mark_events(ax, events_as_rows(run), lines=True)
+    _mark_events(ax, run, events_as_rows(run), lines=True)
     _time_limits(ax, run)
     if run.batch > 1 and instance is None or len(run.events):
         ax.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=8, frameon=False)
@@ -201,7 +201,7 @@ def _heatmap(row: Figure, run: Run, name: str, instance: Optional[int], _steps: 
     ax.set_title(_title(run, name, instance, True), loc="left", fontsize=10)
     ax.set_xlabel("time (s)")
     ax.set_ylabel("cell")
-    _mark_events(ax, events_as_rows(run), lines=False)
+    _mark_events(ax, run, events_as_rows(run), lines=False)
     _time_limits(ax, run)
     return [ax]
 
@@ -241,13 +241,21 @@ def _snapshot(row: Figure, run: Run, name: str, instance: Optional[int], steps: 
     return axes
 
 
-def _mark_events(ax: Axes, rows: list[dict], lines: bool) -> None:
+def event_colours(run: Run, rows: list[dict]) -> dict[str, str]:
+    """Event kind -> colour: the recorded world's kinds in its schema's order, then any other kind the rows have."""
+    kinds = [k for k in run.event_schema.kinds if k != "failure"]
+    kinds += [k for k in dict.fromkeys(r["kind"] for r in rows) if k not in kinds and k != "failure"]
+    colours = {k: EVENT_PALETTE[i % len(EVENT_PALETTE)] for i, k in enumerate(kinds)}
+    return {**colours, "failure": "#000000"}
+
+
+def _mark_events(ax: Axes, run: Run, rows: list[dict], lines: bool) -> None:
     """World events on a time axis: vertical lines (time courses) or ticks above the axes (heatmaps)."""
-    for kind in EVENT_KINDS:
+    colours = event_colours(run, rows)
+    for kind, colour in colours.items():
         times = [r["time_ms"] / 1000.0 for r in rows if r["kind"] == kind]
         if not times:
             continue
-        colour = EVENT_COLOURS[kind]
         if lines:
             ax.vlines(times, 0, 1, transform=ax.get_xaxis_transform(), colors=colour, linestyles=EVENT_STYLES.get(kind, "-"), lw=1.0, alpha=0.8, label=kind.replace("_", " "), gid=f"events-{kind}")
         else:
@@ -270,13 +278,13 @@ def plot_learning(run: Run, width: float = WIDTH) -> RunFigure:
     goals: dict[tuple[str, float], list[tuple[float, float]]] = {}
     angles: dict[tuple[str, float], float] = {}
     for r in errors:
-        goal = (r["object"], round(r["field_position"], 1))
+        goal = (r["object"], round(r.get("field_position", math.nan), 1))
         goals.setdefault(goal, []).append((r["time_ms"] / 1000.0, r["value"]))
-        angles.setdefault(goal, r["goal_angle"])
+        angles.setdefault(goal, r.get("goal_angle", math.nan))
     for goal, points in sorted(goals.items()):
         t, v = zip(*points)
         ax.plot(t, v, marker="o", ms=3, lw=1.2, label=goal_label(*goal, angles[goal]))
-    _mark_events(ax, [r for r in rows if r["kind"] == "goal_discovered"], lines=True)
+    _mark_events(ax, run, [r for r in rows if r["kind"] == "goal_discovered"], lines=True)
     ax.set_title(f"{run.name}: forward-model error per goal", loc="left", fontsize=10)
     ax.set_ylabel("error")
     ax.grid(alpha=0.3)
@@ -286,7 +294,7 @@ def plot_learning(run: Run, width: float = WIDTH) -> RunFigure:
         below = axes[1]
         for name in phases:
             below.plot(run.time_s, run.values(name, instance=0 if run.batch > 1 else None), lw=1.2, label=name, color=PHASE_PROBES[name])
-        _mark_events(below, [r for r in rows if r["kind"] == "action_start"], lines=True)
+        _mark_events(below, run, [r for r in rows if r["kind"] == "action_start"], lines=True)
         below.set_title("locus coeruleus: explore / exploit", loc="left", fontsize=10)
         below.set_ylabel("output")
         below.grid(alpha=0.3)
@@ -312,12 +320,13 @@ def events_timeline(run: Run, width: float = WIDTH) -> Optional[RunFigure]:
     rows = events_as_rows(run)
     if not rows:
         return None
-    kinds = [k for k in EVENT_KINDS if any(r["kind"] == k for r in rows)]
+    colours = event_colours(run, rows)
+    kinds = [k for k in colours if any(r["kind"] == k for r in rows)]
     figure = Figure(figsize=(width, 0.5 + 0.32 * len(kinds)), layout="constrained")
     ax = figure.subplots()
     for y, kind in enumerate(kinds):
         times = [r["time_ms"] / 1000.0 for r in rows if r["kind"] == kind]
-        ax.plot(times, [y] * len(times), "|", ms=12, mew=1.6, color=EVENT_COLOURS[kind])
+        ax.plot(times, [y] * len(times), "|", ms=12, mew=1.6, color=colours[kind])
     ax.set_yticks(range(len(kinds)), [k.replace("_", " ") for k in kinds], fontsize=8)
     ax.set_ylim(-0.6, len(kinds) - 0.4)
     end = max([r["time_ms"] / 1000.0 for r in rows] + ([float(run.time_s[-1])] if run.steps else [])) or 1.0

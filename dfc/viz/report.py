@@ -22,6 +22,7 @@ from dfc.viz import diagram as diagrams
 from dfc.viz.inspect import describe_run
 from dfc.viz.overview import module_paths, overview
 from dfc.viz.plots import RunFigure, events_timeline, plot_probes
+from dfc.runtime.events import CORE_COLUMNS
 from dfc.viz.run import Run, events_as_rows
 from dfc.viz.vocabulary import describe, dims
 
@@ -104,11 +105,13 @@ def _events(run: Run) -> str:
     if not rows:
         return "<p>no world events recorded</p>"
     timeline = events_timeline(run, width=11.0)
-    head = "".join(f"<th>{h}</th>" for h in ("time (s)", "kind", "object", "goal angle", "field position", "end effector (x, y, z)", "value", "detail"))
+    fields = [name for name in rows[0] if name not in CORE_COLUMNS]  # the world's own, as the recording stored them
+    units = {f.name: f.unit for f in run.event_schema.fields}
+    titles = [name.replace("_", " ") + (f" ({units[name]})" if units.get(name) else "") for name in fields]
+    head = "".join(f"<th>{_esc(h)}</th>" for h in ("time (s)", "kind", "object", *titles, "value", "detail"))
     body = []
     for r in rows[:EVENT_ROWS]:
-        ee = "" if math.isnan(r["ee_x"]) else f"{r['ee_x']:.3f}, {r['ee_y']:.3f}, {r['ee_z']:.3f}"
-        cells = (f"{r['time_ms'] / 1000:.3f}", r["kind"], r["object"], _num(r["goal_angle"]), _num(r["field_position"]), ee, _num(r["value"]), r["detail"])
+        cells = (f"{r['time_ms'] / 1000:.3f}", r["kind"], r["object"], *(_num(r[name]) for name in fields), _num(r["value"]), r["detail"])
         body.append(f'<tr class="event kind-{_esc(r["kind"])}">' + "".join(f"<td>{_esc(c)}</td>" for c in cells) + "</tr>")
     more = f"<p>{len(rows) - EVENT_ROWS} more events not listed</p>" if len(rows) > EVENT_ROWS else ""
     image = f'<img alt="world events" src="{_png(timeline)}">' if timeline else ""

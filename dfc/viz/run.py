@@ -18,7 +18,7 @@ import h5py
 import numpy as np
 
 from dfc.lang.diagnostics import Diagnostics, did_you_mean
-from dfc.runtime.recording import EVENT_DTYPE
+from dfc.runtime.events import GENERIC_EVENTS, EventSchema, recorded_schema
 
 
 class RecordingError(ValueError):
@@ -33,6 +33,7 @@ class Run:
     stored: dict[str, tuple[int, ...]]  # dataset shapes, step axis included
     events: np.ndarray
     objects: dict[str, tuple[int, ...]] = field(default_factory=dict)
+    event_schema: EventSchema = GENERIC_EVENTS  # the kinds and fields of the world that made the events
 
     @classmethod
     def open(cls, path: str | Path) -> "Run":
@@ -43,9 +44,11 @@ class Run:
             with h5py.File(path, "r", swmr=True) as f:
                 if "time" not in f or "probes" not in f:
                     raise RecordingError(f"{path}: not a dfc recording (no /time or /probes)")
-                events = f["world/events"][:] if "world/events" in f else np.zeros(0, EVENT_DTYPE)
+                stored = f["world/events"] if "world/events" in f else None
+                events = stored[:] if stored is not None else np.zeros(0, GENERIC_EVENTS.dtype())
                 objects = {k: tuple(f["world/objects"][k].shape) for k in f["world/objects"]} if "world/objects" in f else {}
-                return cls(path, f["time"][:], dict(f.attrs), {k: tuple(f["probes"][k].shape) for k in f["probes"]}, events, objects)
+                probes = {k: tuple(f["probes"][k].shape) for k in f["probes"]}
+                return cls(path, f["time"][:], dict(f.attrs), probes, events, objects, recorded_schema(stored))
         except OSError as exc:
             raise RecordingError(f"{path}: not an HDF5 recording ({exc})") from None
 
@@ -141,13 +144,7 @@ def _text(value: Any) -> str:
 
 
 def events_as_rows(run: Run) -> list[dict[str, Any]]:
-    """World events as plain dicts (strings decoded, NaN kept)."""
-    rows = []
-    for event in run.events:
-        row = {name: event[name] for name in EVENT_DTYPE.names}
-        for key in ("kind", "object", "detail"):
-            row[key] = _text(row[key])
-        for key in ("time_ms", "goal_angle", "field_position", "ee_x", "ee_y", "ee_z", "value"):
-            row[key] = float(row[key])
-        rows.append(row)
-    return rows
+    """World events as plain dicts, one key per column the recording has (strings decoded, NaN kept)."""
+    names = run.events.dtype.names or ()
+    texts = {"kind", "object", "detail"}
+    return [{name: _text(event[name]) if name in texts else float(event[name]) for name in names} for event in run.events]

@@ -60,9 +60,10 @@ class Event:
 
 def events_of(recording: dict[str, Any]) -> list[Event]:
     text = lambda v: v.decode() if isinstance(v, bytes) else str(v)  # noqa: E731
+    field = lambda e, name: float(e[name]) if name in e.dtype.names else math.nan  # noqa: E731  (a world's own fields)
     return [
-        Event(float(e["time_ms"]), text(e["kind"]), text(e["object"]), float(e["goal_angle"]), float(e["field_position"]),
-              (float(e["ee_x"]), float(e["ee_y"]), float(e["ee_z"])), float(e["value"]), text(e["detail"]))
+        Event(float(e["time_ms"]), text(e["kind"]), text(e["object"]), field(e, "goal_angle"), field(e, "field_position"),
+              (field(e, "ee_x"), field(e, "ee_y"), field(e, "ee_z")), float(e["value"]), text(e["detail"]))
         for e in recording["events"]
     ]
 

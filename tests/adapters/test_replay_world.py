@@ -41,7 +41,7 @@ def test_the_scripted_explorations_discover_their_goals_then_deliver_the_first_e
     events = _explore(world, 30.0)
     found = [e for e in events if e.kind == "goal_discovered"]
     errors = [e for e in events if e.kind == "error"]
-    assert [e.field_position for e in found] == [87, 37]
-    assert [(e.field_position, e.value) for e in errors] == [(87, 0.6), (37, 0.5)]
+    assert [e.get("field_position") for e in found] == [87, 37]
+    assert [(e.get("field_position"), e.value) for e in errors] == [(87, 0.6), (37, 0.5)]
     for goal, error in zip(found, errors):
         assert goal.time_ms <= error.time_ms < goal.time_ms + 2500.0

@@ -5,18 +5,23 @@ from __future__ import annotations
 
 import json
 import os
-from types import SimpleNamespace
 
 import h5py
 import numpy as np
 import pytest
 
+from dfc.runtime.events import EventField, EventSchema, WorldEvent
 from dfc.runtime.files import FileError, OutputLock, hdf5_allocated_end
 from dfc.runtime.recording import Recorder
 
 
-def event(t: float, i: int) -> SimpleNamespace:
-    return SimpleNamespace(time_ms=t, kind="error" if i % 2 else "respawn", object=f"object_{i % 3}", goal_angle=0.1, field_position=3.0, ee_position=(0.1, 0.2, 0.3), value=1.0, detail="x" * (i % 50))
+EVENTS = EventSchema(("error", "respawn"), tuple(EventField(name) for name in ("goal_angle", "field_position", "ee_x", "ee_y", "ee_z", "extra")))
+"""A world with six numbers per event (the Panda's five and one more): the estimate grows with the fields."""
+
+
+def event(t: float, i: int) -> WorldEvent:
+    numbers = {"goal_angle": 0.1, "field_position": 3.0, "ee_x": 0.1, "ee_y": 0.2, "ee_z": 0.3, "extra": 4.0}
+    return WorldEvent(t, "error" if i % 2 else "respawn", object=f"object_{i % 3}", value=1.0, detail="x" * (i % 50), fields=numbers)
 
 
 @pytest.mark.parametrize("batch", [1, 3])
@@ -24,7 +29,7 @@ def test_each_flush_stays_within_the_space_allocated_for_it(tmp_path, batch):
     b = (batch,) if batch > 1 else ()
     probes = {"node": b, "field": b + (100,), "wide": b + (7,), "sheet": b + (40, 40), "n:sigmoid": b + (3,)}
     out = tmp_path / "r.h5"
-    recorder = Recorder(out, {"dt_ms": 10.0, "seed": 1}, probes, dtype=np.float32, flush_every=50)
+    recorder = Recorder(out, {"dt_ms": 10.0, "seed": 1}, probes, dtype=np.float32, flush_every=50, events=EVENTS)
     rng = np.random.default_rng(0)
     for step in range(1, 3001):
         recorder.record(step * 10.0, {name: rng.random(shape, dtype=np.float32) for name, shape in probes.items()})

@@ -9,6 +9,7 @@ import pybullet
 import pytest
 
 from dfc.adapters.world import World, WorldError, WorldEvent
+from sim.events import PANDA_EVENTS
 from sim.channels import gauss1d, gauss2d
 from sim.config import paper_object
 
@@ -197,8 +198,9 @@ def assert_same_events(a: list[WorldEvent], b: list[WorldEvent]) -> None:
     """Same kinds and objects, numbers equal to 1e-6."""
     assert [(e.kind, e.object) for e in a] == [(e.kind, e.object) for e in b]
     for x, y in zip(a, b):
-        numbers_x = [x.time_ms, x.goal_angle, x.field_position, *x.ee_position, x.value]
-        numbers_y = [y.time_ms, y.goal_angle, y.field_position, *y.ee_position, y.value]
+        assert set(x.fields) == set(y.fields) and set(x.fields) <= set(PANDA_EVENTS.field_names), (x, y)
+        numbers_x = [x.time_ms, *(x.get(n) for n in PANDA_EVENTS.field_names), x.value]
+        numbers_y = [y.time_ms, *(y.get(n) for n in PANDA_EVENTS.field_names), y.value]
         assert np.allclose(numbers_x, numbers_y, atol=1e-6, equal_nan=True), (x, y)
 
 

@@ -6,9 +6,10 @@ import json
 
 import numpy as np
 
-from dfc.adapters.world import EVENT_KINDS, WorldEvent
+from dfc.adapters.world import WorldEvent
 from dfc.runtime.recording import Recorder
 from dfc.sweep import Metric, compute_metrics, load_sweep, run_sweep
+from sim.events import PANDA_EVENTS as PANDA_SCHEMA
 from sweep_helpers import CURIOSITY, write
 
 PANDA_EVENTS = [  # what sim/panda.py emits: action_start details say explore / exploit dmp N
@@ -29,7 +30,7 @@ PANDA_EVENTS = [  # what sim/panda.py emits: action_start details say explore / 
 
 def recording(tmp_path):
     path = tmp_path / "r.h5"
-    rec = Recorder(path, {"seed": 1}, {"node": (), "field": (3,)})
+    rec = Recorder(path, {"seed": 1}, {"node": (), "field": (3,)}, events=PANDA_SCHEMA)
     rec.world_events(PANDA_EVENTS)
     for step in range(1, 11):  # node: 0.1 .. 1.0 then back to 0.2 at the last step; field: a bump at cell 1
         node = step / 10 if step < 10 else 0.2
@@ -71,7 +72,7 @@ def test_world_metrics_count_events_and_time_the_first_exploitation(tmp_path):
     assert values["cube_goals"] == 2 and values["ball_first"] == 4.2 and values["cylinder_goals"] == 0
     assert values["exploring_goals"] == 2 and values["early_goals"] == 1  # before 5 s and before 3 s
     assert values["early_events.action_start"] == 1 and values["early_events.goal_discovered"] == 0  # strictly before 2.4 s
-    assert {k: values[f"events.{k}"] for k in EVENT_KINDS} == {
+    assert {k: values[f"events.{k}"] for k in PANDA_SCHEMA.all_kinds} == {
         "action_start": 3, "action_end": 2, "goal_discovered": 3, "goal_perceived": 1, "error": 1, "respawn": 1, "object_introduced": 1, "failure": 0,
     }
 

@@ -90,6 +90,7 @@ def test_bad_values_are_reported_at_their_lines(tmp_path):
         metrics:
           peak: {{probe: u}}
           found: {{event: goal_discoverd}}
+        world: replay
     """)
     text = "\n".join(errors(spec))
     assert f"{spec}:2:11: error: `duration`: the duration 2 has no unit; write it with one, e.g. `2 ms` or `2 s`" in text

@@ -10,7 +10,7 @@ import pytest
 
 import dfc
 from dfc.runtime.recording import Recorder, architecture_attributes
-from viz_helpers import DATA, EVENTS, dfc_cli
+from viz_helpers import DATA, EVENT_SCHEMA, EVENTS, dfc_cli
 
 EVERY_KIND_PROBES = ("intention", "cos", "perception", "memory", "space", "weights:weights")
 
@@ -41,7 +41,7 @@ def world_recording(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("world") / "world.h5"
     arch = dfc.load(DATA / "nested_modules.yaml")
     probes = {"choice": (), "left.field": (50,), "decision.select": (50,)}
-    recorder = Recorder(out, architecture_attributes(arch, [7], np.float64, 1, "numpy", command="crafted by tests/viz"), probes)
+    recorder = Recorder(out, architecture_attributes(arch, [7], np.float64, 1, "numpy", command="crafted by tests/viz"), probes, events=EVENT_SCHEMA)
     cells = np.arange(50)
     for step in range(1, 101):
         t = step * 20.0

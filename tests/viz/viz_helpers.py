@@ -8,7 +8,7 @@ from pathlib import Path
 
 import yaml
 
-from dfc.adapters.world import WorldEvent
+from sim.events import PANDA_EVENTS, panda_event
 
 ROOT = Path(__file__).resolve().parents[2]
 DATA = Path(__file__).parent / "data"
@@ -39,12 +39,13 @@ def dfc_cli(*args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess:
 
 
 EVENTS = (
-    WorldEvent(100.0, "object_introduced", object="cube"),
-    WorldEvent(300.0, "action_start", ee_position=(0.4, 0.1, 0.02), detail="explore"),
-    WorldEvent(700.0, "action_end", ee_position=(0.5, 0.0, 0.02), detail="explore"),
-    WorldEvent(720.0, "goal_discovered", object="cube", goal_angle=0.3, field_position=40.0, value=0.9, detail="dmp 0"),
-    WorldEvent(720.0, "error", object="cube", goal_angle=0.3, field_position=40.0, value=0.9, detail="dmp 0: first error"),
-    WorldEvent(1300.0, "error", object="cube", goal_angle=0.3, field_position=40.0, value=0.5, detail="dmp 0: practice"),
-    WorldEvent(1500.0, "goal_discovered", object="cube", goal_angle=-1.0, field_position=75.0, value=0.8, detail="dmp 1"),
-    WorldEvent(1500.0, "error", object="cube", goal_angle=-1.0, field_position=75.0, value=0.8, detail="dmp 1: first error <b>"),
+    panda_event(100.0, "object_introduced", object="cube"),
+    panda_event(300.0, "action_start", ee_position=(0.4, 0.1, 0.02), detail="explore"),
+    panda_event(700.0, "action_end", ee_position=(0.5, 0.0, 0.02), detail="explore"),
+    panda_event(720.0, "goal_discovered", object="cube", goal_angle=0.3, field_position=40.0, value=0.9, detail="dmp 0"),
+    panda_event(720.0, "error", object="cube", goal_angle=0.3, field_position=40.0, value=0.9, detail="dmp 0: first error"),
+    panda_event(1300.0, "error", object="cube", goal_angle=0.3, field_position=40.0, value=0.5, detail="dmp 0: practice"),
+    panda_event(1500.0, "goal_discovered", object="cube", goal_angle=-1.0, field_position=75.0, value=0.8, detail="dmp 1"),
+    panda_event(1500.0, "error", object="cube", goal_angle=-1.0, field_position=75.0, value=0.8, detail="dmp 1: first error <b>"),
 )
+EVENT_SCHEMA = PANDA_EVENTS

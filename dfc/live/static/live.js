@@ -410,7 +410,7 @@
       if (data.from !== live.events || data.resets !== live.resets) { if (live.serverEvents > live.events) { fetchEvents(); } return; }
       data.events.forEach((e) => {
         const li = document.createElement('li'); li.className = 'kind-' + e.kind;
-        const where = e.field_position !== null ? ' @ field position ' + e.field_position.toFixed(0) : '';
+        const where = e.field_position != null ? ' @ field position ' + e.field_position.toFixed(0) : '';
         li.textContent = (e.time_ms / 1000).toFixed(2) + ' s  ' + e.kind.replace(/_/g, ' ') + (e.object ? ' ' + e.object : '') + where + (e.detail ? ' · ' + e.detail : '');
         $('events').insertBefore(li, $('events').firstChild);
       });

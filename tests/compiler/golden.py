@@ -6,6 +6,9 @@ generated NumPy step source and a 200-step float64 trace of every readable outpu
 tests/compiler/test_golden.py holds the compiler to the record. The inputs are deterministic: every 20 steps each
 top-level input port gets new uniform values in [0, 1) from a generator seeded by the step index, so the
 closed-loop architecture's fields and traces are driven, not left at rest.
+
+The architectures are compiled from ``golden/sources/``: a copy of the files as they were when the record was
+taken (commit dc8ee5a), so that the record holds the compiler, not the architectures, which may change.
 """
 
 from __future__ import annotations
@@ -18,10 +21,10 @@ from typing import Any, Optional
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[2]
 GOLDEN = Path(__file__).resolve().parent / "golden"
+SOURCES = GOLDEN / "sources"
 STEPS = 200
-ARCHITECTURES = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "examples").glob("*.yaml")) + [
+ARCHITECTURES = sorted(str(p.relative_to(SOURCES)) for p in (SOURCES / "examples").glob("*.yaml")) + [
     "examples/paper/habituation.yaml",
     "examples/paper/learning_progress.yaml",
     "architectures/curiosity/curiosity.yaml",
@@ -66,10 +69,15 @@ def trace(stepper: Any, steps: int = STEPS) -> dict[str, str]:
     return {name: d.hexdigest() for name, d in digests.items()}
 
 
+def portable(source: str, path: str) -> str:
+    """A step source with the architecture's absolute path (its header line) replaced by ``path``."""
+    return source.replace(str(SOURCES / path), path, 1)
+
+
 def compiled(path: str, batch: int = 1, native: Optional[bool] = False) -> Any:
     import dfc
 
-    return dfc.compile(str(ROOT / path), dtype="float64", batch=batch, seed=1, noise="philox", native=native)
+    return dfc.compile(str(SOURCES / path), dtype="float64", batch=batch, seed=1, noise="philox", native=native)
 
 
 def record(path: str) -> dict[str, Any]:
@@ -78,14 +86,14 @@ def record(path: str) -> dict[str, Any]:
 
     entry: dict[str, Any] = {}
     plain = compiled(path)
-    (GOLDEN / f"{key(path)}.numpy.py.txt").write_text(plain.source)
+    (GOLDEN / f"{key(path)}.numpy.py.txt").write_text(portable(plain.source, path))
     entry["numpy"] = trace(plain)
     try:
         native = compiled(path, native=True)
     except NativeUnavailable:
         native = None
     if native is not None:
-        (GOLDEN / f"{key(path)}.native.py.txt").write_text(native.generated.source)
+        (GOLDEN / f"{key(path)}.native.py.txt").write_text(portable(native.generated.source, path))
         entry["native"] = trace(native)
     if path in BATCHED:
         entry[f"numpy_batch{BATCHED[path]}"] = trace(compiled(path, batch=BATCHED[path]))

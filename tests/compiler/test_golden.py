@@ -7,7 +7,7 @@ from __future__ import annotations
 import json
 
 import pytest
-from golden import ARCHITECTURES, BATCHED, GOLDEN, compiled, key, trace
+from golden import ARCHITECTURES, BATCHED, GOLDEN, compiled, key, portable, trace
 
 from dfc.compiler.cbuild import NativeUnavailable, check_compiler
 
@@ -24,7 +24,7 @@ def _same(recorded: dict[str, str], now: dict[str, str]) -> None:
 @pytest.mark.parametrize("path", ARCHITECTURES)
 def test_numpy_source_and_trace_are_unchanged(path):
     stepper = compiled(path)
-    assert stepper.source == (GOLDEN / f"{key(path)}.numpy.py.txt").read_text()
+    assert portable(stepper.source, path) == (GOLDEN / f"{key(path)}.numpy.py.txt").read_text()
     _same(RECORD[path]["numpy"], trace(stepper))
 
 
@@ -35,7 +35,7 @@ def test_c_step_trace_is_unchanged(path):
     except NativeUnavailable as exc:
         pytest.skip(f"no working C compiler: {exc}")
     stepper = compiled(path, native=True)
-    assert stepper.generated.source == (GOLDEN / f"{key(path)}.native.py.txt").read_text()
+    assert portable(stepper.generated.source, path) == (GOLDEN / f"{key(path)}.native.py.txt").read_text()
     _same(RECORD[path]["native"], trace(stepper))
 
 

@@ -11,6 +11,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "examples/paper"))
 import figures  # noqa: E402
+import lc_race  # noqa: E402
 import scenarios  # noqa: E402
 
 from dfc.runtime.recording import read_recording  # noqa: E402
@@ -127,6 +128,15 @@ def test_lc_tonic_then_phasic_then_tonic_again(tmp_path):
     assert back > learned and explore[at(t, back + 10)] and not exploit[at(t, back + 10)]  # back to tonic
 
 
+def test_lc_race_holds_the_papers_criterion(tmp_path):
+    """No object, one goal: the tonic NF wins when 0.4 x its error is below 0.05, the phasic NF above (the paper's
+    "LC can see a peak in tonic NF when cumulative learning progress and error are below 0.05")."""
+    below = lc_race.races(None, 0.075, count=20, tmp=tmp_path)  # P = 0.03
+    above = lc_race.races(None, 0.175, count=20, tmp=tmp_path)  # P = 0.07
+    assert below.count("T") >= 17 and above.count("P") >= 17
+    assert lc_race.races(-1.0, 0.175, count=20, tmp=tmp_path).count("T") >= 17  # the static reading's -1.0: P < 0.085
+
+
 def test_persistence_with_and_without_error_inhibition(tmp_path):
     results = {}
     for name in ("persistence", "persistence_inhibition"):
@@ -149,12 +159,15 @@ def test_long_persistence(tmp_path):
     short = np.mean([e - s for _, s, e in selections(t_short, p_short)])
     long = np.mean([e - s for _, s, e in selections(t, p)])
     assert long > 1.2 * short  # more attempts per goal before the LC disengages
-    threshold = p["persistence.threshold_node:input"]
-    pull_down = [(s, e) for g, s, e in selections(t, p) if g == PULL_DOWN]
-    rise = 233.75  # the replayed error of pull down rises at its fourth sample
-    before = [threshold[(t > s) & (t < e)].min() for s, e in pull_down if e < rise]
-    after = [threshold[(t > s) & (t < e)].min() for s, e in pull_down if s > rise]
-    assert before and after and after[0] < before[-1] - 0.1  # the higher error inhibits the threshold node
+    threshold, trace = p["persistence.threshold_node:input"], p["persistence.transient_action_mt"]
+    stored = p["error.errors_mt"][:, PULL_DOWN, CUBE]
+    rises = np.flatnonzero((t > 60) & (np.r_[0.0, np.diff(stored)] > 0.02))
+    assert rises.size  # pull down's replayed error rises at its fourth sample (when depends on the selections)
+    rise = float(t[rises[0]])
+    assert any(g == PULL_DOWN and s < rise < e for g, s, e in selections(t, p))  # it arrives while pull down is tried
+    # the threshold node's input without the transient action's 2.1 v: its resting level minus the local error
+    inhibition = threshold - 2.1 * trace
+    assert inhibition[at(t, rise + 2)] < inhibition[at(t, rise - 2)] - 0.1  # the higher error inhibits the threshold node
 
 
 def test_figures_are_drawn(tmp_path):

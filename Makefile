@@ -29,8 +29,10 @@ demo: prereqs setup
 	$(BIN)/dfc plot out/demo.h5 --kind learning -o out/demo.png
 	@echo "wrote out/demo.h5 and out/demo.png"
 
-## test: the whole suite (pytest exits non-zero, including 5 when no test runs)
+## test: the linter (ruff, its rules in pyproject.toml), then the whole suite (pytest exits non-zero, including 5
+## when no test runs)
 test: prereqs setup
+	$(BIN)/ruff check dfc tests benchmarks sim
 	$(BIN)/python -m pytest -n 2 tests
 
 bench: setup

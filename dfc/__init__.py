@@ -14,10 +14,10 @@ from __future__ import annotations
 
 from typing import Any, Optional, Sequence, Union
 
-from dfc.version import __version__  # noqa: E402
-from dfc.lang.diagnostics import Diagnostic, DiagnosticError, Diagnostics  # noqa: E402
-from dfc.lang.loader import load  # noqa: E402
-from dfc.lang.model import Architecture  # noqa: E402
+from dfc.version import __version__
+from dfc.lang.diagnostics import Diagnostic, DiagnosticError, Diagnostics
+from dfc.lang.loader import load
+from dfc.lang.model import Architecture
 
 
 def network(source: Union[str, Architecture], overrides: Optional[list[str]] = None, presets: Optional[list[str]] = None):

@@ -277,7 +277,7 @@ class AttachedWorld:
             return getattr(self.world, method)(*args)
         except WorldError:
             raise
-        except Exception as exc:  # noqa: BLE001 - a world's failure, not dfc's: end the run cleanly
+        except Exception as exc:  # a world's failure, not dfc's: end the run cleanly
             raise WorldError(f"the `{self.bindings.world}` world failed in {method}() at t = {self.world_time_ms / 1000:g} s: {type(exc).__name__}: {exc}") from exc
 
     def _record_events(self, events: list[Any]) -> None:
@@ -404,7 +404,7 @@ def attach_world(sim: Any, world_name: str, options: Mapping[str, Any], bindings
     except ValueError:
         world.close()
         raise
-    except Exception as exc:  # noqa: BLE001 - e.g. the physics server cannot start: a setup error, no run
+    except Exception as exc:  # e.g. the physics server cannot start: a setup error, no run
         world.close()
         raise ValueError(f"the `{world_name}` world could not start (reset failed): {type(exc).__name__}: {exc}") from exc
 

@@ -10,8 +10,8 @@ an input must have the slot's shape, or be 0-D (it then broadcasts to every cell
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Any, Optional
+from dataclasses import dataclass
+from typing import Optional
 
 import networkx as nx
 

@@ -139,7 +139,7 @@ def gauss_kernel(part: Part, shape: tuple[int, ...], circular: bool) -> tuple[st
     cutoff = shared_cutoff([part], shape, circular)
     if cutoff is None:
         raise Unexpressible(
-            f"no single COSIVINA cutoffFactor gives dfc's windows ({', '.join(str(r + l + 1) for r, l in part.want)} cells) for sigma {part.sigma}",
+            f"no single COSIVINA cutoffFactor gives dfc's windows ({', '.join(str(right + left + 1) for right, left in part.want)} cells) for sigma {part.sigma}",
             hint="use one sigma for every dimension, or `discretization: cosivina`",
         )
     check_taps(part, shape, circular, cutoff)
@@ -154,7 +154,7 @@ def gauss_kernel(part: Part, shape: tuple[int, ...], circular: bool) -> tuple[st
 def kernel_fft(parts: list[Part], shape: tuple[int, ...], circular: bool, global_amplitude: float) -> Optional[tuple[str, dict[str, Any]]]:
     """A KernelFFT when at most two cyclic parts cover the whole ring on every axis (None otherwise).
     cosivina_python's KernelFFT needs an even last dimension (its irfft2 has no size argument)."""
-    whole = all(r + l + 1 == n for p in parts for (r, l), n in zip(p.want, shape))
+    whole = all(right + left + 1 == n for p in parts for (right, left), n in zip(p.want, shape))
     if not (circular and whole and 1 <= len(parts) <= 2 and len({p.normalized for p in parts}) == 1 and shape[-1] % 2 == 0):
         return None
     for p in parts:

@@ -21,15 +21,15 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-import numpy as np  # noqa: E402
-from matplotlib import colors  # noqa: E402
-from matplotlib.axes import Axes  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
+import numpy as np
+from matplotlib import colors
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
 
-from dfc.lang.diagnostics import DiagnosticError  # noqa: E402
-from dfc.lang.kinds import default_output  # noqa: E402
-from dfc.viz.run import RecordingError, Run, events_as_rows, network_from_text  # noqa: E402
-from dfc.viz.vocabulary import dims  # noqa: E402
+from dfc.lang.diagnostics import DiagnosticError
+from dfc.lang.kinds import default_output
+from dfc.viz.run import RecordingError, Run, events_as_rows, network_from_text
+from dfc.viz.vocabulary import dims
 
 KINDS = ("auto", "timecourse", "heatmap", "snapshot", "learning")
 SNAPSHOTS = 5

@@ -51,10 +51,10 @@ class Case:
         return next(iter(hits.items()), (None, set()))
 
 
-def case(id: str, main: str, *phrases: str, hint: str = "", args: tuple[str, ...] = (), where: Optional[str] = None, **files: FileContent) -> Case:
+def case(name: str, main: str, *phrases: str, hint: str = "", args: tuple[str, ...] = (), where: Optional[str] = None, **files: FileContent) -> Case:
     tree: dict[str, FileContent] = {"main.yaml": main}
     tree.update({name.replace("__", "/").replace("_yaml", ".yaml").replace("_npy", ".npy"): c for name, c in files.items()})
-    return Case(id, tree, phrases, hint, args, where)
+    return Case(name, tree, phrases, hint, args, where)
 
 
 MODULE_WITH_PORTS = """\

@@ -22,6 +22,7 @@ from dfc.compiler.convolution import Strided
 from dfc.compiler.native import NativePlan, NativeStep, noise_bindings, translate_plan
 from dfc.graph.network import Network
 from dfc.graph.state import initial_value
+from dfc.lang.kinds import KINDS, default_output
 from dfc.semantics.noise import DEFAULT as NOISE_DEFAULT
 from dfc.semantics.noise import NoiseSource, seeds_for
 
@@ -154,7 +155,7 @@ class CompiledArchitecture:
             if buf.role != "constant":
                 self.ns[name][...] = 0
         for node in self.network.nodes.values():
-            if node.kind in ("field", "memory_trace", "slow_boost", "iterative_boost"):
+            if node.kind in KINDS and "activation" in KINDS[node.kind].state:
                 self.read(node.id, "activation")[...] = initial_value(node)
         for name, value in self.generated.initial.items():
             self.ns[name][...] = value
@@ -207,7 +208,7 @@ class CompiledArchitecture:
         if node is None:
             raise KeyError(f"no element `{element}`")
         if output is None:
-            output = {"field": "sigmoid", "hebbian": "to_pre"}.get(node.kind, "activation" if node.dynamic else "output")
+            output = default_output(node.kind) if node.kind in KINDS else "output"
         key = (element, output)
         if key not in self.generated.reads:
             options = sorted(o for (e, o) in self.generated.reads if e == element)

@@ -16,6 +16,7 @@ import numpy as np
 
 from dfc.graph.network import Network, Node
 from dfc.ir.ops import Buffer, Role
+from dfc.lang.kinds import KINDS
 
 SIGMOID_ORDER = ("abs", "exp", "heaviside", "relu", "semilinear", "linear")
 
@@ -124,7 +125,7 @@ def read_locations(layout: Layout) -> dict[tuple[str, str], str]:
             out[(node.id, "activation")] = f"u_{ident}"
             out[(node.id, "sigmoid")] = f"f_{ident}"
             out[(node.id, "input")] = f"s_{ident}"
-        elif node.kind in ("memory_trace", "slow_boost", "iterative_boost"):
+        elif node.kind in KINDS and KINDS[node.kind].state == ("activation",):  # a trace, a boost: its state v
             out[(node.id, "activation")] = f"v_{ident}"
         elif node.kind == "hebbian":
             out[(node.id, "weights")] = f"W_{ident}"

@@ -16,6 +16,7 @@ from typing import Optional
 from dfc.graph.network import Node, Signal
 from dfc.ir.lower.context import ALIAS, Lowering
 from dfc.ir.ops import Role
+from dfc.lang.kinds import KINDS
 from dfc.lang.model import Step
 from dfc.semantics.kernels import kernel_terms
 
@@ -24,7 +25,7 @@ def _is_state(ctx: Lowering, sig: Signal) -> bool:
     """True for outputs that *are* state buffers, updated in place in phase 3: an input must copy them
     in phase 2, or an element updated later in phase 3 would read the new value (not synchronous)."""
     kind = ctx.net.nodes[sig.node].kind
-    return (kind in ("field", "memory_trace", "slow_boost", "iterative_boost") and sig.output == "activation") or sig.output == "weights"
+    return kind in KINDS and sig.output in KINDS[kind].state
 
 
 def fusable_node(ctx: Lowering, node: Node) -> bool:

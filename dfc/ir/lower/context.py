@@ -17,6 +17,7 @@ from dfc.graph.network import Network, Node, Signal
 from dfc.ir.layout import FieldGroup, Layout, build_layout, read_locations
 from dfc.ir.ops import FALSE, Cond, Copy, Fill, Guard, Line, Op, Operand, Role, Ufunc, View, any_of, bcast
 from dfc.ir.plan import ConvChoice, NoiseRequest
+from dfc.lang.kinds import KINDS, default_output, slot_shape
 from dfc.lang.model import Step
 
 Write = Union[Operand, Callable[[View], Op]]
@@ -76,11 +77,9 @@ class Lowering:
         return self.layout.ident(node)
 
     def out(self, node_id: str, output: str = "output") -> View:
-        node = self.net.nodes[node_id]
-        if node.kind == "field" and output == "output":
-            output = "sigmoid"
-        if node.kind in ("memory_trace", "slow_boost", "iterative_boost") and output == "output":
-            output = "activation"
+        kind = self.net.nodes[node_id].kind
+        if output == "output" and kind in KINDS and "output" not in KINDS[kind].outputs:
+            output = default_output(kind)
         name = self.reads[(node_id, output)]
         return View(self.aliases.get(name, name))
 
@@ -94,11 +93,8 @@ class Lowering:
     def _stable_names(self) -> set[str]:
         names = getattr(self, "_stable", None)
         if names is None:
-            names = self._stable = {
-                self.reads[(n.id, "sigmoid" if n.kind == "field" else "activation")]
-                for n in self.net.nodes.values()
-                if n.kind in ("field", "memory_trace", "slow_boost", "iterative_boost")
-            }
+            # the default outputs of the kinds whose outputs come from the state before the update
+            names = self._stable = {self.reads[(n.id, default_output(n.kind))] for n in self.net.nodes.values() if n.kind in KINDS and not KINDS[n.kind].in_flow}
         return names
 
     def shape_of(self, sig: Signal) -> tuple[int, ...]:
@@ -137,10 +133,11 @@ class Lowering:
 
     # ------------------------------------------------------------------------------------------ slots
     def slot_shape(self, node: Node, slot: str) -> tuple[int, ...]:
-        if node.kind == "hebbian":
-            return {"pre": tuple(node.spec.pre_shape), "post": tuple(node.spec.post_shape), "gate": ()}[slot]
-        if node.kind == "boost":
-            return ()
+        """The shape of a slot's sum: the kind's rule (dfc/lang/kinds.py); a gate is 0-D unless a coupling into it
+        has a shape; a processing step's input has the step's shape."""
+        fixed = slot_shape(node.kind, node.spec, node.shape, slot)
+        if fixed is not None:
+            return fixed
         if slot == "gate":
             sigs = node.inputs["gate"]
             return node.shape if sigs and any(self.shape_of(s) for s in sigs) else ()

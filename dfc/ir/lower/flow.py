@@ -9,10 +9,11 @@ Work on inputs that are exactly zero is skipped by a guard on their zero flags, 
 from __future__ import annotations
 
 from dfc.graph.network import Node
-from dfc.ir.lower import processing, sources  # noqa: F401 - registers the kinds' lowering functions
 from dfc.ir.lower.context import ALIAS, Lowering
 from dfc.ir.lower.fields import lower_group_inputs
+from dfc.ir.lower.processing import lower_gain  # noqa: F401 - importing a module registers its kinds' functions
 from dfc.ir.lower.registry import FLOW, PROCESSING
+from dfc.ir.lower.sources import lower_port  # noqa: F401 - importing a module registers its kinds' functions
 from dfc.ir.ops import FALSE, Add, Comment, Copy, First, Guard, bcast
 from dfc.lang.model import Step
 

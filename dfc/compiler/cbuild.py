@@ -194,7 +194,7 @@ class BackgroundBuild:
             self._path = _build(source, cc, target)
         except NativeUnavailable as exc:
             self._error = exc
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 - reported to the caller as the build's failure
             self._error = NativeUnavailable(f"the build failed: {type(exc).__name__}: {exc}")
         finally:
             self._finished.set()

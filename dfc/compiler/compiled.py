@@ -47,7 +47,7 @@ class CompiledArchitecture:
             dtype_ = np.bool_ if buf.boolean else self.dtype
             self.ns[name] = np.zeros(buf.shape, dtype_) if buf.zeroed else np.empty(buf.shape, dtype_)
         for name, (base, index) in generated.views.items():
-            self.ns[name] = eval(f"ns[{base!r}]{index}", {"ns": self.ns})
+            self.ns[name] = eval(f"ns[{base!r}]{index}", {"ns": self.ns})  # noqa: S307 - index built by dfc
         for name, value in generated.constants.items():
             if not isinstance(value, Strided):
                 self.ns[name] = value.astype(self.dtype) if isinstance(value, np.ndarray) and value.dtype.kind == "f" else value
@@ -75,7 +75,7 @@ class CompiledArchitecture:
     def _bind(self, source: str, kind: str) -> tuple[Any, Any]:
         name = self.network.architecture.name
         module: dict[str, Any] = {"__name__": f"dfc_generated_{name}"}
-        exec(compile(source, f"<dfc {kind}step of {name}>", "exec"), module)
+        exec(compile(source, f"<dfc {kind}step of {name}>", "exec"), module)  # noqa: S102 - dfc's own step source
         return module["bind"](self.ns)
 
     def _accelerate(self, required: bool) -> None:

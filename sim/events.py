@@ -31,6 +31,7 @@ PANDA_EVENTS = EventSchema(
 
 def panda_event(time_ms: float, kind: str, *, goal_angle: float = math.nan, field_position: float = math.nan,
                 ee_position: tuple[float, ...] = (), **common: Any) -> WorldEvent:
-    """A ``WorldEvent`` of the Panda world: ``common`` are object, value and detail; what is not given is NaN."""
-    numbers = {"goal_angle": goal_angle, "field_position": field_position, **dict(zip(("ee_x", "ee_y", "ee_z"), map(float, ee_position)))}
-    return WorldEvent(time_ms, kind, fields={k: float(v) for k, v in numbers.items() if not math.isnan(v)}, **common)
+    """A ``WorldEvent`` of the Panda world with every field of ``PANDA_EVENTS`` (NaN where not given): ``common`` are
+    object, value and detail."""
+    ee = tuple(map(float, ee_position)) or (math.nan,) * 3
+    return WorldEvent(time_ms, kind, fields={"goal_angle": goal_angle, "field_position": field_position, "ee_x": ee[0], "ee_y": ee[1], "ee_z": ee[2]}, **common)

@@ -34,7 +34,8 @@ class WorldEvent:
     """Something that happened in the world, recorded beside the probes.
 
     ``time_ms`` is simulated time in milliseconds; ``fields`` holds the world's own numbers (named in its
-    schema), given as a mapping or as keywords: ``WorldEvent(t, "error", value=0.6, field_position=37.0)``.
+    schema), given as a mapping or as keywords: ``WorldEvent(t, "error", value=0.6, field_position=37.0)``, and
+    read as attributes (``event.field_position``) or with ``get`` (NaN when not given).
     What does not apply to an event is NaN (numbers) or empty (texts, fields)."""
 
     time_ms: float
@@ -53,6 +54,13 @@ class WorldEvent:
     def get(self, name: str) -> float:
         """A field of the world's schema (NaN when this event does not give it)."""
         return float(self.fields.get(name, math.nan))
+
+    def __getattr__(self, name: str) -> float:
+        """A field this event gives, as an attribute: ``event.field_position``."""
+        try:
+            return object.__getattribute__(self, "fields")[name]
+        except (AttributeError, KeyError):
+            raise AttributeError(f"a world event has no attribute or field `{name}`") from None
 
 
 @dataclass(frozen=True)

@@ -22,6 +22,7 @@ from dfc.compiler.convolution import Strided
 from dfc.compiler.native import NativePlan, NativeStep, noise_bindings, translate_plan
 from dfc.graph.network import Network
 from dfc.graph.state import initial_value
+from dfc.ir.views import numpy_view
 from dfc.lang.kinds import KINDS, default_output
 from dfc.semantics.noise import DEFAULT as NOISE_DEFAULT
 from dfc.semantics.noise import NoiseSource, seeds_for
@@ -47,7 +48,7 @@ class CompiledArchitecture:
             dtype_ = np.bool_ if buf.boolean else self.dtype
             self.ns[name] = np.zeros(buf.shape, dtype_) if buf.zeroed else np.empty(buf.shape, dtype_)
         for name, (base, index) in generated.views.items():
-            self.ns[name] = eval(f"ns[{base!r}]{index}", {"ns": self.ns})  # noqa: S307 - index built by dfc
+            self.ns[name] = numpy_view(self.ns[base], index)
         for name, value in generated.constants.items():
             if not isinstance(value, Strided):
                 self.ns[name] = value.astype(self.dtype) if isinstance(value, np.ndarray) and value.dtype.kind == "f" else value

@@ -136,6 +136,40 @@ class Resolver:
             return None
 
 
+def _key(index: str) -> tuple:
+    """The NumPy index of an index text (``:, 1:3, None, ...``)."""
+    key: list = []
+    for x in (x.strip() for x in index.split(",")):
+        if x == "None":
+            key.append(None)
+        elif x == "...":
+            key.append(Ellipsis)
+        elif ":" in x:
+            key.append(slice(*(int(p) if p.strip() else None for p in (x.split(":") + [""])[:3])))
+        else:
+            key.append(int(x))
+    return tuple(key)
+
+
+def numpy_view(arr: np.ndarray, steps: str) -> np.ndarray:
+    """The view ``steps`` (a view's text after its name) of an array, as NumPy makes it (no eval)."""
+    pos = 0
+    while pos < len(steps):
+        m = _STEP.match(steps, pos)
+        if m is None:
+            raise Unresolvable(f"view steps `{steps}`")
+        pos = m.end()
+        if m.group(1) is not None:
+            arr = arr[_key(m.group(1))]
+        elif m.group(2) is not None:
+            arr = arr.reshape(tuple(int(x) for x in m.group(2).split(",") if x.strip()))
+        elif m.group(3) is not None:
+            arr = arr.transpose(tuple(int(x) for x in m.group(3).split(",") if x.strip()))
+        else:
+            arr = arr.T
+    return arr
+
+
 def _index(lay: Layout, index: str) -> Layout:
     items = [x.strip() for x in index.split(",")]
     if "..." in items:

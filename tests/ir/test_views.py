@@ -64,3 +64,14 @@ def test_broadcasting_gives_zero_strides():
     assert lay.broadcast((2, 3, 10)) == (30, 0, 1)
     with pytest.raises(Unresolvable):
         lay.broadcast((2, 3, 11))
+
+
+def test_numpy_view_makes_the_view_the_layout_describes():
+    from dfc.ir.views import numpy_view
+
+    U = np.arange(60, dtype=np.float32).reshape(2, 3, 10)
+    for steps in ("[:, 1]", "[:, 1:3]", "[..., None]", "[:, 2, None, None]", ".transpose((0, 2, 1))[:, :, None]", ".reshape(2, 30)", ".T"):
+        view = numpy_view(U, steps)
+        assert np.shares_memory(view, U)
+        lay = Resolver(_plan()).view(View("U_g0" + steps))
+        assert _numpy_layout(view, U) == (lay.offset, lay.shape, tuple(s if n != 1 else 0 for s, n in zip(lay.strides, lay.shape)))

@@ -111,20 +111,13 @@ class Resolver:
     def _parse(self, text: str) -> Layout:
         name = View(text).name
         lay = self.name(name)
-        rest = text[len(name):]
-        pos = 0
-        while pos < len(rest):
-            m = _STEP.match(rest, pos)
-            if m is None:
-                raise Unresolvable(f"view `{text}`")
-            pos = m.end()
-            if m.group(1) is not None:
-                lay = _index(lay, m.group(1))
-            elif m.group(2) is not None:
-                lay = _reshape(lay, tuple(int(x) for x in m.group(2).split(",") if x.strip()))
-            elif m.group(3) is not None:
-                perm = tuple(int(x) for x in m.group(3).split(",") if x.strip())
-                lay = Layout(lay.base, lay.dtype, lay.offset, tuple(lay.shape[p] for p in perm), tuple(lay.strides[p] for p in perm))
+        for kind, arg in _steps(text[len(name):]):
+            if kind == "index":
+                lay = _index(lay, arg)
+            elif kind == "reshape":
+                lay = _reshape(lay, arg)
+            elif kind == "transpose":
+                lay = Layout(lay.base, lay.dtype, lay.offset, tuple(lay.shape[p] for p in arg), tuple(lay.strides[p] for p in arg))
             else:  # .T
                 lay = Layout(lay.base, lay.dtype, lay.offset, lay.shape[::-1], lay.strides[::-1])
         return lay
@@ -134,6 +127,26 @@ class Resolver:
             return self.view(view)
         except Unresolvable:
             return None
+
+
+def _steps(text: str) -> list[tuple[str, Any]]:
+    """The steps of a view's text after its name: ("index", text), ("reshape", shape), ("transpose", perm), ("T", None)."""
+    found: list[tuple[str, Any]] = []
+    pos = 0
+    while pos < len(text):
+        m = _STEP.match(text, pos)
+        if m is None:
+            raise Unresolvable(f"view steps `{text}`")
+        pos = m.end()
+        if m.group(1) is not None:
+            found.append(("index", m.group(1)))
+        elif m.group(2) is not None:
+            found.append(("reshape", tuple(int(x) for x in m.group(2).split(",") if x.strip())))
+        elif m.group(3) is not None:
+            found.append(("transpose", tuple(int(x) for x in m.group(3).split(",") if x.strip())))
+        else:
+            found.append(("T", None))
+    return found
 
 
 def _key(index: str) -> tuple:
@@ -153,20 +166,13 @@ def _key(index: str) -> tuple:
 
 def numpy_view(arr: np.ndarray, steps: str) -> np.ndarray:
     """The view ``steps`` (a view's text after its name) of an array, as NumPy makes it (no eval)."""
-    pos = 0
-    while pos < len(steps):
-        m = _STEP.match(steps, pos)
-        if m is None:
-            raise Unresolvable(f"view steps `{steps}`")
-        pos = m.end()
-        if m.group(1) is not None:
-            arr = arr[_key(m.group(1))]
-        elif m.group(2) is not None:
-            arr = arr.reshape(tuple(int(x) for x in m.group(2).split(",") if x.strip()))
-        elif m.group(3) is not None:
-            arr = arr.transpose(tuple(int(x) for x in m.group(3).split(",") if x.strip()))
+    for kind, arg in _steps(steps):
+        if kind == "index":
+            arr = arr[_key(arg)]
+        elif kind == "reshape":
+            arr = arr.reshape(arg)
         else:
-            arr = arr.T
+            arr = arr.transpose(arg) if kind == "transpose" else arr.T
     return arr
 
 

@@ -383,7 +383,10 @@ def translate_plan(plan: Plan, noise: dict[str, NoiseBinding], title: str, keep:
     the runtime adds each noise request (``noise_bindings``); ``keep``: the names read from outside the step
     (every output location and state), which stay in memory."""
     tr = Translator(plan, noise, keep or set())
-    translated = {phase: tr.block(plan.phase(phase), True) for phase in ("outputs", "flags", "flow", "updates", "fields")}
+    # a step's phases are one sequence, so a run of operations (and a kernel) may span them
+    step = [it for phase in ("flags", "flow", "updates", "fields") for it in plan.phase(phase)]
+    merged = [o.Comment("phases 1 to 4 as one sequence: kernels (a run may span phases) and NumPy calls")] + tr.block(step, True)
+    translated = {"outputs": tr.block(plan.outputs, True), "flags": [], "flow": merged, "updates": [], "fields": []}
     renderer = CRenderer(tr.kernels, tr.dtypes, tr.nz_base, tr.starts_base, tr.literal_base, tr.candidates(), tr.philox)
     c_source = renderer.c_source(title)
     names = [f"_k{i}" for i in range(len(tr.kernels))] + ["_NZ", "_fp_errors"] + sorted(tr.fillers)

@@ -65,3 +65,26 @@ def test_the_plan_needs_no_arrays_for_the_c_source(tmp_path):
     assert "int k0(void **P)" in native.c_source and "float *restrict" in native.c_source
     assert native.translator.replaced > 10
     assert "if (_e := _k0()):" in native.python_source
+
+
+def test_a_term_used_twice_is_shared_and_a_silent_fields_couplings_are_guarded(tmp_path):
+    from dfc.ir.ops import FlagRef, Guard, SetFlag
+
+    net = _network(tmp_path, """
+        name: t
+        dt: 10 ms
+        elements:
+          a: {kind: field, shape: [40], tau: 100 ms, resting_level: -5, sigmoid: {kind: heaviside}}
+          b: {kind: field, shape: [40], tau: 100 ms, resting_level: -5}
+          c: {kind: field, shape: [40], tau: 100 ms, resting_level: -5}
+        couplings:
+          - {from: a, to: b, kernel: {kind: gauss, sigma: [3], amplitude: 1}}
+          - {from: a, to: c, kernel: {kind: gauss, sigma: [3], amplitude: 2}}
+    """)
+    plan = lower(net)
+    assert [c.method for c in plan.convolutions].count("shared") == 1  # computed once, scaled for the second use
+    assert [n for n in plan.buffers if n.startswith("sh0_")]
+    flags = [op.flag for op in walk(plan.flags) if isinstance(op, SetFlag)]
+    assert flags == ["nz_a"]  # a Heaviside field's output may be exactly zero
+    guards = [it for it in plan.flow if isinstance(it, Guard)]
+    assert guards and all(g.cond == FlagRef("nz_a") for g in guards)  # both couplings skipped while a is silent

@@ -37,6 +37,9 @@ class Options:
 
 
 class Lowering:
+    """The state of lowering one network: what has been emitted so far (phase lists, buffers, constants, noise
+    requests, flags) and the analyses' decisions; passed to every per-kind lowering function."""
+
     def __init__(self, network: Network, batch: int, dtype: np.dtype, options: Options):
         self.net = network
         self.options = options

@@ -21,22 +21,18 @@ def test_every_kind_has_its_lowering():
     assert set(UPDATE) == {"memory_trace", "slow_boost", "iterative_boost", "hebbian"}
 
 
-def _network(tmp_path, text: str):
+def _network(tmp_path, elements: str, couplings: str):
+    """A small architecture: dt 10 ms, the elements and couplings given as YAML lines."""
     path = tmp_path / "a.yaml"
-    path.write_text(textwrap.dedent(text))
+    path.write_text("name: t\ndt: 10 ms\nelements:\n" + textwrap.indent(textwrap.dedent(elements).strip(), "  ") + "\ncouplings:\n" + textwrap.indent(textwrap.dedent(couplings).strip(), "  ") + "\n")
     return dfc.network(str(path))
 
 
 def test_a_coupling_writes_into_its_fields_sum_and_a_gain_folds_into_its_kernel(tmp_path):
     net = _network(tmp_path, """
-        name: t
-        dt: 10 ms
-        elements:
-          a: {kind: field, shape: [20], tau: 100 ms, resting_level: -5}
-          b: {kind: field, shape: [20], tau: 100 ms, resting_level: -5}
-        couplings:
-          - {from: a, to: b, kernel: {kind: gauss, sigma: [2], amplitude: 1}, gain: 2.0}
-    """)
+        a: {kind: field, shape: [20], tau: 100 ms, resting_level: -5}
+        b: {kind: field, shape: [20], tau: 100 ms, resting_level: -5}
+    """, "- {from: a, to: b, kernel: {kind: gauss, sigma: [2], amplitude: 1}, gain: 2.0}")
     plan = lower(net)
     assert not [n for n in plan.buffers if n.startswith("i_")]  # fused: no input buffer of its own
     assert len(plan.convolutions) == 1 and "×2" in plan.convolutions[0].kernels  # kernel and gain: one convolution
@@ -53,13 +49,9 @@ def test_the_plan_needs_no_arrays_for_the_c_source(tmp_path):
     from dfc.compiler.native import translate_plan
 
     net = _network(tmp_path, """
-        name: t
-        dt: 10 ms
-        elements:
-          a: {kind: field, shape: [30], tau: 100 ms, resting_level: -2, sigmoid: {kind: heaviside}}
-          m: {kind: memory_trace, shape: [30], tau_build: 500 ms, tau_decay: 2000 ms}
-        couplings: [{from: a, to: m}]
-    """)
+        a: {kind: field, shape: [30], tau: 100 ms, resting_level: -2, sigmoid: {kind: heaviside}}
+        m: {kind: memory_trace, shape: [30], tau_build: 500 ms, tau_decay: 2000 ms}
+    """, "- {from: a, to: m}")
     plan = C.prepare(lower(net, dtype=np.float32, options=C.options))
     native = translate_plan(plan, {}, "t", keep=set(plan.reads.values()))
     assert "int k0(void **P)" in native.c_source and "float *restrict" in native.c_source
@@ -70,17 +62,9 @@ def test_the_plan_needs_no_arrays_for_the_c_source(tmp_path):
 def test_a_term_used_twice_is_shared_and_a_silent_fields_couplings_are_guarded(tmp_path):
     from dfc.ir.ops import FlagRef, Guard, SetFlag
 
-    net = _network(tmp_path, """
-        name: t
-        dt: 10 ms
-        elements:
-          a: {kind: field, shape: [40], tau: 100 ms, resting_level: -5, sigmoid: {kind: heaviside}}
-          b: {kind: field, shape: [40], tau: 100 ms, resting_level: -5}
-          c: {kind: field, shape: [40], tau: 100 ms, resting_level: -5}
-        couplings:
-          - {from: a, to: b, kernel: {kind: gauss, sigma: [3], amplitude: 1}}
-          - {from: a, to: c, kernel: {kind: gauss, sigma: [3], amplitude: 2}}
-    """)
+    net = _network(tmp_path, "\n".join(f"{x}: {{kind: field, shape: [40], tau: 100 ms, resting_level: -5{extra}}}" for x, extra in
+                                        (("a", ", sigmoid: {kind: heaviside}"), ("b", ""), ("c", ""))),
+                   "- {from: a, to: b, kernel: {kind: gauss, sigma: [3], amplitude: 1}}\n- {from: a, to: c, kernel: {kind: gauss, sigma: [3], amplitude: 2}}")
     plan = lower(net)
     assert [c.method for c in plan.convolutions].count("shared") == 1  # computed once, scaled for the second use
     assert [n for n in plan.buffers if n.startswith("sh0_")]

@@ -35,6 +35,7 @@ import yaml
 
 from dfc.io.checked import out_of_range
 from dfc.io.cosivina_mapping import Mapper, Row
+from dfc.io.cosivina_timing import timing
 from dfc.io.cosivina_source import CosivinaImportError, plain, read_simulator
 from dfc.io.names import sanitize
 
@@ -64,6 +65,7 @@ def import_file(path: Path) -> Imported:
     delta_t, t_zero, elements = read_simulator(path)
     m = Mapper(elements)
     m.run()
+    timing(m)
     couplings = m.couplings()
     for label, fields in m.noise_targets.items():
         m.rows[label].dfc = [f"noise of {', '.join(m.rows[f].dfc[0] for f in fields)}"]

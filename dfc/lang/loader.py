@@ -21,28 +21,26 @@ from pydantic import TypeAdapter, ValidationError
 
 from dfc.lang.diagnostics import DiagnosticError, Diagnostics, Location, did_you_mean
 from dfc.lang.errors import validation_diagnostics
-from dfc.lang.model import Architecture, Connection, Element, Module, Step
-from dfc.lang.kinds import KINDS
+from dfc.lang.model import Architecture, Connection, Element, Module
+from dfc.lang.couplings import Endpoints, resolve_coupling
 from dfc.lang.overrides import Override, parse_assignment, read_preset
 from dfc.lang.params import Scope, substitute_tree
+from dfc.lang.specs import ELEMENT as _ELEMENT, overridden, resolve_kernels
 from dfc.lang.schema import (
     ArchitectureFile,
     Coupling,
-    ElementSpec,
     KernelSpec,
     ModuleBody,
     ModuleInstance,
 )
 from dfc.lang.yamlsource import SourceMap, read_yaml_file
 
-_ELEMENT = TypeAdapter(ElementSpec)
 _KERNEL = TypeAdapter(KernelSpec)
 _TOP_KEYS = ("name", "description", "dt", "seed", "dtype")
 _RUN_KEYS = ("dt", "seed", "dtype")  # only the top-level file sets these
 _BODY_KEYS = ("parameters", "kernels", "elements", "couplings", "modules", "templates")
 _ALL_KEYS = _TOP_KEYS + _BODY_KEYS
 _INSTANCE_KEYS = ("file", "template", "parameters", "description")
-_Kernels = list[tuple[KernelSpec, Location]]  # resolved kernels and where each is written
 MAX_MODULES = 10_000  # module instances: the paper's architecture has 15; 9 levels of 9 instances would be 4e8
 MAX_ELEMENTS = 50_000  # elements of an architecture (a 2 MB file holds ~30,000)
 MAX_VALUES = 2_000_000  # values of one module body once its `${...}` are substituted (a 2 MB file holds ~500,000)
@@ -82,6 +80,7 @@ class _Loader:
         self._files: dict[Path, tuple[Any, SourceMap]] = {}
         self._unreadable: set[Path] = set()  # files whose reading reported an error and gave nothing
         self._too_large = False  # MAX_MODULES or MAX_ELEMENTS reached (reported once)
+        self.endpoints = Endpoints(self.elements, self.invalid, self.failed_modules, diagnostics)
 
     # ------------------------------------------------------------------------------------------
     def read(self, path: Path) -> tuple[Any, SourceMap]:
@@ -195,7 +194,7 @@ class _Loader:
         elements = self._validate_map(body, "elements", _ELEMENT, source, prefix)
         self._override_attributes(elements, module_path)
         couplings = self._validate_couplings(body, source, prefix)
-        element_kernels, coupling_kernels = self._resolve_kernels(kernels, elements, couplings, source, prefix)
+        element_kernels, coupling_kernels = resolve_kernels(kernels, elements, couplings, source, prefix, self.diag)
         scope.explain(self.diag, checked_from, lambda path: source.value(prefix + path))
 
         module = Module(
@@ -232,7 +231,9 @@ class _Loader:
 
         for index, coupling in couplings.items():
             if coupling is not None:
-                self._connect(coupling, index, source, prefix, module_path, coupling_kernels)
+                connection = resolve_coupling(coupling, index, source, prefix, module_path, coupling_kernels, self.endpoints)
+                if connection is not None:
+                    self.connections.append(connection)
 
         if top is None:
             return None
@@ -297,51 +298,7 @@ class _Loader:
         for name, spec in elements.items():
             changes = self._attribute_overrides.get((module_path, name))
             if changes and spec is not None:
-                elements[name] = self._overridden(dotted + name, spec, changes)
-
-    def _overridden(self, path: str, spec: Any, changes: list[tuple[list[str], Override]]) -> Any:
-        """``spec`` with the attribute ``changes`` applied and validated again; None (reported) if invalid.
-        Errors point at the override they concern (else at the last one). A changed nested `kind` (say,
-        of the sigmoid) drops the old attributes of that mapping."""
-        base = ("elements", path)
-        data = spec.model_dump(by_alias=True)
-        located = SourceMap(changes[-1][1].location.file)
-        located.values[base] = changes[-1][1].location
-        for keys, ov in sorted(changes, key=lambda change: change[0][-1] != "kind"):  # kinds first
-            if keys == ["kind"] and ov.value != spec.kind:
-                self.diag.error(f"element `{path}`: `-p {ov.key}` cannot change the kind of an element", ov.location, hint="an element's kind decides its attributes; change it in the file", code="override")
-                return None
-            target: Any = data
-            for depth, part in enumerate(keys):
-                last = depth == len(keys) - 1
-                if isinstance(target, list):  # e.g. -p u.lateral.1.sigma=5: an item by its index
-                    where = ".".join(keys[:depth])
-                    if not (part.isdigit() and int(part) < len(target)):
-                        self.diag.error(f"element `{path}`: `{where}` is a list of {len(target)} item(s); `{part}` is not one of its indices",
-                                        ov.location, hint=f"name an item by its index, e.g. -p {path}.{where}.0{''.join('.' + k for k in keys[depth:] if not k.isdigit())}=...", code="override")
-                        return None
-                    if last:
-                        target[int(part)] = ov.value
-                        break
-                    if not isinstance(target[int(part)], dict):
-                        self.diag.error(f"element `{path}`: item {part} of `{where}` is `{target[int(part)]}`, not a mapping",
-                                        ov.location, hint=f"a named kernel changes under `kernels:` in its file; or replace the item: -p {path}.{where}.{part}={{kind: gauss, sigma: 3}}", code="override")
-                        return None
-                    target = target[int(part)]
-                elif last:
-                    if part == "kind" and ov.value != target.get("kind"):
-                        target.clear()  # e.g. a new sigmoid kind starts from its own defaults
-                    target[part] = ov.value
-                else:
-                    if not isinstance(target.get(part), (dict, list)):
-                        target[part] = {}
-                    target = target[part]
-            located.values[base + tuple(keys)] = ov.location
-        try:
-            return _ELEMENT.validate_python(data)
-        except ValidationError as exc:
-            validation_diagnostics(exc, data, located, self.diag, _ELEMENT._type, base)  # type: ignore[attr-defined]
-            return None
+                elements[name] = overridden(dotted + name, spec, changes, self.diag)
 
     def _validate_map(self, body: dict, key: str, adapter: TypeAdapter, source: SourceMap, prefix: tuple) -> dict[str, Any]:
         raw = body.get(key) or {}
@@ -375,59 +332,6 @@ class _Loader:
                 validation_diagnostics(exc, item, source, self.diag, Coupling, prefix + ("couplings", i), self._unresolved)
                 out[i] = None
         return out
-
-    def _resolve_kernels(self, kernels: dict, elements: dict, couplings: dict, source: SourceMap, prefix: tuple) -> tuple[dict, dict]:
-        """Replace kernel names by their definitions, in place. Returns where each kernel is used: per
-        element {attribute: locations}, and per coupling step {(coupling index, pipeline index or None): kernels}."""
-
-        referenced: set[str] = set()
-
-        def resolve(items: list, path: tuple) -> _Kernels:
-            out = []
-            for i, item in enumerate(items):
-                where = source.value(prefix + path + (i,))
-                if isinstance(item, str):
-                    referenced.add(item)
-                    if item not in kernels:
-                        hint = did_you_mean(item, kernels) or (f"defined kernels: {', '.join(kernels)}" if kernels else "define it under `kernels:`")
-                        self.diag.error(f"unknown kernel `{item}`", where, hint=hint, code="reference")
-                        continue
-                    if kernels[item] is None:
-                        continue  # its definition's error was reported
-                    item = kernels[item]
-                out.append((item, where))
-            return out
-
-        element_kernels: dict[str, dict[str, tuple[Location, ...]]] = {}
-        for name, spec in elements.items():
-            base = ("elements", name)
-            used: dict[str, _Kernels] = {}
-            if spec is not None and spec.kind == "field":
-                used["lateral"] = resolve(spec.lateral, base + ("lateral",))
-                spec.__dict__["lateral"] = [k for k, _ in used["lateral"]]
-                if spec.noise.kernel is not None:
-                    used["noise.kernel"] = resolve([spec.noise.kernel], base + ("noise", "kernel"))
-                    spec.noise.__dict__["kernel"] = used["noise.kernel"][0][0] if used["noise.kernel"] else None
-            elif spec is not None and spec.kind == "convolution":
-                used["kernel"] = resolve(spec.kernel, base + ("kernel",))
-                spec.__dict__["kernel"] = [k for k, _ in used["kernel"]]
-            element_kernels[name] = {attribute: tuple(where for _, where in found) for attribute, found in used.items()}
-        coupling_kernels: dict[tuple[int, Optional[int]], _Kernels] = {}
-        for index, coupling in couplings.items():
-            if coupling is None:
-                continue
-            base = ("couplings", index)
-            if coupling.kernel is not None:
-                coupling_kernels[(index, None)] = resolve(coupling.kernel, base + ("kernel",))
-            for j, step in enumerate(coupling.pipeline or []):
-                if step.kernel is not None:
-                    coupling_kernels[(index, j)] = resolve(step.kernel, base + ("pipeline", j, "kernel"))
-        complete = all(spec is not None for spec in elements.values()) and all(c is not None for c in couplings.values())
-        for name in kernels if complete else ():  # an invalid element or coupling may have named any of them
-            if name not in referenced:
-                self.diag.warning(f"kernel `{name}` is not used", source.key(prefix + ("kernels", name)),
-                                  hint="name it in a field's `lateral`, a convolution's or a coupling's `kernel`, or remove it", code="unused")
-        return element_kernels, coupling_kernels
 
     def _initial_array(self, spec: Any, file: Path, source: SourceMap, path: tuple) -> Optional[np.ndarray]:
         name = getattr(spec, "initial_file", None)
@@ -519,107 +423,6 @@ class _Loader:
             return self.instantiate(templates[template], source, file, prefix + ("templates", template), child_path, given, stack, where, description)
         body = {k: v for k, v in instance.items() if k != "description"}
         return self.instantiate(body, source, file, path, child_path, {}, stack, where, description)
-
-    # ------------------------------------------------------------------------------------------
-    def _endpoint(self, ref: str, role: str, module_path: str, where: Location) -> Optional[Element]:
-        dotted = f"{module_path}." if module_path else ""
-        full = dotted + ref
-        if full in self.invalid:
-            return None
-        parts = ref.split(".")
-        if len(parts) > 1 and f"{dotted}{parts[0]}" in self.failed_modules:
-            return None  # the module's own error was reported
-        if len(parts) > 2:
-            self.diag.error(
-                f"`{ref}` reaches through more than one module",
-                where,
-                hint=f"couple to a port of `{parts[0]}`; it can pass the value on to `{'.'.join(parts[1:])}`",
-                code="reference",
-            )
-            return None
-        element = self.elements.get(full)
-        if element is None:
-            local = [p[len(dotted):] for p, e in self.elements.items() if p.startswith(dotted) and (e.module == module_path or (e.module.count(".") == module_path.count(".") + (1 if module_path else 0) and e.kind.endswith("_port")))]
-            local += [p[len(dotted):] for p in self.invalid if p.startswith(dotted)]
-            scope = f" in module `{module_path}`" if module_path else ""
-            hint = did_you_mean(ref, local) or "check the name; ports of a module are written `module.port`"
-            self.diag.error(f"unknown element `{ref}`{scope}", where, hint=hint, code="reference")
-            return None
-        if len(parts) == 2:
-            wanted = "output_port" if role == "source" else "input_port"
-            if element.kind != wanted:
-                ports = [p.rsplit(".", 1)[-1] for p, e in self.elements.items() if e.module == f"{dotted}{parts[0]}" and e.kind == wanted]
-                self.diag.error(
-                    f"`{ref}` is internal to module `{dotted}{parts[0]}`; a coupling {'from' if role == 'source' else 'into'} a module must use one of its {wanted}s",
-                    where,
-                    hint=f"its {wanted}s: {', '.join(ports)}" if ports else f"add an `{wanted}` to the module",
-                    code="encapsulation",
-                )
-                return None
-        return element
-
-    def _connect(self, coupling: Coupling, index: int, source: SourceMap, prefix: tuple, module_path: str, kernels: dict[tuple[int, Optional[int]], _Kernels]) -> None:
-        base = prefix + ("couplings", index)
-        src = self._endpoint(coupling.source, "source", module_path, source.value(base + ("from",)))
-        dst = self._endpoint(coupling.target, "target", module_path, source.value(base + ("to",)))
-        if src is None or dst is None:
-            return
-        slots = KINDS[dst.kind].slots
-        slot = coupling.slot or (slots[0] if slots else "")
-        if not slots:
-            self.diag.error(f"`{coupling.target}` ({dst.kind}) takes no inputs", source.value(base + ("to",)), code="slot")
-            return
-        if slot not in slots:
-            hint = did_you_mean(slot, slots) or f"slots of a {dst.kind}: {', '.join(slots)}"
-            self.diag.error(f"a {dst.kind} has no input slot `{slot}`", source.value(base + ("slot",)), hint=hint, code="slot")
-            return
-        if dst.kind == "input_port" and dst.module == module_path:
-            self.diag.error(
-                f"`{coupling.target}` is an input port of this module; only the including file can feed it",
-                source.value(base + ("to",)),
-                hint="couple to the elements the port feeds instead",
-                code="slot",
-            )
-            return
-        outputs = KINDS[src.kind].coupling_outputs
-        output = coupling.output or outputs[0]
-        if output not in outputs:
-            hint = did_you_mean(output, outputs) or f"outputs of a {src.kind}: {', '.join(outputs)}"
-            self.diag.error(f"a {src.kind} has no output `{output}`", source.value(base + ("output",)), hint=hint, code="output")
-            return
-        steps: list[Step] = []
-        if coupling.pipeline is not None:
-            for j, item in enumerate(coupling.pipeline):
-                if item.gain is not None:
-                    steps.append(Step("gain", gain=item.gain))
-                elif item.kernel is not None:
-                    steps.append(_kernel_step(kernels[(index, j)], item.border))
-                else:
-                    steps.append(Step("projection", projection=item.projection))
-        else:
-            if coupling.kernel is not None:
-                steps.append(_kernel_step(kernels[(index, None)], coupling.border))
-            if coupling.projection is not None:
-                steps.append(Step("projection", projection=coupling.projection))
-            if coupling.gain is not None:
-                steps.append(Step("gain", gain=coupling.gain))
-        self.connections.append(
-            Connection(
-                source=src.path,
-                output=output,
-                target=dst.path,
-                slot=slot,
-                steps=tuple(s for s in steps if not (s.op == "kernel" and not s.kernels)),
-                location=source.value(base),
-                module=module_path,
-                starts_silent=coupling.starts_silent,
-                description=coupling.description,
-            )
-        )
-
-
-def _kernel_step(kernels: _Kernels, border: Optional[str]) -> Step:
-    return Step("kernel", kernels=tuple(k for k, _ in kernels), border=border or "zero", kernel_locations=tuple(where for _, where in kernels))
 
 
 def _display(path: Path) -> str:

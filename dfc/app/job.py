@@ -25,10 +25,11 @@ def default_probes(network: Any) -> list[str]:
     """Without --probe: every 0-D and 1-D dynamic element and every top-level port (2-D fields are big);
     when that is nothing (an architecture of 2-D fields only), every dynamic element and port of any
     dimension, so that a recording is never empty."""
+    from dfc.lang.kinds import KINDS
     wanted = [
         node for node in network.nodes.values()
         if node.element is not None
-        and (node.dynamic and node.kind != "hebbian" or (node.kind in ("input_port", "output_port") and not node.element.module))
+        and ("activation" in KINDS[node.kind].state or (node.kind in ("input_port", "output_port") and not node.element.module))
     ]
     small = [node.id for node in wanted if len(node.shape) <= 1]
     return small or [node.id for node in wanted]

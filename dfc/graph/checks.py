@@ -21,6 +21,7 @@ import numpy as np
 
 from dfc.graph.nodes import Node
 from dfc.lang.diagnostics import Diagnostics, Location
+from dfc.lang.kinds import KINDS
 from dfc.lang.model import Architecture, Step
 from dfc.lang.schema import KernelSpec
 from dfc.units import format_duration
@@ -67,7 +68,8 @@ def check_dead_ends(nodes: dict[str, Node], diag: Diagnostics) -> None:
     """Warn about processing elements whose output goes nowhere (Cedar files often have some)."""
     read = {sig.node for node in nodes.values() for sigs in node.inputs.values() for sig in sigs}
     for node in nodes.values():
-        if node.element is not None and node.kind in ("gain", "projection", "convolution", "sum", "product", "resize") and node.id not in read:
+        processing = node.kind in KINDS and KINDS[node.kind].role == "processing" and node.kind != "output_port"
+        if node.element is not None and processing and node.id not in read:
             diag.warning(f"`{node.id}` feeds nothing", node.location, hint="couple it to an element or remove it", code="dead-end")
 
 

@@ -128,13 +128,14 @@ def test_lc_tonic_then_phasic_then_tonic_again(tmp_path):
     assert back > learned and explore[at(t, back + 10)] and not exploit[at(t, back + 10)]  # back to tonic
 
 
-def test_lc_race_holds_the_papers_criterion(tmp_path):
-    """No object, one goal: the tonic NF wins when 0.4 x its error is below 0.05, the phasic NF above (the paper's
-    "LC can see a peak in tonic NF when cumulative learning progress and error are below 0.05")."""
-    below = lc_race.races(None, 0.075, count=20, tmp=tmp_path)  # P = 0.03
-    above = lc_race.races(None, 0.175, count=20, tmp=tmp_path)  # P = 0.07
-    assert below.count("T") >= 17 and above.count("P") >= 17
-    assert lc_race.races(-1.0, 0.175, count=20, tmp=tmp_path).count("T") >= 17  # the static reading's -1.0: P < 0.085
+def test_lc_race_moves_the_papers_criterion(tmp_path):
+    """No object, one goal with input P = 0.4 x its error. The paper: "LC can see a peak in tonic NF when cumulative
+    learning progress and error are below 0.05". With the tonic level -1.0 (that sentence read statically) the tonic
+    NF still wins at P = 0.07, the race's lag moving the criterion to ~0.085; with -1.035 it lies near 0.05."""
+    assert lc_race.races(-1.0, 0.175, count=20, tmp=tmp_path).count("T") >= 17  # P = 0.07
+    assert lc_race.races(-1.0, 0.25, count=20, tmp=tmp_path).count("P") >= 17  # P = 0.10
+    assert lc_race.races(-1.035, 0.075, count=20, tmp=tmp_path).count("T") >= 17  # P = 0.03
+    assert lc_race.races(-1.035, 0.175, count=20, tmp=tmp_path).count("P") >= 17  # P = 0.07
 
 
 def test_persistence_with_and_without_error_inhibition(tmp_path):

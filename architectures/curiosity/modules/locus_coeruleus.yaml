@@ -6,7 +6,7 @@
 # module's force cuts it, which resets the boost and lets the LC select again.
 description: Tonic/phasic LC with the slow boost that selects between exploring and exploiting.
 parameters:
-  tonic_resting_level: -1.035   # the paper's 0.05 criterion, measured in the LC race (it states -2; mid.json -1.1): docs/architecture.md §4 item 1
+  tonic_resting_level: -1.0     # from the paper's 0.05 criterion (it states -2; mid.json -1.1); -1.035 is where the measured LC race puts 0.05 (a proposal): docs/architecture.md §4 item 1
   phasic_resting_level: -1.05   # paper: "phasic NF -1.05" (mid.json: -1)
   error_gain: 0.4               # errors MT -> phasic NF, "about 30 percent of the errors" (mid.json Static Gain 31)
   lp_gain: 1.8                  # learning progress -> phasic NF (mid.json Static Gain 21)

@@ -1,6 +1,6 @@
 description: >
   The paper's long-persistence simulation (Fig. "long persistence"): as persistence.yaml, with the
-  transient action MT tau+ 6000 ms; pull down's error rises again at its fourth sample (at ~334 s here with seed 1; the paper's figure shows it near 180 s),
+  transient action MT tau+ 6000 ms; pull down's error rises again at its fourth sample (at ~234 s here with seed 1; the paper's figure shows it near 180 s),
   which lowers the threshold node's activation (the error inhibits it).
 action_period: 5 s
 action_duration: 3 s

@@ -38,11 +38,9 @@ RANK = {
     "adapters": 7, "app": 8, "io": 8, "sweep": 8, "report": 8, "viz": 8, "live": 8, "cli": 8,
 }
 
-PENDING_IR_REFACTOR = {
-    frozenset({"dfc.compiler.native", "dfc.compiler.native_c"}),  # one class over two files (a TYPE_CHECKING mixin)
-}
-"""Cycles of dfc/compiler that the step-IR refactor (issue 15) removes: the test names them and lets them pass.
-TODO(lead): remove this list when the IR refactor lands."""
+PENDING_IR_REFACTOR: set[frozenset[str]] = set()
+"""Cycles of dfc/compiler or dfc/ir that the step-IR refactor (issue 15) removes: the test names them and lets them
+pass. Empty now: the codegen/updates and native/native_c mixin pairs are gone. TODO(lead): remove when it lands."""
 
 PENDING_ELSEWHERE = {
     ("dfc.semantics.cedar.elementwise", "dfc.reference"): "Cedar's TransferFunction uses the sigmoids of the reference "

@@ -24,22 +24,7 @@ from dfc.lang.model import Step
 from dfc.semantics.convolution import reference_convolve
 from dfc.semantics.kernels import centre_value, kernel_terms
 from dfc.semantics.noise import NoiseSource, seeds_for
-
-
-def sigmoid(spec: Any, u: np.ndarray) -> np.ndarray:
-    """The transfer functions of docs/language.md, as written there."""
-    kind = spec.kind
-    if kind == "abs":
-        x = spec.beta * (u - spec.threshold)
-        return 0.5 * (1.0 + x / (1.0 + np.abs(x)))
-    if kind == "exp":
-        with np.errstate(over="ignore"):
-            return 1.0 / (1.0 + np.exp(-spec.beta * (u - spec.threshold)))
-    if kind == "heaviside":
-        return (u > spec.threshold).astype(u.dtype)
-    if kind in ("relu", "semilinear"):
-        return spec.beta * np.maximum(0.0, u - spec.threshold)
-    return spec.factor * u + spec.offset
+from dfc.semantics.sigmoid import sigmoid
 
 
 def convolve(x: np.ndarray, kernels: Sequence[Any], border: str) -> np.ndarray:

@@ -107,7 +107,7 @@ class PandaScene:
         info = [self.client.getJointInfo(self.robot, joint) for joint in movable]
         lower = [float(i[8]) for i in info]
         upper = [float(i[9]) for i in info]
-        return {"lower": lower, "upper": upper, "ranges": [u - l for l, u in zip(lower, upper)]}
+        return {"lower": lower, "upper": upper, "ranges": [u - lo for lo, u in zip(lower, upper)]}
 
     def _solve_home(self) -> np.ndarray:
         """Joint configuration of the home pose, solved by null-space IK from ``IK_SEED`` (rest pose = seed)."""

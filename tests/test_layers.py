@@ -42,10 +42,7 @@ PENDING_IR_REFACTOR: set[frozenset[str]] = set()
 """Cycles of dfc/compiler or dfc/ir that the step-IR refactor (issue 15) removes: the test names them and lets them
 pass. Empty now: the codegen/updates and native/native_c mixin pairs are gone. TODO(lead): remove when it lands."""
 
-PENDING_ELSEWHERE = {
-    ("dfc.semantics.cedar.elementwise", "dfc.reference"): "Cedar's TransferFunction uses the sigmoids of the reference "
-    "interpreter; they are semantics (move `sigmoid` to dfc.semantics)",
-}
+PENDING_ELSEWHERE: dict[tuple[str, str], str] = {}
 """Imports against the stages in files of other sessions of issue 15: named by the test, let pass.
 TODO(lead): remove each entry once its file is fixed."""
 FACADE_RANK = 8

@@ -9,7 +9,7 @@ plugin too (its ports come from its connections). A dotted class id not listed i
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Callable, Optional
+from typing import Any, Callable
 
 from pydantic import TypeAdapter
 

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
-import peer  # noqa: E402
+import peer
 
 pytestmark = pytest.mark.skipif(not peer.PEER.is_dir(), reason="cosivina_python is not beside the repository")
 

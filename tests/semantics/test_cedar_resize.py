@@ -3,13 +3,13 @@ to hand-computed cases, and dfc's ``resize`` kind held to Cedar's LINEAR (which 
 
 from __future__ import annotations
 
+import cv2  # the oracle: OpenCV itself (a test dependency: pyproject dev, constraints.txt)
 import numpy as np
 import pytest
 
 from dfc.reference import resize as dfc_resize
 from dfc.semantics.cedar.resize import resize
 
-cv2 = pytest.importorskip("cv2")
 FLAGS = {"LINEAR": cv2.INTER_LINEAR, "NEAREST": cv2.INTER_NEAREST, "AREA": cv2.INTER_AREA, "CUBIC": cv2.INTER_CUBIC, "LANCZOS4": cv2.INTER_LANCZOS4}
 # OpenCV computes its weights in float32 (the kernels' even more so): agreement to that precision
 TOLERANCE = {"LINEAR": 1e-6, "NEAREST": 0.0, "AREA": 1e-6, "CUBIC": 1e-5, "LANCZOS4": 1e-5}

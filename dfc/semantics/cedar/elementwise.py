@@ -8,7 +8,7 @@
   ``flip second dimension``): out[i] = x[n − 1 − i] along every flipped dimension (cv::flip), 1-D to 3-D.
 * TransferFunction (TransferFunction.cpp, ``cedar.processing.TransferFunction``, formerly
   ``cedar.processing.Sigmoid``): out = f(x) with the parameter ``function`` (formerly ``sigmoid``), default
-  AbsSigmoid(θ 0, β 100); the sigmoids are dfc's (dfc.reference.sigmoid).
+  AbsSigmoid(θ 0, β 100); the sigmoids are dfc's (dfc.semantics.sigmoid).
 * Threshold (Threshold.cpp): for float input, max value 1; lower = [x > θ_l] (cv::THRESH_BINARY, strict),
   upper = [x ≤ θ_u] (THRESH_BINARY_INV); out = lower·upper (bitwise and of the 0/1 floats) when both apply,
   the applied one alone, or x when neither (``apply lower threshold``, ``apply upper threshold``, defaults
@@ -57,7 +57,7 @@ def flip(x: np.ndarray, flipped: Sequence[bool]) -> np.ndarray:
 
 def transfer_function(x: np.ndarray, sigmoid: Any) -> np.ndarray:
     """out = f(x), f one of dfc's sigmoids (a dfc sigmoid spec; TransferFunction.cpp)."""
-    from dfc.reference import sigmoid as apply
+    from dfc.semantics.sigmoid import sigmoid as apply
 
     return apply(sigmoid, np.asarray(x, dtype=np.float64))
 

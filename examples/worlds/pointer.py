@@ -24,7 +24,7 @@ from typing import Mapping
 
 import numpy as np
 
-from dfc.adapters.world import ChannelSpec, WorldError, WorldEvent, WorldStatus
+from dfc.adapters.world import ChannelSpec, EventField, EventSchema, WorldError, WorldEvent, WorldStatus
 
 CELLS = 100
 SIGMA = 3.0
@@ -37,6 +37,8 @@ def bump(centre: float, cells: int = CELLS) -> np.ndarray:
 
 class PointerWorld:
     """Implements ``dfc.adapters.world.World``."""
+
+    event_schema = EventSchema(("object_introduced", "error", "respawn"), (EventField("field_position", "the light's cell", "cells"),))
 
     def __init__(self, period_ms: float = 2000.0) -> None:
         if period_ms <= 0:

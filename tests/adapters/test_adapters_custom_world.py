@@ -5,10 +5,13 @@ from __future__ import annotations
 
 import json
 
+import h5py
 import numpy as np
 import pytest
 
 from adapters_helpers import DT_MS, ROOT, dfc, load_run
+
+from dfc.runtime.events import recorded_schema
 
 POINTER = ROOT / "examples/worlds/pointer.yaml"
 POINTER_WORLD = ROOT / "examples/worlds/pointer.py"
@@ -22,6 +25,9 @@ def test_the_example_world_runs_with_dfc_run(tmp_path):
     assert "1000 steps (20 s simulated)" in result.stderr and "10 jumps, 10 hits" in result.stderr
     run = load_run(result.returncode, result.stderr, 0.0, record)
     assert [e.kind for e in run.events[:3]] == ["object_introduced", "error", "respawn"]
+    with h5py.File(record, "r") as f:  # the world's own event schema, stored with its events: its one field, not the Panda's
+        schema = recorded_schema(f["world/events"])
+    assert [x.name for x in schema.fields] == ["field_position"] and "respawn" in schema.kinds
     errors, jumps = run.of_kind("error"), run.of_kind("respawn")
     assert [e.time_ms for e in errors] == [e.time_ms for e in jumps] == [2000.0 * i for i in range(1, 11)]
     assert all(e.value <= 2.0 for e in errors), [(e.time_ms, e.detail) for e in errors]  # the field found the light
@@ -57,6 +63,7 @@ def test_a_world_that_breaks_mid_run_stops_it_with_an_error_and_keeps_the_record
     world_file = tmp_path / "broken.py"
     world_file.write_text(f'''
 import importlib.util
+import h5py
 import numpy as np
 spec = importlib.util.spec_from_file_location("pointer_example", {str(POINTER_WORLD)!r})
 pointer = importlib.util.module_from_spec(spec)

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import dfc
 from dfc.adapters.binding import attach_world
+from dfc.runtime.events import GENERIC_EVENTS, schema_of
 from dfc.runtime.recording import Recorder, architecture_attributes
 from dfc.runtime.schedule import load_schedule
 from dfc.runtime.simulator import Simulator
@@ -101,7 +102,8 @@ def run(name: str, out: Path, variant: str = "", seed: int = 1, dtype: str = "fl
     ports = {p: (tuple(n.shape), float(n.spec.default)) for p, n in stepper.input_ports.items()}
     sim = Simulator(stepper, schedule=load_schedule(s.schedule, ports) if s.schedule else None, probes=list(s.probes), every=s.every)
     attached = attach_world(sim, "replay", {"script": str(s.script)}, None, arch) if s.script else None
-    recorder = Recorder(out, architecture_attributes(arch, stepper.noise.seeds, stepper.dtype, 1, noise, command(name, str(out), variant, seed, dtype, noise)), sim.probe_shapes(), dtype=stepper.dtype)
+    events = schema_of(attached.world) if attached is not None else GENERIC_EVENTS  # the world's event kinds, as `dfc run` records them
+    recorder = Recorder(out, architecture_attributes(arch, stepper.noise.seeds, stepper.dtype, 1, noise, command(name, str(out), variant, seed, dtype, noise)), sim.probe_shapes(), dtype=stepper.dtype, events=events)
     sim.recorder = recorder
     if attached is not None:
         attached.recorder = recorder

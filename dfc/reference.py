@@ -21,6 +21,7 @@ from dfc.graph.network import Network, Node
 from dfc.graph.state import initial_value
 from dfc.lang.kinds import KINDS, default_output, output_shape
 from dfc.lang.model import Step
+from dfc.semantics.cedar.elementwise import flip, transfer_function
 from dfc.semantics.convolution import reference_convolve
 from dfc.semantics.kernels import centre_value, kernel_terms
 from dfc.semantics.noise import NoiseSource, seeds_for
@@ -208,6 +209,11 @@ class ReferenceInterpreter:
                 value = project(x, proj.mapping, proj.compression, node.shape)
             elif op == "resize":
                 value = resize(x, node.shape, spec.method)
+            elif op == "transfer_function":  # Cedar's TransferFunction, cell by cell
+                value = transfer_function(x, spec.sigmoid).astype(self.dtype)
+            elif op == "flip":  # Cedar's Flip, instance by instance
+                flags = list(spec.flipped) * (len(node.shape) if len(spec.flipped) == 1 else 1)
+                value = np.stack([flip(x[b], flags) for b in range(x.shape[0])]).astype(self.dtype)
             else:  # pragma: no cover
                 raise AssertionError(op)
         if node.starts_silent and first:

@@ -162,6 +162,8 @@ def _infer_shapes(nodes: dict[str, Node], order: list[str], diag: Diagnostics) -
             node.shape = _projection_shape(node, incoming, node.spec.mapping, node.spec.shape, nodes, diag)
         else:
             node.shape = incoming
+        if node.kind == "flip":
+            _check_flip(node, diag)
         declared = getattr(node.spec, "shape", None) if not isinstance(node.spec, Step) else None
         if declared is not None and node.kind != "projection" and tuple(declared) != node.shape:
             diag.error(
@@ -184,6 +186,18 @@ def _check_resize(node: Node, nodes: dict[str, Node], diag: Diagnostics) -> None
                 hint="change the number of dimensions with a projection before or after the resize",
                 code="shape",
             )
+
+
+def _check_flip(node: Node, diag: Diagnostics) -> None:
+    """A flip reverses a 1-D to 3-D input (as Cedar's Flip); ``flipped`` has one value, or one per dimension."""
+    n = len(node.spec.flipped)
+    if not 1 <= len(node.shape) <= 3 or n not in (1, len(node.shape)):
+        diag.error(
+            f"`{node.label}` has {n} `flipped` value(s) for an input of {_shape_text(node.shape)}",
+            node.location,
+            hint="give one value, or one per dimension of a 1-D to 3-D input (a 0-D input has nothing to flip)",
+            code="shape",
+        )
 
 
 def _target_shape_of(node: Node, nodes: dict[str, Node]) -> Optional[Shape]:

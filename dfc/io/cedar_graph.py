@@ -225,8 +225,8 @@ class Graph:
 
     def _reader_shape(self, edge: Edge, seen: Optional[set[Node]] = None) -> Optional[Shape]:
         """The shape a reader needs: a field's or Preshape's own; through shape-keeping steps (gains, sums,
-        products, convolutions) what their readers need; a Resize's input takes its output size (any input
-        size is valid there, so the one that makes it the identity is chosen)."""
+        products, convolutions, transfer functions, flips) what their readers need; a Resize's input takes its
+        output size (any input size is valid there, so the one that makes it the identity is chosen)."""
         node = edge.target.node
         step = self.steps.get(node)
         seen = seen if seen is not None else set()
@@ -236,7 +236,7 @@ class Graph:
         cls = CLASSES[step.cls]
         if cls.kind in ("field", "memory_trace") and edge.target.slot == "input":
             return cls.shape(Params(step))  # type: ignore[misc]
-        if cls.kind in ("gain", "sum", "product", "convolution"):
+        if cls.kind in ("gain", "sum", "product", "convolution", "transfer_function", "flip"):
             return next((s for s in (self._reader_shape(e, seen) for e in self.outputs(node)) if s is not None), None)
         if cls.kind == "resize":
             sizes = [int(s) for s in Params(step).vector("output size", [])]

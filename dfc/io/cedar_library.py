@@ -3,7 +3,8 @@
 * ``LIBRARY``: classes whose Cedar semantics equal an existing dfc kind exactly (checked in
   tests/semantics and tests/io/test_cedar_steps.py against dfc.semantics.cedar): ComponentMultiply ->
   ``product``, Resize LINEAR of a 1-D or 2-D input -> ``resize`` (linear), MatrixTypeConverter -> ``sum`` of
-  its one input (a cast, the identity in float).
+  its one input (a cast, the identity in float), TransferFunction (formerly Sigmoid) -> ``transfer_function``,
+  Flip -> ``flip``.
 * ``PORT_CLASSES``: steps that have no meaning off the robot (images, cameras, network, robot components):
   each becomes ports named after it, like the paper's plugins (``dfc.io.cedar_steps.PLUGINS``). Any class
   id outside Cedar's own namespaces (``cedar.proc.steps.RewardHebbTrace``: a plugin) does too.
@@ -14,7 +15,7 @@
 from __future__ import annotations
 
 from dfc.io.cedar_classes import Built, Class, Context, Shape
-from dfc.io.cedar_params import Params
+from dfc.io.cedar_params import FIELD_SIGMOID, Params, sigmoid
 
 CEDAR_NAMESPACES = ("cedar.processing.", "cedar.dynamics.")
 
@@ -64,7 +65,35 @@ def _cast(p: Params, ctx: Context) -> Built:
     return Built({"kind": "sum"}, f"a cast to {target}: the identity in float (a dfc `sum` of its one input)")
 
 
+def _transfer_function(p: Params, ctx: Context) -> Built:
+    """TransferFunction.cpp: out = f(input), ``function`` (``sigmoid`` in files of the class's old id Sigmoid)."""
+    key = "function" if "function" in p.obj or "sigmoid" not in p.obj else "sigmoid"
+    return Built({"kind": "transfer_function", "sigmoid": sigmoid(p, p.raw(key), FIELD_SIGMOID)})
+
+
+def _flip(p: Params, ctx: Context) -> Built:
+    """Flip.cpp: ``flipped dimensions`` (default [true, true]; the legacy ``flip first dimension`` / ``flip second
+    dimension`` set entries 0 and 1), resized to the input's dimensionality (new entries true) on connection."""
+    saved = p.raw("flipped dimensions", ["true", "true"])
+    items = saved if isinstance(saved, list) else ([] if saved == "" else [saved])
+    flags = [p.flag("flipped dimensions", False, {"flipped dimensions": v}) for v in items]
+    for i, key in enumerate(("flip first dimension", "flip second dimension")):
+        if key in p.obj:
+            flags += [True] * (i + 1 - len(flags))
+            flags[i] = p.flag(key, True)
+    ndim = len(ctx.in_shape)
+    if not 1 <= ndim <= 3:
+        raise p.error(f"a {ndim}-D input: Cedar's Flip flips 1-D to 3-D inputs")
+    fitted = (flags + [True] * ndim)[:ndim]
+    note = "" if fitted == flags else f"`flipped dimensions` {flags} fitted to the input's {ndim} dimension(s) as Cedar does (new entries true)"
+    return Built({"kind": "flip", "flipped": fitted}, note)
+
+
 LIBRARY: dict[str, Class] = {}
+for _name in (*_aliases("TransferFunction"), *_aliases("Sigmoid")):
+    LIBRARY[_name] = Class("transfer_function", {"input": "input"}, ("sigmoided output",), _transfer_function)
+for _name in _aliases("Flip"):
+    LIBRARY[_name] = Class("flip", {"input": "input"}, ("output",), _flip)
 for _name in _aliases("Resize"):
     LIBRARY[_name] = Class("resize", {"input": "input"}, ("output",), _resize, out_shape=resize_size)
 for _name in _aliases("ComponentMultiply"):
@@ -119,8 +148,6 @@ def port_role(cls: str) -> str:
 # Semantics written, dfc kind pending (the step-IR refactor)
 
 _PENDING = {
-    ("Flip",): ("elementwise.flip", "cedar/processing/steps/Flip.cpp"),
-    ("TransferFunction", "Sigmoid"): ("elementwise.transfer_function", "cedar/processing/steps/TransferFunction.cpp"),
     ("Threshold",): ("elementwise.threshold", "cedar/processing/steps/Threshold.cpp"),
     ("Normalization",): ("elementwise.normalization", "cedar/processing/steps/Normalization.cpp"),
     ("RemoveMean",): ("elementwise.remove_mean", "cedar/processing/steps/RemoveMean.cpp"),

@@ -80,7 +80,7 @@ class Kind:
         return self.slot_rules[self.slots.index(slot)] if self.slot_rules else "free"
 
 
-_PROCESSING = ("gain", "projection", "convolution", "sum", "product", "resize")
+_PROCESSING = ("gain", "projection", "convolution", "sum", "product", "resize", "flip")
 
 KINDS: dict[str, Kind] = {
     k.name: k
@@ -100,6 +100,7 @@ KINDS: dict[str, Kind] = {
         Kind("input_port", "input port", "source", ("input",), ("output",), slot_rules=("own",)),
         Kind("output_port", "output port", "processing", ("input",), ("output",), slot_rules=("own",)),
         *(Kind(name, name, "processing", ("input",), ("output",)) for name in _PROCESSING),
+        Kind("transfer_function", "transfer function", "processing", ("input",), ("output",)),
     )
 }
 """Every element kind of the language, by name."""

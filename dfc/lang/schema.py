@@ -275,6 +275,24 @@ class ResizeElement(_Processing):
         return shape
 
 
+class TransferFunctionElement(_Processing):
+    """out = f(in), f any of dfc's sigmoids, cell by cell (Cedar TransferFunction, formerly Sigmoid).
+
+    Default f: abs, beta 100, threshold 0 (Cedar's default AbsSigmoid). Unlike the other processing steps its
+    output is not 0 for a zero input (f(0) = 0.5 for abs); with no input coupling the output is 0.
+    """
+
+    kind: Literal["transfer_function"] = Field(description="apply a sigmoid (transfer function) to the input, cell by cell")
+    sigmoid: Sigmoid = Field(default_factory=default_field_sigmoid, description="f; default abs, beta 100, threshold 0 (Cedar's TransferFunction)")
+
+
+class FlipElement(_Processing):
+    """out[..., i, ...] = in[..., n - 1 - i, ...] along every flipped dimension (Cedar Flip, cv::flip)."""
+
+    kind: Literal["flip"] = Field(description="reverse the input along some of its dimensions")
+    flipped: PerDimBool = Field(description="for each input dimension, whether it is reversed (one value: every dimension)")
+
+
 ElementSpec = Annotated[
     Union[
         FieldElement,
@@ -292,6 +310,8 @@ ElementSpec = Annotated[
         SumElement,
         ProductElement,
         ResizeElement,
+        TransferFunctionElement,
+        FlipElement,
     ],
     Field(discriminator="kind"),
 ]
@@ -465,7 +485,7 @@ def json_schema() -> dict[str, Any]:
 __all__ = [  # the format, with the value types and functions it is built from (dfc.lang.values, dfc.lang.functions)
     "AbsSigmoid", "ArchitectureFile", "ArrayKernel", "BoostElement", "Border", "BoxKernel", "ConvolutionElement",
     "Coupling", "DYNAMIC_KINDS", "DogKernel", "Duration", "ElementBase", "ElementSpec", "ExpSigmoid",
-    "FieldElement", "GainElement", "GaussInputElement", "GaussKernel", "GaussPart", "HeavisideSigmoid",
+    "FieldElement", "FlipElement", "GainElement", "GaussInputElement", "GaussKernel", "GaussPart", "HeavisideSigmoid",
     "HebbianElement", "InputPortElement", "IterativeBoostElement", "KernelList", "KernelSpec", "KernelUse",
     "LinearSigmoid", "MAX_CELLS", "MAX_DIMENSIONS", "MAX_KERNEL_CELLS", "MAX_SIGMA", "Mapping",
     "MemoryTraceElement", "ModuleBody", "ModuleInstance", "NAME_PATTERN", "Name", "NoiseSpec", "NonNegativeFloat",
@@ -473,5 +493,5 @@ __all__ = [  # the format, with the value types and functions it is built from (
     "PerDimCount", "PerDimFloat", "PerDimPositive", "PipelineStep", "PositiveDuration", "PositiveFloat",
     "Probability", "ProductElement", "ProjectionElement", "ProjectionOp", "REFERENCE_SCHEMA", "Rate", "Reference",
     "ReluSigmoid", "ResizeElement", "SLOTS", "SOURCE_KINDS", "Shape", "Sigmoid", "SlowBoostElement", "Strict",
-    "SumElement", "default_field_sigmoid", "default_trace_sigmoid", "json_schema",
+    "SumElement", "TransferFunctionElement", "default_field_sigmoid", "default_trace_sigmoid", "json_schema",
 ]

@@ -150,6 +150,15 @@ def architectures(draw):
         if nodes and draw(st.booleans()):
             couplings.append({"from": draw(st.sampled_from(nodes)), "to": f"mt{j}", "slot": "gate"})
         names.append(f"mt{j}")
+    for j in range(draw(st.integers(0, 2))):  # Cedar's TransferFunction and Flip between elements
+        src = draw(st.sampled_from(names))
+        shape = elements[src]["shape"]
+        if len(shape) and draw(st.booleans()):
+            elements[f"rv{j}"] = {"kind": "flip", "shape": shape, "flipped": draw(st.lists(st.booleans(), min_size=len(shape), max_size=len(shape)))}
+        else:
+            elements[f"rv{j}"] = {"kind": "transfer_function", "shape": shape, "sigmoid": draw(st.sampled_from(SIGMOIDS))}
+        couplings.append({"from": src, "to": f"rv{j}"})
+        names.append(f"rv{j}")
     elements["port"] = {"kind": "input_port", "shape": shapes[0]}
     couplings.append({"from": "port", "to": "f0", "gain": 0.5})
     for _ in range(draw(st.integers(1, 6))):

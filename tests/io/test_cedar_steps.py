@@ -4,6 +4,8 @@
   it reads u (not f(u)), held to a NumPy integration of the two fields.
 * Resize LINEAR, ComponentMultiply and MatrixTypeConverter import as dfc's resize, product and sum and give
   Cedar's numbers (dfc.semantics.cedar, itself held to cv2.resize); other interpolations are a clear error.
+* TransferFunction (and its old id Sigmoid) and Flip import as dfc's transfer_function and flip, with Cedar's
+  numbers (dfc.semantics.cedar.elementwise), the legacy Flip parameters and its fitting of the flags included.
 * Steps with no meaning off the robot and dotted plugin ids become ports, listed in the report; the rest runs.
 * Files without a fixed step: the dt chosen and why, in the report and the YAML.
 """
@@ -16,7 +18,7 @@ import dfc
 import pytest
 
 from dfc.io.cedar import CedarImportError, import_cedar
-from dfc.semantics.cedar.elementwise import component_multiply
+from dfc.semantics.cedar.elementwise import component_multiply, flip, transfer_function
 from dfc.semantics.cedar.resize import resize
 from test_cedar import conn, encode, gauss_input, gauss_kernel, neural_field, sig, transfer
 
@@ -105,6 +107,49 @@ def test_resize_other_interpolations_wait_for_their_kind(tmp_path, interpolation
     assert not (tmp_path / "out").exists()
 
 
+def _flip_file(flip_params: list, tf_id: str, tf_params: list) -> list:
+    return [
+        ("meta", [("format", "1")]),
+        ("steps", [
+            ("cedar.processing.sources.GaussInput", [("name", "g"), ("dimensionality", "2"), ("sizes", ["4", "5"]), ("amplitude", "2"), ("centers", ["1", "3"]), ("sigma", ["1", "2"]), ("cyclic", "false")]),
+            ("cedar.processing.Flip", [("name", "fl"), *flip_params]),
+            (tf_id, [("name", "tf"), *tf_params]),
+            neural_field("u", [4, 5], 20, -1, sig("ExpSigmoid", 4), 0, [gauss_kernel(0, [3, 3], 5)]),
+        ]),
+        ("triggers", [("cedar.processing.LoopedTrigger", [("name", "t"), ("step size", "0.01 s"), ("loop mode", "fake deltaT"), ("fake Euler step size", "0.01 s"), ("listeners", ["u"])])]),
+        ("connections", [conn("g.Gauss input", "fl.input"), conn("fl.output", "tf.input"), conn("tf.sigmoided output", "u.input")]),
+    ]
+
+
+class _Exp:
+    kind, beta, threshold = "exp", 4.0, 0.5
+
+
+class _Abs:  # Cedar's default function: AbsSigmoid, beta 100, threshold 0
+    kind, beta, threshold = "abs", 100.0, 0.0
+
+
+@pytest.mark.parametrize("flip_params,flags,tf_id,tf_params,f", [
+    ([("flipped dimensions", ["true", "false"])], [True, False], "cedar.processing.TransferFunction", [("function", sig("ExpSigmoid", 4, 0.5))], _Exp),
+    ([("flip second dimension", "true"), ("flip first dimension", "false")], [False, True], "cedar.processing.Sigmoid", [("sigmoid", sig("ExpSigmoid", 4, 0.5))], _Exp),
+    ([("flipped dimensions", ["false"])], [False, True], "cedar.processing.steps.TransferFunction", [], _Abs),  # fitted: the new entry true
+])
+def test_flip_and_transfer_function_run_with_cedars_numbers(tmp_path, flip_params, flags, tf_id, tf_params, f):
+    source = tmp_path / "flip.json"
+    source.write_text(encode(_flip_file(flip_params, tf_id, tf_params)))
+    report = import_cedar(source, tmp_path / "out")
+    kinds = {r.cedar: r.kind for r in report.rows}
+    assert (kinds["fl"], kinds["tf"]) == ("flip", "transfer_function")
+    compiled = dfc.compile(dfc.load(tmp_path / "out" / "main.yaml"))
+    compiled.step()
+    g = gauss_input((4, 5), [1, 3], [1, 2], 2.0, False)
+    assert np.array_equal(compiled.read("fl")[0], flip(g, flags))
+    want = transfer_function(flip(g, flags), f)
+    assert np.abs(compiled.read("tf")[0] - want).max() < 1e-12
+    u = np.full((4, 5), -1.0) + 10 / 20 * (-np.full((4, 5), -1.0) - 1 + want)
+    assert np.abs(compiled.read("u", "activation")[0] - u).max() < 1e-12
+
+
 # ----------------------------------------------------------------------------------------------
 # Steps with no meaning off the robot, and dotted plugins, become ports
 
@@ -153,7 +198,7 @@ def test_off_robot_steps_and_dotted_plugins_become_ports(tmp_path):
 def test_unknown_cedar_classes_stay_errors_and_pending_ones_say_why(tmp_path):
     for cls, message in (
         ("cedar.processing.steps.Foo", "unknown step type `cedar.processing.steps.Foo`"),
-        ("cedar.processing.Flip", "its semantics are written (dfc.semantics.cedar.elementwise.flip, read from Cedar's cedar/processing/steps/Flip.cpp)"),
+        ("cedar.processing.Threshold", "its semantics are written (dfc.semantics.cedar.elementwise.threshold, read from Cedar's cedar/processing/steps/Threshold.cpp)"),
         ("cedar.dynamics.SpaceToRateCode", "dfc.semantics.cedar.rate_code.space_to_rate_step"),
     ):
         data = _ports_file()

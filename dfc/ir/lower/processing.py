@@ -1,7 +1,8 @@
 """Lowering the processing steps of couplings and processing elements (registry.PROCESSING):
 
 gain (out = c x), kernel/convolution (out = k * x), projection (a compression over dropped axes, the kept axes
-reordered), sum (its input sum), product (the factors' product), resize (linear maps along each axis).
+reordered), sum (its input sum), product (the factors' product), resize (linear maps along each axis),
+transfer_function (out = f(x), f a sigmoid), flip (out[i] = x[n - 1 - i] along the flipped axes: a reversed view).
 Each returns ``(items, flag)``: the items writing (or adding into, ``mode``) ``dst``, and the result's zero flag.
 """
 
@@ -17,6 +18,7 @@ from dfc.graph.network import Node
 from dfc.ir.lower.analysis import projection_key
 from dfc.ir.lower.context import Lowering
 from dfc.ir.lower.convolve import convolve
+from dfc.ir.lower.fields import sigmoid
 from dfc.ir.lower.registry import register
 from dfc.ir.ops import Add, BoolOp, Cond, Copy, MatMul, Operand, Reduce, Role, Ufunc, View, bcast, text
 from dfc.lang.model import Step, kernel_label
@@ -103,6 +105,24 @@ def lower_resize(ctx: Lowering, node: Node, src: Operand, flag: Optional[Cond], 
         return ctx.write(lambda out: MatMul(src[":, None, :"], mats[0].suffix(".T"), out[":, None, :"]), dst, mode, node.shape), flag
     mid = ctx.tmp((node.shape[0], in_shape[1]), "rz")
     return [MatMul(mats[0], src, mid)] + ctx.write(lambda out: MatMul(mid, mats[1].suffix(".T"), out), dst, mode, node.shape), flag
+
+
+@register("transfer_function", "processing")
+def lower_transfer_function(ctx: Lowering, node: Node, src: Operand, flag: Optional[Cond], dst: View, mode: str):
+    """out = f(x) with the field sigmoids' operations; f(0) need not be 0, so the result has no zero flag."""
+    out = dst if mode == "write" else ctx.tmp(node.shape, "tf")
+    body = sigmoid(node.spec.sigmoid, src, out, ctx.tmp(node.shape, "tfs"))
+    if mode == "add":
+        body.append(Add(dst, out))
+    return body, None
+
+
+@register("flip", "processing")
+def lower_flip(ctx: Lowering, node: Node, src: Operand, flag: Optional[Cond], dst: View, mode: str):
+    """out = x read through a view reversed along each flipped axis (a flip of zeros is zero: the flag stays)."""
+    flags = list(node.spec.flipped) * (len(node.shape) if len(node.spec.flipped) == 1 else 1)
+    index = ", ".join("::-1" if f else ":" for f in flags)
+    return ctx.write(src[f":, {index}"] if any(flags) else src, dst, mode, node.shape), flag
 
 
 def _projection(ctx: Lowering, node: Node, src: View, dst: View, mode: str, mapping: list, compression: str) -> list:

@@ -22,6 +22,7 @@ from dfc.graph.state import initial_value
 from dfc.lang.kinds import KINDS, default_output, output_shape
 from dfc.lang.model import Step
 from dfc.semantics.cedar.elementwise import flip, transfer_function
+from dfc.semantics.cedar.sources import box_input
 from dfc.semantics.convolution import reference_convolve
 from dfc.semantics.kernels import centre_value, kernel_terms
 from dfc.semantics.noise import NoiseSource, seeds_for
@@ -167,6 +168,9 @@ class ReferenceInterpreter:
         kind = node.kind
         if kind == "gauss_input":
             self.values[(node.id, "output")] = self._zeros(node.shape) + gauss_input(node.spec)
+            return
+        if kind == "box_input":  # Cedar's BoxInput
+            self.values[(node.id, "output")] = self._zeros(node.shape) + box_input(node.shape, node.spec.amplitude, node.spec.reference, **node.spec.box())
             return
         if kind == "input_port" and node.id in self.ports:
             self.values[(node.id, "output")] = self.port_values[node.id].copy()

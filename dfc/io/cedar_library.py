@@ -4,7 +4,7 @@
   tests/semantics and tests/io/test_cedar_steps.py against dfc.semantics.cedar): ComponentMultiply ->
   ``product``, Resize LINEAR of a 1-D or 2-D input -> ``resize`` (linear), MatrixTypeConverter -> ``sum`` of
   its one input (a cast, the identity in float), TransferFunction (formerly Sigmoid) -> ``transfer_function``,
-  Flip -> ``flip``.
+  Flip -> ``flip``, BoxInput -> ``box_input``.
 * ``PORT_CLASSES``: steps that have no meaning off the robot (images, cameras, network, robot components):
   each becomes ports named after it, like the paper's plugins (``dfc.io.cedar_steps.PLUGINS``). Any class
   id outside Cedar's own namespaces (``cedar.proc.steps.RewardHebbTrace``: a plugin) does too.
@@ -15,7 +15,7 @@
 from __future__ import annotations
 
 from dfc.io.cedar_classes import Built, Class, Context, Shape
-from dfc.io.cedar_params import FIELD_SIGMOID, Params, sigmoid
+from dfc.io.cedar_params import FIELD_SIGMOID, Params, number, sigmoid
 
 CEDAR_NAMESPACES = ("cedar.processing.", "cedar.dynamics.")
 
@@ -89,7 +89,25 @@ def _flip(p: Params, ctx: Context) -> Built:
     return Built({"kind": "flip", "flipped": fitted}, note)
 
 
+def _box_input(p: Params, ctx: Context) -> Built:
+    """BoxInput.cpp / boxMatrix: ``amplitude`` on [left bound, left bound + width) per dimension, ``reference level``
+    elsewhere; ``widths`` default 10, ``left bounds`` 0, one per dimension."""
+    shape = p.sizes(default_dim=2)
+    if not shape:
+        raise p.error("a BoxInput needs dimensionality >= 1")
+    box = {}
+    for key, default in (("widths", 10.0), ("left bounds", 0.0)):
+        values = p.vector(key, [default] * len(shape))
+        if len(values) != len(shape) or any(v < 0 or not v.is_integer() for v in values):
+            raise p.error(f"`{key}` = {values} does not give {len(shape)} whole numbers >= 0 for dimensionality {len(shape)}")
+        box[key.replace(" ", "_")] = [int(v) for v in values]
+    spec = {"kind": "box_input", "shape": shape, **box, "amplitude": number(p.num("amplitude", 1)), "reference": number(p.num("reference level", 0))}
+    return Built(spec)
+
+
 LIBRARY: dict[str, Class] = {}
+for _name in ("cedar.processing.sources.BoxInput", "cedar.processing.source.BoxInput"):  # the second: Cedar's deprecated id
+    LIBRARY[_name] = Class("box_input", {}, ("box input",), _box_input, lambda p: tuple(p.sizes(default_dim=2)))
 for _name in (*_aliases("TransferFunction"), *_aliases("Sigmoid")):
     LIBRARY[_name] = Class("transfer_function", {"input": "input"}, ("sigmoided output",), _transfer_function)
 for _name in _aliases("Flip"):
@@ -159,7 +177,6 @@ _PENDING = {
 }
 _PENDING_SOURCES = {
     "ConstMatrix": ("sources.const_matrix", "cedar/processing/sources/ConstMatrix.cpp"),
-    "BoxInput": ("sources.box_input", "cedar/processing/sources/BoxInput.cpp"),
     "SpatialTemplate": ("sources.spatial_template", "cedar/processing/sources/SpatialTemplate.cpp"),
 }
 _PENDING_DYNAMICS = {

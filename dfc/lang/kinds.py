@@ -97,6 +97,7 @@ KINDS: dict[str, Kind] = {
              probe_only=("weights",), slot_rules=("pre", "post", "scalar")),
         Kind("boost", "boost", "source", ("switch",), ("output",), slot_rules=("scalar",)),
         Kind("gauss_input", "gauss input", "source", (), ("output",)),
+        Kind("box_input", "box input", "source", (), ("output",)),
         Kind("input_port", "input port", "source", ("input",), ("output",), slot_rules=("own",)),
         Kind("output_port", "output port", "processing", ("input",), ("output",), slot_rules=("own",)),
         *(Kind(name, name, "processing", ("input",), ("output",)) for name in _PROCESSING),

@@ -65,6 +65,8 @@ from dfc.lang.values import (
     Shape,
     Strict,
     _Shorthand,
+    _as_list,
+    _per_dim_schema,
 )
 
 
@@ -162,6 +164,13 @@ class BoostElement(ElementBase):
     switch_threshold: float = Field(0.5, description="the `switch` input turns the boost on above this value")
 
 
+def _one_value_or_one_per_dimension(values: list, info: ValidationInfo) -> list:
+    shape = info.data.get("shape")  # absent when the shape itself is invalid
+    if shape is not None and len(values) not in (1, len(shape)):
+        raise ValueError(f"has {len(values)} values for the {len(shape)} dimension(s) of `shape`; give one value, or one per dimension")
+    return values
+
+
 class GaussInputElement(ElementBase):
     """A static Gaussian stimulus: out(x) = A prod_d exp(-(x_d - c_d)^2 / (2 sigma_d^2)), not normalised (Cedar GaussInput)."""
 
@@ -176,10 +185,34 @@ class GaussInputElement(ElementBase):
     @field_validator("center", "sigma", "cyclic")
     @classmethod
     def _one_per_dimension(cls, values: list, info: ValidationInfo) -> list:
-        shape = info.data.get("shape")  # absent when the shape itself is invalid
-        if shape is not None and len(values) not in (1, len(shape)):
-            raise ValueError(f"has {len(values)} values for the {len(shape)} dimension(s) of `shape`; give one value, or one per dimension")
-        return values
+        return _one_value_or_one_per_dimension(values, info)
+
+
+CellIndices = Annotated[
+    list[Annotated[int, Field(ge=0)]], BeforeValidator(_as_list), Field(min_length=1, max_length=MAX_DIMENSIONS), _per_dim_schema({"type": "integer", "minimum": 0})
+]
+
+
+class BoxInputElement(ElementBase):
+    """A static box stimulus (Cedar BoxInput): out = amplitude on the cells left_d <= i_d < left_d + width_d of
+    every dimension d (clipped to the shape; a left bound at or beyond the size leaves no box), reference elsewhere."""
+
+    kind: Literal["box_input"] = Field(description="a static box stimulus")
+    shape: Annotated[Shape, Field(min_length=1)]
+    widths: CellIndices = Field(description="width of the box in cells, one value or one per dimension")
+    left_bounds: CellIndices = Field(default_factory=lambda: [0], description="first cell of the box (0-based), one value or one per dimension")
+    amplitude: float = Field(1.0, description="value inside the box")
+    reference: float = Field(0.0, description="value outside the box (Cedar's reference level)")
+
+    @field_validator("widths", "left_bounds")
+    @classmethod
+    def _one_per_dimension(cls, values: list, info: ValidationInfo) -> list:
+        return _one_value_or_one_per_dimension(values, info)
+
+    def box(self) -> dict:
+        """The per-dimension widths and left bounds, one of each per dimension (for dfc.semantics.cedar.sources.box_input)."""
+        n = len(self.shape)
+        return {"widths": self.widths * (n if len(self.widths) == 1 else 1), "lefts": self.left_bounds * (n if len(self.left_bounds) == 1 else 1)}
 
 
 class HebbianElement(ElementBase):
@@ -301,6 +334,7 @@ ElementSpec = Annotated[
         IterativeBoostElement,
         BoostElement,
         GaussInputElement,
+        BoxInputElement,
         HebbianElement,
         InputPortElement,
         OutputPortElement,
@@ -483,7 +517,7 @@ def json_schema() -> dict[str, Any]:
 
 
 __all__ = [  # the format, with the value types and functions it is built from (dfc.lang.values, dfc.lang.functions)
-    "AbsSigmoid", "ArchitectureFile", "ArrayKernel", "BoostElement", "Border", "BoxKernel", "ConvolutionElement",
+    "AbsSigmoid", "ArchitectureFile", "ArrayKernel", "BoostElement", "Border", "BoxInputElement", "BoxKernel", "ConvolutionElement",
     "Coupling", "DYNAMIC_KINDS", "DogKernel", "Duration", "ElementBase", "ElementSpec", "ExpSigmoid",
     "FieldElement", "FlipElement", "GainElement", "GaussInputElement", "GaussKernel", "GaussPart", "HeavisideSigmoid",
     "HebbianElement", "InputPortElement", "IterativeBoostElement", "KernelList", "KernelSpec", "KernelUse",

@@ -1,5 +1,6 @@
 """The element kinds of Cedar's step library (docs/language.md): ``transfer_function`` (out = f(x), Cedar's
-TransferFunction) and ``flip`` (out[i] = x[n - 1 - i] along the flipped axes, Cedar's Flip), each on a case
+TransferFunction), ``flip`` (out[i] = x[n - 1 - i] along the flipped axes, Cedar's Flip) and ``box_input``
+(amplitude on a box, reference elsewhere, Cedar's BoxInput), each on a case
 computed by hand, the compiled NumPy step and the reference interpreter equal (1e-12, float64), the C step
 bit-identical to the NumPy step, and both held to dfc.semantics.cedar."""
 
@@ -15,6 +16,7 @@ from dfc.graph.network import build_network
 from dfc.lang.diagnostics import DiagnosticError
 from dfc.reference import ReferenceInterpreter
 from dfc.semantics.cedar.elementwise import flip, transfer_function
+from dfc.semantics.cedar.sources import box_input
 
 X = np.array([[0.0, 1.0, 2.0], [-1.0, 0.5, 3.0]])
 SIGMOIDS = [
@@ -86,13 +88,28 @@ def test_flip_needs_one_flag_or_one_per_dimension(tmp_path):
         _network(tmp_path, {"fl": {"kind": "flip", "flipped": [True, False, True]}}, [{"from": "port", "to": "fl"}])
 
 
-CHAIN = {  # both kinds between a port and a field, summed into its input and added straight into it
+def test_box_input_by_hand(tmp_path):
+    boxes = {
+        "bx": {"kind": "box_input", "shape": [3, 5], "widths": [2, 10], "left_bounds": [1, 3], "amplitude": 2.0, "reference": -1.0},
+        "b1": {"kind": "box_input", "shape": [4], "widths": 2, "left_bounds": 4, "amplitude": 2.0},  # left bound at the size: no box
+        "b2": {"kind": "box_input", "shape": [6], "widths": 3},
+    }
+    compiled, reference = _both(_network(tmp_path, boxes, []), X)
+    by_hand = {"bx": [[-1, -1, -1, -1, -1], [-1, -1, -1, 2, 2], [-1, -1, -1, 2, 2]], "b1": [0, 0, 0, 0], "b2": [1, 1, 1, 0, 0, 0]}
+    for name, want in by_hand.items():
+        assert np.array_equal(compiled.read(name)[0], np.array(want, float)), name
+        assert np.array_equal(reference.read(name)[0], np.array(want, float)), name
+    assert np.array_equal(box_input([3, 5], 2.0, -1.0, [2, 10], [1, 3]), np.array(by_hand["bx"], float))
+
+
+CHAIN = {  # the three kinds between a port and a field, summed into its input and added straight into it
     "tf": {"kind": "transfer_function", "sigmoid": SIGMOIDS[1]},
     "fl": {"kind": "flip", "flipped": [True, True]},
     "fl2": {"kind": "flip", "flipped": [False, True]},
     "u": {"kind": "field", "shape": [2, 3], "tau": "100 ms", "resting_level": -1.0, "noise": 0.0},
+    "bx": {"kind": "box_input", "shape": [2, 3], "widths": [1, 2], "left_bounds": [1, 0], "amplitude": 0.7},
 }
-CHAIN_COUPLINGS = [{"from": "port", "to": "tf"}, {"from": "port", "to": "fl"}, {"from": "tf", "to": "fl2"}, {"from": "fl", "to": "u"}, {"from": "fl2", "to": "u"}]
+CHAIN_COUPLINGS = [{"from": "bx", "to": "u"}, {"from": "bx", "to": "tf"}, {"from": "port", "to": "tf"}, {"from": "port", "to": "fl"}, {"from": "tf", "to": "fl2"}, {"from": "fl", "to": "u"}, {"from": "fl2", "to": "u"}]
 
 
 def test_a_chain_of_both_kinds_equals_the_reference_over_many_steps(tmp_path):

@@ -159,6 +159,11 @@ def architectures(draw):
             elements[f"rv{j}"] = {"kind": "transfer_function", "shape": shape, "sigmoid": draw(st.sampled_from(SIGMOIDS))}
         couplings.append({"from": src, "to": f"rv{j}"})
         names.append(f"rv{j}")
+    if shapes[-1] and draw(st.booleans()):  # Cedar's BoxInput
+        n = len(shapes[-1])
+        elements["box"] = {"kind": "box_input", "shape": shapes[-1], "widths": draw(st.lists(st.integers(0, 9), min_size=n, max_size=n)),
+                           "left_bounds": draw(st.lists(st.integers(0, 8), min_size=n, max_size=n)), "amplitude": draw(st.floats(-2, 2)), "reference": draw(st.sampled_from([0.0, 0.3]))}
+        names.append("box")
     elements["port"] = {"kind": "input_port", "shape": shapes[0]}
     couplings.append({"from": "port", "to": "f0", "gain": 0.5})
     for _ in range(draw(st.integers(1, 6))):

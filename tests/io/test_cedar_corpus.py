@@ -22,7 +22,7 @@ RUNS = {  # file -> (dt in ms, Cedar classes that became ports)
 }
 STOPS = {  # file -> the classes it still needs, each named in the error
     "cedar_tutorial_first_architecture_step_2.json": ["cedar.dynamics.SpaceToRateCode"],
-    "cedar_example_epuck_braitenberg.json": ["cedar.processing.sources.BoxInput", "cedar.processing.MatrixSlice"],
+    "cedar_example_epuck_braitenberg.json": ["cedar.processing.MatrixSlice"],
     "cedar_plugins_object_recognition_backward_path.json": ["cedar.processing.Normalization", "cedar.processing.RemoveMean"],
 }
 

@@ -5,7 +5,8 @@
 * Resize LINEAR, ComponentMultiply and MatrixTypeConverter import as dfc's resize, product and sum and give
   Cedar's numbers (dfc.semantics.cedar, itself held to cv2.resize); other interpolations are a clear error.
 * TransferFunction (and its old id Sigmoid) and Flip import as dfc's transfer_function and flip, with Cedar's
-  numbers (dfc.semantics.cedar.elementwise), the legacy Flip parameters and its fitting of the flags included.
+  numbers (dfc.semantics.cedar.elementwise), the legacy Flip parameters and its fitting of the flags included;
+  BoxInput as ``box_input`` (dfc.semantics.cedar.sources.box_input).
 * Steps with no meaning off the robot and dotted plugin ids become ports, listed in the report; the rest runs.
 * Files without a fixed step: the dt chosen and why, in the report and the YAML.
 """
@@ -20,6 +21,7 @@ import pytest
 from dfc.io.cedar import CedarImportError, import_cedar
 from dfc.semantics.cedar.elementwise import component_multiply, flip, transfer_function
 from dfc.semantics.cedar.resize import resize
+from dfc.semantics.cedar.sources import box_input
 from test_cedar import conn, encode, gauss_input, gauss_kernel, neural_field, sig, transfer
 
 
@@ -146,6 +148,27 @@ def test_flip_and_transfer_function_run_with_cedars_numbers(tmp_path, flip_param
     assert np.array_equal(compiled.read("fl")[0], flip(g, flags))
     want = transfer_function(flip(g, flags), f)
     assert np.abs(compiled.read("tf")[0] - want).max() < 1e-12
+    u = np.full((4, 5), -1.0) + 10 / 20 * (-np.full((4, 5), -1.0) - 1 + want)
+    assert np.abs(compiled.read("u", "activation")[0] - u).max() < 1e-12
+
+
+@pytest.mark.parametrize("cls", ["cedar.processing.sources.BoxInput", "cedar.processing.source.BoxInput"])
+def test_box_input_runs_with_cedars_numbers(tmp_path, cls):
+    box = (cls, [("name", "box"), ("amplitude", "1.5"), ("reference level", "-0.25"), ("dimensionality", "2"), ("widths", ["2", "9"]), ("left bounds", ["1", "3"]), ("sizes", ["4", "5"])])
+    data = [
+        ("meta", [("format", "1")]),
+        ("steps", [box, neural_field("u", [4, 5], 20, -1, sig("ExpSigmoid", 4), 0, [gauss_kernel(0, [3, 3], 5)])]),
+        ("triggers", [("cedar.processing.LoopedTrigger", [("name", "t"), ("step size", "0.01 s"), ("loop mode", "fake deltaT"), ("fake Euler step size", "0.01 s"), ("listeners", ["u"])])]),
+        ("connections", [conn("box.box input", "u.input")]),
+    ]
+    source = tmp_path / "box.json"
+    source.write_text(encode(data))
+    report = import_cedar(source, tmp_path / "out")
+    assert {r.cedar: r.kind for r in report.rows}["box"] == "box_input"
+    compiled = dfc.compile(dfc.load(tmp_path / "out" / "main.yaml"))
+    compiled.step()
+    want = box_input([4, 5], 1.5, -0.25, [2, 9], [1, 3])
+    assert np.array_equal(compiled.read("box")[0], want) and want[1, 3] == 1.5 and want[0, 0] == -0.25
     u = np.full((4, 5), -1.0) + 10 / 20 * (-np.full((4, 5), -1.0) - 1 + want)
     assert np.abs(compiled.read("u", "activation")[0] - u).max() < 1e-12
 

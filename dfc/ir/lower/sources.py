@@ -1,6 +1,7 @@
 """Lowering the flow part of the source kinds and the Hebbian readout (registry.FLOW):
 
 * gauss input: a constant buffer, A prod_d exp(-(x_d - c_d)^2 / (2 sigma_d^2)) (``gauss_input_value``);
+* box input: a constant buffer, amplitude on the box, reference elsewhere (dfc.semantics.cedar.sources.box_input);
 * input and output ports: a buffer written from outside, or the view of what flows in;
 * boost: A while its switch is above threshold;
 * Hebbian readout: to_pre = W . post, to_post = pre . W (its update is in dynamics.py).
@@ -16,6 +17,7 @@ from dfc.graph.network import Node
 from dfc.ir.lower.context import ALIAS, Lowering
 from dfc.ir.lower.registry import register
 from dfc.ir.ops import FALSE, AnyOf, Comment, Copy, Fill, FlagRef, Line, MatMul, Role, RowMatMul, SetFlag, Ufunc, View, bcast
+from dfc.semantics.cedar.sources import box_input
 
 
 def hebbian_sizes(node: Node) -> tuple[tuple[int, ...], tuple[int, ...], int, int]:
@@ -34,6 +36,13 @@ def lower_gauss_input(ctx: Lowering, node: Node) -> None:
     name = ctx.reads[(node.id, "output")]
     ctx.buffer(name, node.shape, Role.CONSTANT, f"gauss input {node.id}")
     ctx.initial[name] = gauss_input_value(node.spec)
+
+
+@register("box_input")
+def lower_box_input(ctx: Lowering, node: Node) -> None:
+    name = ctx.reads[(node.id, "output")]
+    ctx.buffer(name, node.shape, Role.CONSTANT, f"box input {node.id}")
+    ctx.initial[name] = box_input(node.shape, node.spec.amplitude, node.spec.reference, **node.spec.box())
 
 
 @register("input_port")

@@ -1,0 +1,325 @@
+"""The element kinds of the architecture file, as pydantic models: a discriminated union on ``kind``
+(``ElementSpec``). Each class's docstring states the equation it implements; docs/language.md is the
+reference; ``dfc.lang.kinds`` holds each kind's slots, outputs and state. Importable from ``dfc.lang.schema``.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal, Optional, Union
+
+from pydantic import (
+    BeforeValidator,
+    Field,
+    ValidationInfo,
+    field_validator,
+    model_validator,
+)
+
+from dfc.lang.functions import (
+    KernelList,
+    NoiseSpec,
+    Sigmoid,
+    _noise_shorthand,
+    default_field_sigmoid,
+    default_trace_sigmoid,
+)
+from dfc.lang.kinds import kinds_with
+from dfc.lang.values import (
+    Border,
+    MAX_DIMENSIONS,
+    PerDimBool,
+    PerDimFloat,
+    PerDimPositive,
+    PositiveDuration,
+    Rate,
+    Shape,
+    Strict,
+    _Shorthand,
+    _as_list,
+    _per_dim_schema,
+)
+
+
+# ----------------------------------------------------------------------------------------------
+# Elements
+
+
+class ElementBase(Strict):
+    description: str = Field("", description="what this element stands for")
+
+
+class _InitialState(Strict):
+    initial: Optional[float] = Field(None, description="initial value of every cell (default given per kind)")
+    initial_file: Optional[Annotated[str, Field(min_length=1)]] = Field(None, description="a .npy file (relative to this YAML file) with the initial state")
+
+    @model_validator(mode="after")
+    def _one_initial(self) -> "_InitialState":
+        if self.initial is not None and self.initial_file is not None:
+            raise ValueError("give `initial` or `initial_file`, not both")
+        return self
+
+
+class FieldElement(ElementBase, _InitialState):
+    """An Amari neural field (a 0-D field is a node).
+
+    tau du/dt = -u + h + sum_k (w_k * f(u)) + g * sum_cells f(u) + s + noise, integrated with explicit Euler
+    from the state before the step. Starts at u = h unless ``initial`` says otherwise.
+    """
+
+    kind: Literal["field"] = Field(description="a dynamic neural field (0-D: a node)")
+    shape: Shape = Field(default_factory=list)
+    tau: PositiveDuration = Field(description="time constant, e.g. `100 ms`")
+    resting_level: float = Field(description="h, the activation without input (negative)")
+    sigmoid: Sigmoid = Field(default_factory=default_field_sigmoid)
+    lateral: KernelList = Field(default_factory=list, description="lateral interaction kernel(s), summed; a 0-D node keeps the kernel's centre value")
+    border: Border = Field("zero", description="how the lateral convolution treats the field's borders")
+    global_inhibition: float = Field(0.0, description="g: added to every cell times the sum of the output over all cells (negative inhibits)")
+    noise: Annotated[NoiseSpec, BeforeValidator(_noise_shorthand), _Shorthand({"type": "number", "minimum": 0})] = Field(
+        default_factory=NoiseSpec, description="noise strength q (a number) or {strength, kernel}"
+    )
+
+
+class MemoryTraceElement(ElementBase, _InitialState):
+    """A memory trace (Cedar Preshape; the paper's eq. with a(t)).
+
+    dv/dt = a * [ (s - v) f(s) / tau_build - v (1 - f(s)) / tau_decay ], s = input, a = gate (1 if unconnected).
+    With ``gate_threshold`` the trace is frozen while a <= gate_threshold (the paper's custom Preshape).
+    ``build_target: sigmoid`` builds towards f(s) instead of s (the paper's written form).
+    """
+
+    kind: Literal["memory_trace"] = Field(description="a memory trace (Cedar Preshape)")
+    shape: Shape = Field(default_factory=list)
+    tau_build: PositiveDuration = Field(description="tau+: build-up time constant")
+    tau_decay: PositiveDuration = Field(description="tau-: decay time constant")
+    sigmoid: Sigmoid = Field(default_factory=default_trace_sigmoid, description="f, applied to the input; default abs, beta 1000, threshold 0.5 (Cedar Preshape)")
+    gate_threshold: Optional[float] = Field(None, description="freeze the trace while the gate input is at or below this value")
+    build_target: Literal["input", "sigmoid"] = Field("input", description="build towards the raw input s (Cedar) or f(s) (paper)")
+
+
+class SlowBoostElement(ElementBase, _InitialState):
+    """The paper's slow boost, a two-input memory trace (eq. slowboost).
+
+    dv/dt = a [ (a - v) a / tau_build ] + t [ -v (1 - a) / tau_decay ], a = input at slot `active`,
+    t = input at slot `threshold` (both already sigmoided node outputs). Builds while `active` is on,
+    holds while both are off, decays while only `threshold` is on.
+    """
+
+    kind: Literal["slow_boost"] = Field(description="the paper's slow boost: a two-input memory trace")
+    shape: Shape = Field(default_factory=list)
+    tau_build: PositiveDuration = Field(description="tau+: build-up time constant")
+    tau_decay: PositiveDuration = Field(description="tau-: decay time constant")
+
+
+class IterativeBoostElement(ElementBase, _InitialState):
+    """A boost ramp (the paper's Cedar plugin IterativeBoost), per step of dt:
+
+    b = 0 if ready <= ready_threshold; else b = min(b + rate * dt, limit) unless stop > stop_threshold (hold).
+    """
+
+    kind: Literal["iterative_boost"] = Field(description="a boost ramp that grows while `ready` is on")
+    shape: Shape = Field(default_factory=list)
+    rate: Rate = Field(description="ramp speed, e.g. `0.35 /s` (Cedar's Boost Step per 20 ms tick / 20 ms)")
+    limit: float = Field(description="the largest value the ramp reaches")
+    ready_threshold: float = Field(0.8, description="the ramp runs only while input `ready` is above this")
+    stop_threshold: float = Field(0.8, description="the ramp holds while input `stop` is above this")
+
+
+class BoostElement(ElementBase):
+    """A constant source: out = amplitude while active. With a `switch` input: out = amplitude * [switch > switch_threshold]."""
+
+    kind: Literal["boost"] = Field(description="a constant source, optionally switched")
+    shape: Shape = Field(default_factory=list)
+    amplitude: float = Field(description="value of every cell while on")
+    active: bool = Field(True, description="whether the boost is on (ignored when the `switch` slot is connected)")
+    switch_threshold: float = Field(0.5, description="the `switch` input turns the boost on above this value")
+
+
+def _one_value_or_one_per_dimension(values: list, info: ValidationInfo) -> list:
+    shape = info.data.get("shape")  # absent when the shape itself is invalid
+    if shape is not None and len(values) not in (1, len(shape)):
+        raise ValueError(f"has {len(values)} values for the {len(shape)} dimension(s) of `shape`; give one value, or one per dimension")
+    return values
+
+
+class GaussInputElement(ElementBase):
+    """A static Gaussian stimulus: out(x) = A prod_d exp(-(x_d - c_d)^2 / (2 sigma_d^2)), not normalised (Cedar GaussInput)."""
+
+    kind: Literal["gauss_input"] = Field(description="a static Gaussian stimulus")
+    shape: Annotated[Shape, Field(min_length=1)]
+    center: PerDimFloat = Field(description="centre in cell indices (0-based), one per dimension")
+    sigma: PerDimPositive = Field(description="width in cells, one value or one per dimension")
+    amplitude: float = Field(1.0, description="peak value")
+    cyclic: PerDimBool = Field(default_factory=lambda: [False], description="wrap distances around the field (per dimension)")
+    normalize: bool = Field(False, description="scale to unit sum before multiplying by the amplitude")
+
+    @field_validator("center", "sigma", "cyclic")
+    @classmethod
+    def _one_per_dimension(cls, values: list, info: ValidationInfo) -> list:
+        return _one_value_or_one_per_dimension(values, info)
+
+
+CellIndices = Annotated[
+    list[Annotated[int, Field(ge=0)]], BeforeValidator(_as_list), Field(min_length=1, max_length=MAX_DIMENSIONS), _per_dim_schema({"type": "integer", "minimum": 0})
+]
+
+
+class BoxInputElement(ElementBase):
+    """A static box stimulus (Cedar BoxInput): out = amplitude on the cells left_d <= i_d < left_d + width_d of
+    every dimension d (clipped to the shape; a left bound at or beyond the size leaves no box), reference elsewhere."""
+
+    kind: Literal["box_input"] = Field(description="a static box stimulus")
+    shape: Annotated[Shape, Field(min_length=1)]
+    widths: CellIndices = Field(description="width of the box in cells, one value or one per dimension")
+    left_bounds: CellIndices = Field(default_factory=lambda: [0], description="first cell of the box (0-based), one value or one per dimension")
+    amplitude: float = Field(1.0, description="value inside the box")
+    reference: float = Field(0.0, description="value outside the box (Cedar's reference level)")
+
+    @field_validator("widths", "left_bounds")
+    @classmethod
+    def _one_per_dimension(cls, values: list, info: ValidationInfo) -> list:
+        return _one_value_or_one_per_dimension(values, info)
+
+    def box(self) -> dict:
+        """The per-dimension widths and left bounds, one of each per dimension (for dfc.semantics.cedar.sources.box_input)."""
+        n = len(self.shape)
+        return {"widths": self.widths * (n if len(self.widths) == 1 else 1), "lefts": self.left_bounds * (n if len(self.left_bounds) == 1 else 1)}
+
+
+class HebbianElement(ElementBase):
+    """Reward-gated Hebbian weights (the paper's eq., after Tekuelve & Schoener 2020):
+
+    dW[i, x]/dt = -eta * r * pre[i] * (W[i, x] - post[x]), r = input at `gate` (1 if unconnected).
+    Outputs: ``to_pre`` (default) = sum_x W[i, x] post[x]; ``to_post`` = sum_i pre[i] W[i, x]. W starts at 0.
+    """
+
+    kind: Literal["hebbian"] = Field(description="reward-gated Hebbian weights between two populations")
+    pre_shape: Shape = Field(description="shape of the presynaptic population (e.g. [20] DMP neurons)")
+    post_shape: Shape = Field(description="shape of the postsynaptic field (e.g. [100, 100] goal focus)")
+    learning_rate: Rate = Field(description="eta, e.g. `2 /s`")
+
+
+class InputPortElement(ElementBase):
+    """A value set from outside: by a world adapter, an input schedule or (in a module) the including file."""
+
+    kind: Literal["input_port"] = Field(description="a value set from outside the architecture or module")
+    shape: Shape = Field(default_factory=list)
+    default: float = Field(0.0, description="value while nothing sets the port")
+
+
+class OutputPortElement(ElementBase):
+    """A value read from outside (by a world adapter, a probe, or the including file): the sum of its inputs."""
+
+    kind: Literal["output_port"] = Field(description="a value read from outside the architecture or module")
+    shape: Shape = Field(default_factory=list)
+
+
+class _Processing(ElementBase):
+    shape: Optional[Shape] = Field(None, description="expected output shape (checked); inferred when omitted")
+    starts_silent: bool = Field(
+        False,
+        description="output 0 on the first step (COSIVINA's connective elements start with empty buffers)",
+    )
+
+
+class GainElement(_Processing):
+    """out = factor * in (Cedar StaticGain)."""
+
+    kind: Literal["gain"] = Field(description="multiply the input by a factor")
+    factor: float = Field(description="multiplier; negative values inhibit")
+
+
+Mapping = Annotated[
+    list[Union[Annotated[int, Field(ge=0)], Literal["drop"]]],
+    Field(description="for each input dimension, the output dimension it becomes, or `drop` to compress it"),
+]
+
+
+class ProjectionElement(_Processing):
+    """Change dimensionality: compress dropped input dimensions (sum|mean|max|min), then place the kept ones
+    at their output dimensions, copying along new output dimensions (Cedar Projection)."""
+
+    kind: Literal["projection"] = Field(description="change the input's dimensionality")
+    mapping: Mapping
+    compression: Literal["sum", "mean", "max", "min"] = Field("sum", description="how dropped dimensions are reduced")
+
+
+class ConvolutionElement(_Processing):
+    """out = sum_k (w_k * in), a true (flipped) convolution with 'same' output size (Cedar Convolution)."""
+
+    kind: Literal["convolution"] = Field(description="convolve the input with kernel(s)")
+    kernel: KernelList = Field(description="kernel(s), summed")
+    border: Border = Field("zero", description="border treatment")
+
+
+class SumElement(_Processing):
+    """out = sum of all inputs (0-D inputs broadcast)."""
+
+    kind: Literal["sum"] = Field(description="the sum of all inputs")
+
+
+class ProductElement(_Processing):
+    """out = pointwise product of all inputs (0-D inputs broadcast): gating."""
+
+    kind: Literal["product"] = Field(description="the pointwise product of all inputs")
+
+
+class ResizeElement(_Processing):
+    """Resample the input to ``shape`` (linear or nearest interpolation, cell centres aligned)."""
+
+    kind: Literal["resize"] = Field(description="resample the input to another number of cells")
+    shape: Shape  # type: ignore[assignment]
+    method: Literal["linear", "nearest"] = Field("linear", description="interpolation")
+
+    @field_validator("shape")
+    @classmethod
+    def _one_or_two_dimensions(cls, shape: list[int]) -> list[int]:
+        if not 1 <= len(shape) <= 2:
+            raise ValueError(f"a resize resamples 1 or 2 dimensions, not {len(shape)}; give 1 or 2 sizes")
+        return shape
+
+
+class TransferFunctionElement(_Processing):
+    """out = f(in), f any of dfc's sigmoids, cell by cell (Cedar TransferFunction, formerly Sigmoid).
+
+    Default f: abs, beta 100, threshold 0 (Cedar's default AbsSigmoid). Unlike the other processing steps its
+    output is not 0 for a zero input (f(0) = 0.5 for abs); with no input coupling the output is 0.
+    """
+
+    kind: Literal["transfer_function"] = Field(description="apply a sigmoid (transfer function) to the input, cell by cell")
+    sigmoid: Sigmoid = Field(default_factory=default_field_sigmoid, description="f; default abs, beta 100, threshold 0 (Cedar's TransferFunction)")
+
+
+class FlipElement(_Processing):
+    """out[..., i, ...] = in[..., n - 1 - i, ...] along every flipped dimension (Cedar Flip, cv::flip)."""
+
+    kind: Literal["flip"] = Field(description="reverse the input along some of its dimensions")
+    flipped: PerDimBool = Field(description="for each input dimension, whether it is reversed (one value: every dimension)")
+
+
+ElementSpec = Annotated[
+    Union[
+        FieldElement,
+        MemoryTraceElement,
+        SlowBoostElement,
+        IterativeBoostElement,
+        BoostElement,
+        GaussInputElement,
+        BoxInputElement,
+        HebbianElement,
+        InputPortElement,
+        OutputPortElement,
+        GainElement,
+        ProjectionElement,
+        ConvolutionElement,
+        SumElement,
+        ProductElement,
+        ResizeElement,
+        TransferFunctionElement,
+        FlipElement,
+    ],
+    Field(discriminator="kind"),
+]
+
+DYNAMIC_KINDS = kinds_with("dynamic")
+SOURCE_KINDS = kinds_with("source")
+PROCESSING_KINDS = kinds_with("processing")

@@ -15,7 +15,7 @@ from typing import Any
 
 from dfc.compiler.numpy_backend import render
 from dfc.ir.lower import Options
-from dfc.ir.passes import Pass, join_starts, split_starts
+from dfc.ir.passes import Pass, drop_unused_flags, fold_known_flags, join_starts, split_starts
 from dfc.ir.plan import Plan
 
 
@@ -36,10 +36,10 @@ class Backend:
         return render(plan)
 
 
-NUMPY = Backend("numpy", Options(), (join_starts,))
+NUMPY = Backend("numpy", Options(), (fold_known_flags, drop_unused_flags, join_starts))
 """One NumPy call per operation; the stack's start in one call."""
 
-C = Backend("c", Options(taps=True), (split_starts,))
+C = Backend("c", Options(taps=True), (fold_known_flags, drop_unused_flags, split_starts))
 """The NumPy module with runs of operations as C kernels (native.py): the ``taps`` convolution on offer, each
 field's start and noise one fused loop."""
 

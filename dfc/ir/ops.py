@@ -323,7 +323,10 @@ class BoolOp:
 
 
 Cond = Union[AnyOf, FlagRef, Const, First, BoolOp]
+TRUE = Const(True)
+"""The condition of a guard whose input may be anything (its block always runs)."""
 FALSE = Const(False)
+"""The condition of a guard whose input is known to be exactly zero (its ``orelse`` runs)."""
 
 
 def any_of(conds: list[Optional[Cond]], op: str = "or") -> Optional[Cond]:

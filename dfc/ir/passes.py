@@ -1,19 +1,28 @@
 """Rewrites Plan -> Plan that a backend chooses (``Backend.passes``, dfc/compiler/backend.py).
 
+The lowering emits every guard it can state: each piece of work on an input that may be exactly zero sits in a
+``Guard`` on that input's zero flag, ``TRUE`` when nothing is known and ``FALSE`` when the input is known to be
+exactly zero when the plan is built (an unconnected slot, a gauss input of amplitude 0). The passes:
+
+* ``fold_known_flags``: guards whose condition is known (``TRUE``, ``FALSE``, and/or of them) are replaced by the
+  block that runs; constants inside an and/or are dropped (zero flags: what the plan knows needs no test);
+* ``drop_unused_flags``: a ``SetFlag`` that no guard reads is dropped (its ``any()`` is a pass over the output);
 * ``join_starts``: a stack's input sums start in one statement over the stack (S = h), then each field's noise:
   the fewest calls, what a backend paying per call wants (NumPy);
 * ``split_starts``: the same work field by field, each field's start followed by its noise, so that a backend
   fusing consecutive element-wise operations over the same cells runs each as one loop (the C kernels).
 
-Both forms are emitted by the lowering as a ``Starts`` item and compute the same values in the same order per cell.
+Both forms of a start are emitted by the lowering as a ``Starts`` item and compute the same values in the same
+order per cell. No pass changes what a step computes: skipping a guard's test, or a flag nobody reads, never
+changes a value (tests/ir/test_passes.py holds each on small plans, tests/compiler/test_golden.py end to end).
 """
 
 from __future__ import annotations
 
 from dataclasses import replace
-from typing import Callable
+from typing import Callable, Optional
 
-from dfc.ir.ops import Guard, Starts
+from dfc.ir.ops import FALSE, TRUE, BoolOp, Cond, Const, FlagRef, Guard, Line, SetFlag, Starts
 from dfc.ir.plan import PHASES, Plan
 
 Pass = Callable[[Plan], Plan]
@@ -30,6 +39,86 @@ def map_items(items: list, fn: Callable[[object], list]) -> list:
     return out
 
 
+def _map_phases(plan: Plan, fn: Callable[[list], list], **changes) -> Plan:
+    return replace(plan, **{name: fn(plan.phase(name)) for name in PHASES}, **changes)
+
+
+# ---------------------------------------------------------------------------------------------- zero flags
+def simplify(cond: Cond) -> Cond:
+    """A condition with its known parts folded: ``TRUE``/``FALSE`` when it is known, else without constants."""
+    if not isinstance(cond, BoolOp):
+        return cond
+    values = [simplify(v) for v in cond.values]
+    absorbing, neutral = (TRUE, FALSE) if cond.op == "or" else (FALSE, TRUE)
+    if absorbing in values:
+        return absorbing
+    kept = [v for v in values if v != neutral]
+    if not kept:
+        return neutral
+    if len(kept) == len(values) and all(a is b for a, b in zip(kept, cond.values)):
+        return cond  # nothing known: the condition as the lowering wrote it
+    return kept[0] if len(kept) == 1 else replace(cond, values=tuple(kept))
+
+
+def _fold(items: list) -> list:
+    out: list = []
+    for it in items:
+        if isinstance(it, Guard):
+            cond = simplify(it.cond)
+            if isinstance(cond, Const):
+                out.extend(_fold(it.body if cond.value else it.orelse))
+            else:
+                out.append(Guard(cond, _fold(it.body), _fold(it.orelse)))
+        elif isinstance(it, Starts):
+            out.append(replace(it, joined=_fold(it.joined), split=_fold(it.split)))
+        else:
+            out.append(it)
+    return out
+
+
+def fold_known_flags(plan: Plan) -> Plan:
+    """Every guard whose condition the plan knows replaced by the block that runs (``TRUE``: its body;
+    ``FALSE``: its ``orelse``); and/or conditions without their known parts."""
+    return _map_phases(plan, _fold)
+
+
+def _flags_read(cond: Optional[Cond], found: set[str]) -> None:
+    if isinstance(cond, FlagRef):
+        found.add(cond.name)
+    elif isinstance(cond, BoolOp):
+        for v in cond.values:
+            _flags_read(v, found)
+
+
+def _guards(items: list) -> list[Guard]:
+    found: list[Guard] = []
+    for it in items:
+        if isinstance(it, Guard):
+            found.extend([it, *_guards(it.body), *_guards(it.orelse)])
+        elif isinstance(it, Starts):
+            found.extend(_guards(it.joined) + _guards(it.split))
+    return found
+
+
+def drop_unused_flags(plan: Plan) -> Plan:
+    """Every ``SetFlag`` whose flag no guard of the plan reads removed (a ``Line`` left empty with it)."""
+    read: set[str] = set()
+    for name in PHASES:
+        for g in _guards(plan.phase(name)):
+            _flags_read(g.cond, read)
+
+    def keep(it: object) -> list:
+        if isinstance(it, SetFlag):
+            return [it] if it.flag in read else []
+        if isinstance(it, Line):
+            ops = [op for op in it.ops if not isinstance(op, SetFlag) or op.flag in read]
+            return [] if not ops else [it] if len(ops) == len(it.ops) else [Line(ops, it.comment)]
+        return [it]
+
+    return _map_phases(plan, lambda items: map_items(items, keep))
+
+
+# ---------------------------------------------------------------------------------------------- starts
 def _pick(plan: Plan, split: bool) -> Plan:
     unused: set[str] = set()
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from dfc.compiler.numpy_backend import render_items
@@ -49,3 +51,85 @@ def test_flags_of_a_sum_and_their_numpy_text():
     lines = render_items([Guard(cond, [Line([Fill(S, 0.0), Add(S, s0)], "c")]), Guard(nested, [], [Fill(S, 1.0)])])
     assert lines == ["if (a) or (s_a.any()):", "    S_g0.fill(0.0); np.add(S_g0, s_a, out=S_g0)  # c",
                      "if S_g0.any() and (s_a.any() or b):", "    pass", "else:", "    S_g0.fill(1.0)"]
+
+
+# ---------------------------------------------------------------------------------------------- zero flags
+def _flow(plan_flow: list) -> Plan:
+    return _plan(plan_flow, {})
+
+
+def test_known_guards_fold_to_the_block_that_runs_and_unknown_ones_stay():
+    from dfc.ir.ops import TRUE, First
+    from dfc.ir.passes import fold_known_flags
+
+    work, zero = [Add(S, s0)], [Fill(S, 0.0)]
+    plan = _flow([Comment("c"), Guard(TRUE, work, zero), Guard(FALSE, work, zero), Guard(FlagRef("nz"), work, zero),
+                  Guard(First(), [Fill(s1, 0.0)], [Guard(TRUE, [Copy(s1, s0)], [Fill(s1, 0.0)])])])
+    folded = fold_known_flags(plan).flow
+    assert folded[:4] == [Comment("c"), Add(S, s0), Fill(S, 0.0), Guard(FlagRef("nz"), work, zero)]
+    assert folded[4] == Guard(First(), [Fill(s1, 0.0)], [Copy(s1, s0)])  # into nested blocks
+    assert isinstance(plan.flow[1], Guard)  # the input plan is left as it was
+
+
+def test_known_parts_of_an_and_or_are_dropped_and_a_plan_without_known_guards_is_unchanged():
+    from dfc.ir.ops import TRUE
+    from dfc.ir.passes import fold_known_flags, simplify
+
+    a, b = FlagRef("a"), AnyOf(s0)
+    assert simplify(BoolOp("or", (a, TRUE))) == TRUE and simplify(BoolOp("and", (a, FALSE))) == FALSE
+    assert simplify(BoolOp("or", (FALSE, a))) == a and simplify(BoolOp("and", (TRUE, a, b))) == BoolOp("and", (a, b))
+    assert simplify(BoolOp("or", (FALSE, FALSE))) == FALSE and simplify(BoolOp("and", ())) == TRUE
+    nested = BoolOp("and", (b, BoolOp("or", (a, b), wrap_each=False, wrap=True)), wrap_each=False)
+    assert simplify(nested) is nested  # nothing known: as written (the NumPy text keeps its parentheses)
+    items = [Comment("x"), Guard(nested, [Add(S, s0)]), Line([Fill(S, 0.0)], "y")]
+    assert fold_known_flags(_flow(items)).flow == items
+    assert fold_known_flags(_flow([Guard(BoolOp("or", (FALSE, a)), [Add(S, s0)])])).flow == [Guard(a, [Add(S, s0)])]
+
+
+def test_a_flag_no_guard_reads_is_dropped_and_one_read_anywhere_is_kept():
+    from dfc.ir.ops import SetFlag
+    from dfc.ir.passes import drop_unused_flags
+
+    flags = [Line([SetFlag("nz_a", s0)], "a"), Line([SetFlag("nz_b", s1)], "b"), SetFlag("nz_c", S), Line([SetFlag("nz_d", S), Fill(S, 0.0)], "d")]
+    plan = replace(_flow([Guard(BoolOp("and", (AnyOf(S), BoolOp("or", (FlagRef("nz_b"), AnyOf(s0))))), [Add(S, s1)])]), flags=flags)
+    plan.updates = [Guard(AnyOf(S), [Guard(FlagRef("nz_c"), [Fill(S, 1.0)])])]
+    kept = drop_unused_flags(plan)
+    assert kept.flags == [Line([SetFlag("nz_b", s1)], "b"), SetFlag("nz_c", S), Line([Fill(S, 0.0)], "d")]
+    assert kept.flow == plan.flow and kept.updates == plan.updates
+    assert drop_unused_flags(kept).flags == kept.flags  # nothing left to drop: unchanged
+
+
+def test_the_lowering_guards_with_known_flags_and_the_backends_fold_them(tmp_path):
+    from dfc.compiler.backend import C, NUMPY
+    from dfc.ir.lower import lower
+    from dfc.ir.ops import TRUE, SetFlag
+    from dfc.ir.passes import drop_unused_flags, fold_known_flags
+
+    path = tmp_path / "a.yaml"
+    path.write_text("name: t\ndt: 10 ms\nelements:\n"
+                    "  a: {kind: field, shape: [8], tau: 100 ms, resting_level: -5, sigmoid: {kind: heaviside}}\n"
+                    "  b: {kind: field, shape: [8], tau: 100 ms, resting_level: -5}\n"
+                    "  lone: {kind: field, shape: [8], tau: 100 ms, resting_level: -5, sigmoid: {kind: heaviside}}\n"
+                    "  c: {kind: field, shape: [8], tau: 100 ms, resting_level: -5}\n"
+                    "  off: {kind: gauss_input, shape: [8], center: 3, sigma: 1, amplitude: 0}\n"
+                    "couplings:\n  - {from: a, to: b, gain: 2.0}\n  - {from: b, to: c, gain: 3.0}\n  - {from: off, to: c, gain: 4.0}\n")
+    import dfc
+
+    plan = lower(dfc.network(str(path)))
+    conds = {g.cond for g in _all_guards(plan.flow)}
+    assert {TRUE, FALSE, FlagRef("nz_a")} <= conds  # b -> c: always; off -> c: never; a -> b: on a's flag
+    assert {op.flag for op in walk(plan.flags) if isinstance(op, SetFlag)} == {"nz_a", "nz_lone"}
+    for backend in (NUMPY, C):
+        assert fold_known_flags in backend.passes and drop_unused_flags in backend.passes
+        prepared = backend.prepare(plan)
+        assert {g.cond for g in _all_guards(prepared.flow)} == {FlagRef("nz_a")}
+        assert [op.flag for op in walk(prepared.flags) if isinstance(op, SetFlag)] == ["nz_a"]  # nobody reads lone's
+        assert not [op for op in walk(prepared.flow) if "o_off" in {v.name for v in op.reads}]  # off is zero: no work
+
+
+def _all_guards(items: list) -> list:
+    found = []
+    for it in items:
+        if isinstance(it, Guard):
+            found += [it, *_all_guards(it.body), *_all_guards(it.orelse)]
+    return found

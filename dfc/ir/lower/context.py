@@ -15,7 +15,7 @@ import numpy as np
 
 from dfc.graph.network import Network, Node, Signal
 from dfc.ir.layout import FieldGroup, Layout, build_layout, read_locations
-from dfc.ir.ops import FALSE, Cond, Copy, Fill, Guard, Line, Op, Operand, Role, Ufunc, View, any_of, bcast
+from dfc.ir.ops import TRUE, Cond, Copy, Fill, Guard, Line, Op, Operand, Role, Ufunc, View, any_of, bcast
 from dfc.ir.plan import ConvChoice, NoiseRequest
 from dfc.lang.kinds import KINDS, default_output, slot_shape
 from dfc.lang.model import Step
@@ -172,13 +172,10 @@ class Lowering:
 
     # ------------------------------------------------------------------------------------------ writes
     def guard(self, flag: Optional[Cond], body: list, otherwise: list, target: list) -> None:
-        """``body`` when ``flag`` may be nonzero, ``otherwise`` when it is exactly zero (known now or at run time)."""
-        if flag is None:
-            target.extend(body)
-        elif flag == FALSE:
-            target.extend(otherwise)
-        else:
-            target.append(Guard(flag, list(body), list(otherwise)))
+        """``body`` when ``flag`` may be nonzero, ``otherwise`` when it is exactly zero: a ``Guard`` on the flag,
+        ``TRUE`` when nothing is known (None), ``FALSE`` when it is known to be zero; the pass
+        ``fold_known_flags`` (dfc/ir/passes.py) replaces the known ones by their block."""
+        target.append(Guard(TRUE if flag is None else flag, list(body), list(otherwise)))
 
     def destination(self, node: Node) -> tuple[View, str]:
         if node.id in self.fused:

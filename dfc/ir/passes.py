@@ -7,6 +7,8 @@ exactly zero when the plan is built (an unconnected slot, a gauss input of ampli
 * ``fold_known_flags``: guards whose condition is known (``TRUE``, ``FALSE``, and/or of them) are replaced by the
   block that runs; constants inside an and/or are dropped (zero flags: what the plan knows needs no test);
 * ``drop_unused_flags``: a ``SetFlag`` that no guard reads is dropped (its ``any()`` is a pass over the output);
+* ``drop_unused_buffers``: scratch buffers and constants nothing names any more are dropped (what the folded
+  guards' skipped work would have used);
 * ``join_starts``: a stack's input sums start in one statement over the stack (S = h), then each field's noise:
   the fewest calls, what a backend paying per call wants (NumPy);
 * ``split_starts``: the same work field by field, each field's start followed by its noise, so that a backend
@@ -19,10 +21,12 @@ changes a value (tests/ir/test_passes.py holds each on small plans, tests/compil
 
 from __future__ import annotations
 
-from dataclasses import replace
+import re
+from dataclasses import fields, is_dataclass, replace
 from typing import Callable, Optional
 
-from dfc.ir.ops import FALSE, TRUE, BoolOp, Cond, Const, FlagRef, Guard, Line, SetFlag, Starts
+from dfc.ir.convolution import Strided
+from dfc.ir.ops import FALSE, TRUE, BoolOp, Cond, Const, Expr, FlagRef, Guard, Line, Role, SetFlag, Starts, View
 from dfc.ir.plan import PHASES, Plan
 
 Pass = Callable[[Plan], Plan]
@@ -116,6 +120,47 @@ def drop_unused_flags(plan: Plan) -> Plan:
         return [it]
 
     return _map_phases(plan, lambda items: map_items(items, keep))
+
+
+# ---------------------------------------------------------------------------------------------- dead buffers
+_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+
+
+def _names_in(value: object, found: set[str]) -> None:
+    """Every identifier in an item, operation, condition or operand (its views' and statements' text), whatever
+    the class: an operation added to ops.py is covered without a rule of its own."""
+    if isinstance(value, str):
+        found.update(_NAME.findall(value))
+    elif isinstance(value, (View, Expr)):
+        found.update(_NAME.findall(value.text))
+        if isinstance(value, Expr):
+            _names_in(value.reads, found)
+    elif isinstance(value, (list, tuple)):
+        for v in value:
+            _names_in(v, found)
+    elif is_dataclass(value) and not isinstance(value, type):
+        for f in fields(value):
+            _names_in(getattr(value, f.name), found)
+
+
+def drop_unused_buffers(plan: Plan) -> Plan:
+    """Scratch buffers and constants that nothing of the plan names removed (e.g. the temporaries and
+    convolution matrices of work on an input known to be zero, after ``fold_known_flags``). Whatever a view,
+    bind view, alias, read location, initial value, row bound or used constant's window names is kept."""
+    used: set[str] = set()
+    for name in PHASES:
+        _names_in(plan.phase(name), used)
+    _names_in([view for _, view in plan.bind_views], used)
+    _names_in([base for base, _ in plan.views.values()], used)
+    _names_in([list(plan.aliases.items()), list(plan.reads.values()), list(plan.initial), list(plan.row_bounds.values())], used)
+    for name, value in plan.constants.items():
+        if name in used and isinstance(value, Strided):
+            used.add(value.base)
+    buffers = {n: b for n, b in plan.buffers.items() if b.role is not Role.SCRATCH or n in used}
+    constants = {n: v for n, v in plan.constants.items() if n in used}
+    if len(buffers) == len(plan.buffers) and len(constants) == len(plan.constants):
+        return plan
+    return replace(plan, buffers=buffers, constants=constants)
 
 
 # ---------------------------------------------------------------------------------------------- starts

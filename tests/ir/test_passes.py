@@ -133,3 +133,40 @@ def _all_guards(items: list) -> list:
         if isinstance(it, Guard):
             found += [it, *_all_guards(it.body), *_all_guards(it.orelse)]
     return found
+
+
+# ---------------------------------------------------------------------------------------------- dead buffers
+def test_scratch_buffers_and_constants_nothing_names_are_dropped_and_the_rest_kept():
+    from dfc.ir.convolution import Strided
+    from dfc.ir.ops import Expr, Statement
+    from dfc.ir.passes import drop_unused_buffers
+
+    buffers = {name: Buffer((1, 5), role) for name, role in [
+        ("S_g0", Role.INPUT), ("t_used", Role.SCRATCH), ("t_dead", Role.SCRATCH), ("v_x", Role.STATE),
+        ("pad_base", Role.SCRATCH), ("t_bound", Role.SCRATCH), ("t_stmt", Role.SCRATCH), ("t_expr", Role.SCRATCH)]}
+    constants = {"M": np.ones((5, 5)), "M_dead": np.ones((5, 5)), "W": Strided("pad_base", (1, 5, 3), (1, 1)), "W_dead": Strided("t_dead", (1, 5, 3), (1, 1))}
+    flow = [Guard(AnyOf(View("t_used")), [Ufunc("multiply", (View("t_used"), View("M")), S), Copy(S, View("W")[":, :, 0"])]),
+            Statement("spec = np.fft.rfft(t_stmt)", (View("t_stmt"),), ()), Copy(S, Expr("np.real(spec)", (View("t_expr"),)))]
+    plan = Plan("t", "t.yaml", 1.0, 1, np.dtype(np.float64), buffers, {}, [("Sb", View("t_bound.reshape(1, 5)"))], constants, {}, [], {}, {}, flow=flow)
+    kept = drop_unused_buffers(plan)
+    assert set(kept.buffers) == set(buffers) - {"t_dead"}  # a state is kept though unused; a window keeps its base
+    assert set(kept.constants) == {"M", "W"}
+    assert kept.flow == plan.flow and set(plan.buffers) == set(buffers)  # the input plan is left as it was
+    assert drop_unused_buffers(kept) is kept  # nothing to drop: the same plan
+
+
+def test_the_work_on_a_known_zero_input_leaves_no_buffers_after_the_passes(tmp_path):
+    import dfc
+    from dfc.ir.lower import lower
+    from dfc.ir.passes import drop_unused_buffers, fold_known_flags
+
+    path = tmp_path / "a.yaml"
+    path.write_text("name: t\ndt: 10 ms\nelements:\n  c: {kind: field, shape: [8], tau: 100 ms, resting_level: -5}\n"
+                    "  off: {kind: gauss_input, shape: [8], center: 3, sigma: 1, amplitude: 0}\n"
+                    "couplings:\n  - {from: off, to: c, gain: 4.0}\n")
+    plan = lower(dfc.network(str(path)))
+    scratch = {n for n, b in plan.buffers.items() if b.role is Role.SCRATCH}
+    pruned = drop_unused_buffers(fold_known_flags(plan))
+    gone = scratch - set(pruned.buffers)
+    assert gone and all(n.startswith("tmp") for n in gone)  # the temporary of off's gain, which never runs
+    assert drop_unused_buffers(plan).buffers == plan.buffers  # before folding, the guarded work still names it

@@ -72,3 +72,19 @@ def test_a_term_used_twice_is_shared_and_a_silent_fields_couplings_are_guarded(t
     assert flags == ["nz_a"]  # a Heaviside field's output may be exactly zero
     guards = [it for it in plan.flow if isinstance(it, Guard)]
     assert guards and all(g.cond == FlagRef("nz_a") for g in guards)  # both couplings skipped while a is silent
+
+
+def test_the_slot_decisions_are_a_buffer_name_the_typed_alias_or_none(tmp_path):
+    from dfc.ir.lower.analysis import plan_slots
+    from dfc.ir.lower.context import ALIAS, Lowering, Options, SlotAlias
+
+    net = _network(tmp_path, """
+        a: {kind: field, shape: [30], tau: 100 ms, resting_level: -2, sigmoid: {kind: heaviside}}
+        m: {kind: memory_trace, shape: [30], tau_build: 500 ms, tau_decay: 2000 ms}
+        b: {kind: field, shape: [30], tau: 100 ms, resting_level: -2}
+    """, "- {from: a, to: m}\n- {from: m, to: b, gain: 2.0}")
+    ctx = Lowering(net, 1, np.dtype(np.float64), Options())
+    plan_slots(ctx)
+    assert ctx.slot_buffer[("m", "input")] is ALIAS and isinstance(ALIAS, SlotAlias)  # the trace reads f(a) itself
+    assert ctx.slot_buffer[("b", "input")] == "s_b" and ctx.slot_buffer[("m", "gate")] is None
+    assert all(v is None or v is ALIAS or isinstance(v, str) for v in ctx.slot_buffer.values())

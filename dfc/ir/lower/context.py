@@ -9,6 +9,7 @@ analyses made before lowering (analysis.py: fused slots, folded gains, shared co
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import Enum
 from typing import Any, Callable, Optional, Union
 
 import numpy as np
@@ -22,6 +23,18 @@ from dfc.lang.model import Step
 
 Write = Union[Operand, Callable[[View], Op]]
 """A value to store: an operand (copied or added), or the operation that writes it into a given ``out``."""
+
+
+class SlotAlias(Enum):
+    """The slot decision "no buffer of its own: read the single producer's output" (``ALIAS``), a typed
+    sentinel beside a buffer name (``str``) and ``None`` (nothing connected, or read at use)."""
+
+    ALIAS = "alias"
+
+
+ALIAS = SlotAlias.ALIAS
+SlotBuffer = Union[str, SlotAlias, None]
+"""What ``Lowering.slot_buffer`` holds for an input slot: its buffer's name, ``ALIAS`` or None."""
 
 
 @dataclass(frozen=True)
@@ -67,7 +80,7 @@ class Lowering:
                     self.consumers[sig.node].append((node, slot))
         # decisions of the analyses (analysis.py), made before any operation is emitted
         self.fused: dict[str, tuple[str, str]] = {}  # producer id -> (slot buffer, "write"|"add")
-        self.slot_buffer: dict[tuple[str, str], Optional[str]] = {}  # None: no buffer; ALIAS: the producer's own
+        self.slot_buffer: dict[tuple[str, str], SlotBuffer] = {}  # None: no buffer; ALIAS: the producer's own
         self.slot_mode: dict[tuple[str, str], str] = {}
         self.folds: dict[str, Node] = {}
         self.folded: set[str] = set()
@@ -203,11 +216,3 @@ class Lowering:
         return [Fill(dst, 0.0)] if mode == "write" else []
 
 
-class _Alias:
-    """A slot read straight from its single producer's output (no buffer of its own)."""
-
-    def __repr__(self) -> str:
-        return "ALIAS"
-
-
-ALIAS: Any = _Alias()

@@ -170,3 +170,26 @@ def test_the_work_on_a_known_zero_input_leaves_no_buffers_after_the_passes(tmp_p
     gone = scratch - set(pruned.buffers)
     assert gone and all(n.startswith("tmp") for n in gone)  # the temporary of off's gain, which never runs
     assert drop_unused_buffers(plan).buffers == plan.buffers  # before folding, the guarded work still names it
+
+
+def test_every_pass_leaves_its_input_alone_and_a_second_run_changes_nothing():
+    from pathlib import Path
+
+    import dfc
+    from dfc.ir.lower import lower
+    from dfc.ir.passes import drop_unused_buffers, drop_unused_flags, fold_known_flags
+    from dfc.ir.plan import PHASES
+
+    source = Path(__file__).resolve().parents[1] / "compiler" / "golden" / "sources" / "examples" / "paper" / "learning_progress.yaml"
+    net = dfc.network(str(source))
+
+    def shape(plan: Plan) -> tuple:
+        return tuple(plan.phase(p) for p in PHASES), tuple(plan.buffers), tuple(plan.constants)
+
+    for rewrite in (fold_known_flags, drop_unused_flags, join_starts, split_starts, drop_unused_buffers):
+        plan = lower(net)
+        once = rewrite(plan)
+        assert shape(plan) == shape(lower(net)), rewrite.__name__  # the input plan is not modified
+        assert shape(rewrite(once)) == shape(once), rewrite.__name__
+    prepared = drop_unused_buffers(join_starts(drop_unused_flags(fold_known_flags(lower(net)))))
+    assert len(prepared.buffers) < len(lower(net).buffers) or len(prepared.constants) < len(lower(net).constants)

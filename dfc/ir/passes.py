@@ -8,7 +8,7 @@ exactly zero when the plan is built (an unconnected slot, a gauss input of ampli
   block that runs; constants inside an and/or are dropped (zero flags: what the plan knows needs no test);
 * ``drop_unused_flags``: a ``SetFlag`` that no guard reads is dropped (its ``any()`` is a pass over the output);
 * ``drop_unused_buffers``: scratch buffers and constants nothing names any more are dropped (what the folded
-  guards' skipped work would have used);
+  guards' skipped work would have used; in no backend's list yet: it changes the golden NumPy source);
 * ``join_starts``: a stack's input sums start in one statement over the stack (S = h), then each field's noise:
   the fewest calls, what a backend paying per call wants (NumPy);
 * ``split_starts``: the same work field by field, each field's start followed by its noise, so that a backend

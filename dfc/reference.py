@@ -21,7 +21,8 @@ from dfc.graph.network import Network, Node
 from dfc.graph.state import initial_value
 from dfc.lang.kinds import KINDS, default_output, output_shape
 from dfc.lang.model import Step
-from dfc.semantics.cedar.elementwise import flip, transfer_function
+from dfc.semantics.cedar.elementwise import flip, normalization, remove_mean, threshold, transfer_function
+from dfc.semantics.cedar.slicing import matrix_slice
 from dfc.semantics.cedar.sources import box_input
 from dfc.semantics.convolution import reference_convolve
 from dfc.semantics.kernels import centre_value, kernel_terms
@@ -82,6 +83,26 @@ def gauss_input(spec: Any) -> np.ndarray:
             g = g / g.sum()
         out = out * g.reshape([n if a == axis else 1 for a in range(len(shape))])
     return out
+
+
+NORMS = {"l1": "L1Norm", "l2": "L2Norm", "inf": "InfinityNorm"}
+
+
+def normalize(x: np.ndarray, norm: str, along: Optional[int]) -> np.ndarray:
+    """x / ||x|| over every cell, or each line along ``along`` by its own norm; a zero norm counts as 1."""
+    if along is None or x.ndim == 1:
+        return normalization(x, NORMS[norm])
+    lines = np.moveaxis(x, along, -1)
+    out = np.stack([normalization(line, NORMS[norm]) for line in lines.reshape(-1, lines.shape[-1])]).reshape(lines.shape)
+    return np.moveaxis(out, -1, along)
+
+
+CEDAR_STEPS = {  # one instance (no batch axis) of each Cedar step kind, through dfc.semantics.cedar
+    "matrix_slice": lambda x, spec: matrix_slice(x, spec.lower, spec.upper, spec.anchor.capitalize()),
+    "threshold": lambda x, spec: threshold(x, spec.lower or 0.0, spec.upper or 0.0, spec.lower is not None, spec.upper is not None),
+    "normalization": lambda x, spec: normalize(x, spec.norm, spec.along),
+    "remove_mean": lambda x, spec: remove_mean(x),
+}
 
 
 class ReferenceInterpreter:
@@ -172,6 +193,9 @@ class ReferenceInterpreter:
         if kind == "box_input":  # Cedar's BoxInput
             self.values[(node.id, "output")] = self._zeros(node.shape) + box_input(node.shape, node.spec.amplitude, node.spec.reference, **node.spec.box())
             return
+        if kind == "const_vector":  # Cedar's ConstVector
+            self.values[(node.id, "output")] = self._zeros(node.shape) + np.asarray(node.spec.values)
+            return
         if kind == "input_port" and node.id in self.ports:
             self.values[(node.id, "output")] = self.port_values[node.id].copy()
             return
@@ -218,6 +242,8 @@ class ReferenceInterpreter:
             elif op == "flip":  # Cedar's Flip, instance by instance
                 flags = list(spec.flipped) * (len(node.shape) if len(spec.flipped) == 1 else 1)
                 value = np.stack([flip(x[b], flags) for b in range(x.shape[0])]).astype(self.dtype)
+            elif op in CEDAR_STEPS:  # Cedar's MatrixSlice, Threshold, Normalization, RemoveMean
+                value = np.stack([CEDAR_STEPS[op](x[b], spec) for b in range(x.shape[0])]).astype(self.dtype)
             else:  # pragma: no cover
                 raise AssertionError(op)
         if node.starts_silent and first:

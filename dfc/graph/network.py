@@ -20,6 +20,7 @@ from dfc.graph.nodes import Node, Shape, Signal
 from dfc.lang.diagnostics import DiagnosticError, Diagnostics
 from dfc.lang.kinds import KINDS, slot_shape
 from dfc.lang.model import Architecture, Element, Step
+from dfc.semantics.cedar.slicing import slice_range
 
 
 @dataclass
@@ -140,7 +141,7 @@ def _common_shape(node: Node, nodes: dict[str, Node], diag: Diagnostics) -> Opti
 def _infer_shapes(nodes: dict[str, Node], order: list[str], diag: Diagnostics) -> None:
     for nid in order:
         node = nodes[nid]
-        if node.kind in ("gauss_input", "box_input", "boost", "input_port", "output_port", "hebbian"):
+        if node.kind in ("gauss_input", "box_input", "const_vector", "boost", "input_port", "output_port", "hebbian"):
             continue
         if node.kind == "resize":
             _check_resize(node, nodes, diag)
@@ -164,6 +165,15 @@ def _infer_shapes(nodes: dict[str, Node], order: list[str], diag: Diagnostics) -
             node.shape = incoming
         if node.kind == "flip":
             _check_flip(node, diag)
+        elif node.kind == "matrix_slice":
+            node.shape = _slice_shape(node, diag)
+        elif node.kind == "normalization" and node.spec.along is not None and node.spec.along >= len(node.shape):
+            diag.error(
+                f"`{node.label}` normalises along dimension {node.spec.along}, but its input has {_shape_text(node.shape)}",
+                node.location,
+                hint="dimensions are numbered from 0; leave `along` out to normalise the whole input",
+                code="shape",
+            )
         declared = getattr(node.spec, "shape", None) if not isinstance(node.spec, Step) else None
         if declared is not None and node.kind != "projection" and tuple(declared) != node.shape:
             diag.error(
@@ -198,6 +208,37 @@ def _check_flip(node: Node, diag: Diagnostics) -> None:
             hint="give one value, or one per dimension of a 1-D to 3-D input (a 0-D input has nothing to flip)",
             code="shape",
         )
+
+
+def _slice_shape(node: Node, diag: Diagnostics) -> Shape:
+    """A matrix slice cuts each of its input's dimensions (1-D to 3-D), one `lower` and `upper` per dimension."""
+    spec, incoming = node.spec, node.shape
+    if len(node.inputs["input"]) > 1:
+        diag.error(
+            f"`{node.label}` has {len(node.inputs['input'])} input couplings; a matrix slice takes one (as Cedar's MatrixSlice)",
+            node.location,
+            hint="sum the inputs first (kind: sum) and slice the sum",
+            code="shape",
+        )
+        return incoming
+    if not incoming or len(spec.lower) != len(incoming):
+        diag.error(
+            f"`{node.label}` has {len(spec.lower)} `lower`/`upper` value(s) for an input of {_shape_text(incoming)}",
+            node.location,
+            hint="give one `lower` and one `upper` per dimension of a 1-D to 3-D input (a 0-D input has nothing to slice)",
+            code="shape",
+        )
+        return incoming
+    ranges = [slice_range(n, lo, up, spec.anchor.capitalize()) for n, lo, up in zip(incoming, spec.lower, spec.upper)]
+    if any(end <= start for start, end in ranges):
+        diag.error(
+            f"`{node.label}` cuts no cells out of its input of {_shape_text(incoming)}: the ranges are {[list(r) for r in ranges]}",
+            node.location,
+            hint="a range that starts at or beyond a dimension's size is empty; take `lower` below the input's size",
+            code="shape",
+        )
+        return incoming
+    return tuple(end - start for start, end in ranges)
 
 
 def _target_shape_of(node: Node, nodes: dict[str, Node]) -> Optional[Shape]:

@@ -177,7 +177,7 @@ class _Importer:
         if cls.kind in PROCESSING_KINDS and not self.graph.inputs(node):
             built = Built({"kind": "sum", "shape": list(self.graph.shape(node, cls.outputs[0]))}, "no input connected: outputs 0 (a dfc `sum` of nothing)")
         else:
-            built = cls.build(Params(step), Context(self.graph.in_shape(node), self.timing.tick_ms(step)))  # type: ignore[misc]
+            built = cls.build(Params(step), Context(self.graph.in_shape(node), self.timing.tick_ms(step), self.graph.slot_shapes(node)))  # type: ignore[misc]
         spec, notes = built.spec, [built.note] if built.note else []
         name = m.steps[step.name]
         if step.cls == "Preshape" and self.graph.inputs(node, "inhibition"):

@@ -28,6 +28,7 @@ class Context:
 
     in_shape: Shape = ()  # the shape of the (main) input, for processing steps
     tick_ms: float = 20.0  # the period of the trigger that steps the element
+    slots: dict[str, list[Shape]] = field(default_factory=dict)  # Cedar input slot -> the shapes connected to it
 
 
 @dataclass(frozen=True)

@@ -16,17 +16,11 @@ from typing import Optional
 
 from dfc.io.cedar_json import CedarImportError, Connection, Group, Step
 from dfc.io.cedar_params import Params
-from dfc.io.cedar_library import PENDING, pending_message
-from dfc.io.cedar_steps import CLASSES, PLUGINS, field_outputs, is_plugin
+from dfc.io.cedar_library import PENDING, pending_message, slice_needs
+from dfc.io.cedar_steps import CLASSES, PLUGINS, field_outputs, is_plugin, projection_mapping
 
 Shape = tuple[int, ...]
-UNSUPPORTED_SLOTS = {
-    ("cedar.processing.steps.Convolution", "kernel"): (
-        "a kernel given as an input matrix (the `kernel` slot) is not importable yet: its semantics are written"
-        " (dfc.semantics.cedar.convolution_input, read from Cedar's cedar/processing/steps/Convolution.cpp: the computed kernel"
-        " takes precedence over the kernel list) but its dfc form comes with the step-IR refactor"
-    )
-}
+UNSUPPORTED_SLOTS: dict[tuple[str, str], str] = {}  # (class, input slot) -> why a connection into it is not importable
 
 
 @dataclass(frozen=True)
@@ -103,6 +97,14 @@ class Graph:
         shapes = [self.shapes[e.source] for e in self.inputs(node) if e.source in self.shapes]
         full = [s for s in shapes if s]
         return full[0] if full else ()
+
+    def slot_shapes(self, node: Node) -> dict[str, list[Shape]]:
+        """The shapes connected to each input slot of a node (connections that carry nothing left out)."""
+        found: dict[str, list[Shape]] = {}
+        for e in self.inputs(node):
+            if e not in self.empty:
+                found.setdefault(e.target.slot, []).append(self.shapes.get(e.source, ()))
+        return found
 
     def shape(self, node: Node, slot: str) -> Shape:
         return self.shapes.get(End(node, slot), ())
@@ -199,7 +201,7 @@ class Graph:
                 # Nothing tells its shape (an unconnected connector or step, a plugin not listed):
                 # take the shape of the field or Preshape that reads it, else 0-D.
                 readers = [s for s in (self._reader_shape(e) for e in self.outputs(node)) if s is not None]
-                self._set(node, readers[0] if readers else ())
+                self._set(node, _widest(readers) if readers else ())
             else:
                 pending.append(node)
         while pending:
@@ -225,8 +227,9 @@ class Graph:
 
     def _reader_shape(self, edge: Edge, seen: Optional[set[Node]] = None) -> Optional[Shape]:
         """The shape a reader needs: a field's or Preshape's own; through shape-keeping steps (gains, sums,
-        products, convolutions, transfer functions, flips) what their readers need; a Resize's input takes its
-        output size (any input size is valid there, so the one that makes it the identity is chosen)."""
+        products, convolutions, transfer functions, flips, thresholds, normalizations, mean removals) what their
+        readers need; a Resize's input takes its output size (any input size is valid there, so the one that makes
+        it the identity is chosen); a MatrixSlice's the smallest it cuts as written (``slice_needs``)."""
         node = edge.target.node
         step = self.steps.get(node)
         seen = seen if seen is not None else set()
@@ -236,12 +239,35 @@ class Graph:
         cls = CLASSES[step.cls]
         if cls.kind in ("field", "memory_trace") and edge.target.slot == "input":
             return cls.shape(Params(step))  # type: ignore[misc]
-        if cls.kind in ("gain", "sum", "product", "convolution", "transfer_function", "flip"):
+        if cls.kind in ("gain", "sum", "product", "convolution", "transfer_function", "flip", "threshold", "normalization", "remove_mean"):
             return next((s for s in (self._reader_shape(e, seen) for e in self.outputs(node)) if s is not None), None)
+        if cls.kind == "matrix_slice":
+            return slice_needs(Params(step))
+        if cls.kind == "projection":
+            return self._projection_needs(step, seen)
         if cls.kind == "resize":
             sizes = [int(s) for s in Params(step).vector("output size", [])]
             return tuple(sizes) if 1 <= len(sizes) <= 2 and all(s >= 1 for s in sizes) else None
         return None
+
+    def _projection_needs(self, step: Step, seen: set[Node]) -> Optional[Shape]:
+        """A Projection's input: one dimension per `dimension mapping` entry; a mapped one the size Cedar saved
+        in `output dimension sizes` (else what the projection's readers need, else 1), a dropped one 1 (any size
+        is valid there)."""
+        p = Params(step)
+        mapping = projection_mapping(p)
+        node = Node(step.group.path, step.name, "step")
+        needed = next((s for s in (self._reader_shape(e, seen) for e in self.outputs(node)) if s is not None), ())
+        saved = p.vector("output dimension sizes", [])
+        sizes = []
+        for m in mapping:
+            if m == "drop":
+                sizes.append(1)
+            elif m < len(saved) and saved[m] >= 1 and float(saved[m]).is_integer():
+                sizes.append(int(saved[m]))
+            else:
+                sizes.append(needed[m] if m < len(needed) else 1)
+        return tuple(sizes)
 
     # ------------------------------------------------------------------------------------------
     def _check(self) -> None:
@@ -276,6 +302,14 @@ class Graph:
             full = {s for s in (self.shapes.get(e.source, ()) for e in self.inputs(edge.target.node)) if s}
             if len(full) > 1:
                 raise Params(step).error(f"size mismatch: the terms have shapes {sorted(list(s) for s in full)}")
+
+
+def _widest(shapes: list[Shape]) -> Shape:
+    """The shape that serves every reader: the first, or, when all have one dimensionality (several slices of one
+    input), the largest size per dimension."""
+    if len({len(s) for s in shapes}) != 1:
+        return shapes[0]
+    return tuple(max(sizes) for sizes in zip(*shapes))
 
 
 def _outputs(step: Step) -> Optional[tuple[str, ...]]:

@@ -16,6 +16,8 @@ from __future__ import annotations
 
 from dfc.io.cedar_classes import Built, Class, Context, Shape
 from dfc.io.cedar_params import FIELD_SIGMOID, Params, number, sigmoid
+from dfc.semantics.cedar.slicing import ANCHORS, slice_range
+from dfc.semantics.cedar.sources import const_vector
 
 CEDAR_NAMESPACES = ("cedar.processing.", "cedar.dynamics.")
 
@@ -105,7 +107,146 @@ def _box_input(p: Params, ctx: Context) -> Built:
     return Built(spec)
 
 
+def _flags(p: Params, key: str, default: list[str]) -> list[bool]:
+    """A BoolVectorParameter (a list of "true"/"false", one string, or "" for none)."""
+    saved = p.raw(key, default)
+    items = saved if isinstance(saved, list) else ([] if saved == "" else [saved])
+    return [p.flag(key, False, {key: v}) for v in items]
+
+
+def _whole(p: Params, key: str, default: list[float]) -> list[int]:
+    values = p.vector(key, default)
+    if any(v < 0 or not v.is_integer() for v in values):
+        raise p.error(f"`{key}` = {values} must hold whole numbers >= 0")
+    return [int(v) for v in values]
+
+
+def _slice_ranges(p: Params, ndim: int) -> tuple[list[int], list[int], str, str]:
+    """MatrixSlice.cpp: ``range lower`` / ``range upper`` resized to the input's dimensionality on connection
+    (new entries: lower 0, upper 1, the parameters' defaults), ``anchor type`` Absolute (default) or Center."""
+    anchor = p.text("anchor type", "Absolute")
+    if anchor not in ANCHORS:
+        raise p.error(f"`anchor type` {anchor!r}: Cedar's MatrixSlice has {', '.join(ANCHORS)}")
+    lower, upper = _whole(p, "range lower", [0]), _whole(p, "range upper", [1])
+    fitted = ((lower + [0] * ndim)[:ndim], (upper + [1] * ndim)[:ndim])
+    note = "" if fitted == (lower, upper) else f"`range lower` {lower} / `range upper` {upper} fitted to the input's {ndim} dimension(s) as Cedar does"
+    return fitted[0], fitted[1], anchor, note
+
+
+def _matrix_slice(p: Params, ctx: Context) -> Built:
+    ndim = len(ctx.in_shape)
+    if not 1 <= ndim <= 3:
+        raise p.error(f"a {ndim}-D input: dfc's matrix_slice cuts 1-D to 3-D inputs (Cedar's MatrixSlice needs at least 1-D)")
+    lower, upper, anchor, note = _slice_ranges(p, ndim)
+    if any(end <= start for start, end in (slice_range(n, lo, up, anchor) for n, lo, up in zip(ctx.in_shape, lower, upper))):
+        raise p.error(f"the ranges {lower} .. {upper} cut no cells out of the input of shape {list(ctx.in_shape)} (Cedar's slice would be empty)")
+    return Built({"kind": "matrix_slice", "lower": lower, "upper": upper, "anchor": anchor.lower()}, note)
+
+
+def slice_shape(p: Params, in_shape: Shape) -> Shape:
+    lower, upper, anchor, _ = _slice_ranges(p, len(in_shape))
+    return tuple(end - start for start, end in (slice_range(n, lo, up, anchor) for n, lo, up in zip(in_shape, lower, upper)))
+
+
+def slice_needs(p: Params) -> Shape:
+    """The smallest input a MatrixSlice cuts exactly as written (no clamping), for an input whose size nothing
+    else gives (a port): per dimension the least n with the range inside [0, n]."""
+    lower, upper = _whole(p, "range lower", [0]), _whole(p, "range upper", [1])
+    anchor = p.text("anchor type", "Absolute")
+    sizes = []
+    for lo, up in zip(lower, upper):
+        n = next((n for n in range(1, 4 * (lo + up) + 8) if _unclamped(n, lo, up, anchor)), max(lo, up) + 1)
+        sizes.append(n)
+    return tuple(sizes)
+
+
+def _unclamped(n: int, lower: int, upper: int, anchor: str) -> bool:
+    if anchor == "Center":
+        lower, upper = n // 2 - (upper - upper // 2) + lower, n // 2 + upper // 2
+    lower, upper = min(lower, upper), max(lower, upper)
+    if lower == upper:
+        upper += 1
+    return 0 <= lower and upper <= n
+
+
+def _threshold(p: Params, ctx: Context) -> Built:
+    """Threshold.cpp (float input, max value 1): [x > lower] if applied, [x <= upper] if applied, their product."""
+    if len(ctx.in_shape) > 2:
+        raise p.error(f"a {len(ctx.in_shape)}-D input: Cedar's Threshold takes 0-D to 2-D inputs")
+    lower = number(p.num("lower threshold", 0)) if p.flag("apply lower threshold", True) else None
+    upper = number(p.num("upper threshold", 255)) if p.flag("apply upper threshold", True) else None
+    return Built({"kind": "threshold", "lower": lower, "upper": upper})
+
+
+_NORMS = {"L1Norm": "l1", "L2Norm": "l2", "InfinityNorm": "inf"}
+
+
+def _normalization(p: Params, ctx: Context) -> Built:
+    """Normalization.cpp: ``normalized dimensions`` resized to the input's dimensionality (new entries true); as
+    many flags set as the input has dimensions: the whole input; one flag of a 3-D input: each line along it."""
+    kind = p.text("normalization type", "L2Norm")
+    if kind == "None":
+        return Built({"kind": "sum"}, "normalization type None: Cedar copies the input (a dfc `sum` of its one input)")
+    if kind not in _NORMS:
+        raise p.error(f"`normalization type` {kind!r}: one of None, {', '.join(_NORMS)}")
+    ndim = len(ctx.in_shape)
+    flags = _flags(p, "normalized dimensions", [])
+    fitted = (flags + [True] * ndim)[:ndim] if ndim <= 3 else flags
+    note = "" if fitted == flags else f"`normalized dimensions` {flags} fitted to the input's {ndim} dimension(s) as Cedar does (new entries true)"
+    spec: dict = {"kind": "normalization", "norm": _NORMS[kind]}
+    if ndim > sum(fitted):
+        if sum(fitted) != 1 or ndim != 3:
+            raise p.error(f"normalizing {sum(fitted)} of the {ndim} dimensions: Cedar does not implement it (it throws); it normalises all dimensions, or one of a 3-D input")
+        spec["along"] = fitted.index(True)
+    return Built(spec, note)
+
+
+def _remove_mean(p: Params, ctx: Context) -> Built:
+    return Built({"kind": "remove_mean"})
+
+
+def _const_vector(p: Params, ctx: Context) -> Built:
+    """ConstVector.cpp: the N x 1 column of ``entries`` (N = ``number of vector entries``; missing entries 0)."""
+    values = const_vector(_vector_size(p), p.vector("entries", []))
+    if len(values) == 1:  # a 1 x 1 matrix: Cedar's 0-D
+        return Built({"kind": "boost", "amplitude": number(values[0])}, "one entry: a 0-D constant (a dfc `boost`)")
+    return Built({"kind": "const_vector", "values": [number(v) for v in values]})
+
+
+def _vector_size(p: Params) -> int:
+    n = p.count("number of vector entries", 1)
+    if n < 1:
+        raise p.error("`number of vector entries` must be >= 1")
+    return n
+
+
+def _const_matrix(p: Params, ctx: Context) -> Built:
+    """ConstMatrix.cpp: ``value`` everywhere, ``sizes`` rows x cols (default 50 x 50): a dfc boost of that shape."""
+    shape = _const_matrix_shape(p)
+    return Built({"kind": "boost", "shape": list(shape), "amplitude": number(p.num("value", 1))}, "a constant matrix: a dfc `boost` of that shape")
+
+
+def _const_matrix_shape(p: Params) -> Shape:
+    """rows x cols; a 1-column or 1-row matrix is Cedar's 1-D, 1 x 1 its 0-D."""
+    sizes = _whole(p, "sizes", [50, 50])
+    if len(sizes) < 2 or any(s < 1 for s in sizes[:2]):
+        raise p.error(f"`sizes` {sizes}: Cedar's ConstMatrix reads two sizes >= 1")
+    return tuple(s for s in sizes[:2] if s > 1) if 1 in sizes[:2] else tuple(sizes[:2])
+
+
 LIBRARY: dict[str, Class] = {}
+for _name in _aliases("MatrixSlice"):
+    LIBRARY[_name] = Class("matrix_slice", {"matrix": "input"}, ("slice",), _matrix_slice, out_shape=slice_shape)
+for _name in _aliases("Threshold"):
+    LIBRARY[_name] = Class("threshold", {"input": "input"}, ("thresholded input",), _threshold)
+for _name in _aliases("Normalization"):
+    LIBRARY[_name] = Class("normalization", {"input": "input"}, ("normalized input",), _normalization)
+for _name in _aliases("RemoveMean"):
+    LIBRARY[_name] = Class("remove_mean", {"matrix": "input"}, ("mean-free matrix",), _remove_mean)
+for _name in _aliases("ConstVector"):
+    LIBRARY[_name] = Class("const_vector", {}, ("vector",), _const_vector, lambda p: (_vector_size(p),) if _vector_size(p) > 1 else ())
+for _name in ("cedar.processing.sources.ConstMatrix", "cedar.processing.source.ConstMatrix"):  # the second: Cedar's deprecated id
+    LIBRARY[_name] = Class("boost", {}, ("matrix",), _const_matrix, _const_matrix_shape)
 for _name in ("cedar.processing.sources.BoxInput", "cedar.processing.source.BoxInput"):  # the second: Cedar's deprecated id
     LIBRARY[_name] = Class("box_input", {}, ("box input",), _box_input, lambda p: tuple(p.sizes(default_dim=2)))
 for _name in (*_aliases("TransferFunction"), *_aliases("Sigmoid")):
@@ -166,17 +307,11 @@ def port_role(cls: str) -> str:
 # Semantics written, dfc kind pending (the step-IR refactor)
 
 _PENDING = {
-    ("Threshold",): ("elementwise.threshold", "cedar/processing/steps/Threshold.cpp"),
-    ("Normalization",): ("elementwise.normalization", "cedar/processing/steps/Normalization.cpp"),
-    ("RemoveMean",): ("elementwise.remove_mean", "cedar/processing/steps/RemoveMean.cpp"),
     ("ScalarDivision",): ("elementwise.scalar_division", "cedar/processing/steps/ScalarDivision.cpp"),
-    ("MatrixSlice",): ("slicing.matrix_slice", "cedar/processing/steps/MatrixSlice.cpp"),
     ("ScalarsToVector",): ("slicing.scalars_to_vector", "cedar/processing/steps/ScalarsToVector.cpp"),
     ("VectorToScalars",): ("slicing.vector_to_scalars", "cedar/processing/steps/VectorToScalars.cpp"),
-    ("ConstVector",): ("sources.const_vector", "cedar/processing/steps/ConstVector.cpp"),
 }
 _PENDING_SOURCES = {
-    "ConstMatrix": ("sources.const_matrix", "cedar/processing/sources/ConstMatrix.cpp"),
     "SpatialTemplate": ("sources.spatial_template", "cedar/processing/sources/SpatialTemplate.cpp"),
 }
 _PENDING_DYNAMICS = {

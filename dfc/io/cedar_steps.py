@@ -183,6 +183,15 @@ def _projection(p: Params, ctx: Context) -> Built:
 
 def _convolution(p: Params, ctx: Context) -> Built:
     border = convolution_settings(p, p.raw("convolution"), "convolution")
+    if "kernel" in ctx.slots:  # Convolution.cpp: a connected `kernel` input takes precedence over the kernel list
+        kernel = ctx.slots["kernel"][0]
+        if kernel:
+            raise p.error(
+                f"a kernel of {list(kernel)} given as an input matrix (the `kernel` slot) is not importable yet: its semantics are written"
+                " (dfc.semantics.cedar.convolution_input, read from Cedar's cedar/processing/steps/Convolution.cpp) but dfc has no convolution"
+                " by a computed kernel; a 0-D kernel is imported (a product)"
+            )
+        return Built({"kind": "product"}, "its `kernel` input is 0-D (a 1 x 1 matrix): the convolution is matrix times kernel (a dfc `product`)")
     kernel_list = kernels(p, p.raw("kernels"), len(ctx.in_shape), "convolution")
     if not kernel_list:
         return Built({"kind": "sum"}, "no kernels: Cedar copies the input (a dfc `sum` of one input)")
@@ -215,7 +224,7 @@ CLASSES: dict[str, Class] = {
     "cedar.processing.sources.GaussInput": Class("gauss_input", {}, ("Gauss input",), _gauss_input, _field_shape),
     "cedar.processing.StaticGain": Class("gain", {"input": "input"}, ("output",), _gain),
     "cedar.processing.Projection": Class("projection", {"input": "input"}, ("output",), _projection, out_shape=projection_shape),
-    "cedar.processing.steps.Convolution": Class("convolution", {"matrix": "input"}, ("result",), _convolution),
+    "cedar.processing.steps.Convolution": Class("convolution", {"matrix": "input", "kernel": "input"}, ("result",), _convolution),
     "cedar.processing.steps.Sum": Class("sum", {"terms": "input"}, ("sum",), _sum, multi=("terms",)),
     "IterativeBoost": Class("iterative_boost", {"peak stop": "stop", "ready": "ready"}, ("boost",), _iterative_boost, lambda p: (), looped=True),
 }

@@ -9,7 +9,8 @@ for the whole architecture: the triggers' fixed steps must agree, or ``--dt`` ch
 
 Files without a fixed step: a wall-clock trigger (``real deltaT``, ``RealDT``, the old ``RealTime``) saved
 without ``fake Euler step size`` gives its nominal ``step size``; one with no step size at all gives 20 ms,
-current Cedar's default custom step (``previous custom step size``, cedar/processing/LoopedTrigger.cpp). A
+current Cedar's default custom step (``previous custom step size``, cedar/processing/LoopedTrigger.cpp), and so
+does a file with no trigger at all (a group template). A
 number without a unit in a trigger of the old loop modes (``Fixed``, ``FixedAdaptive``, ``RealTime``,
 ``Simulated``: files of a Cedar before time units) is milliseconds, the unit of that Cedar's LoopedThread
 (cedar/auxiliaries/LoopedThread.cpp: step size x 1000 us). Each choice is said in the report and the YAML.
@@ -30,6 +31,11 @@ DEFAULT_STEP_MS = 20.0
 WALL_CLOCK_NOTE = (
     "Cedar's `real deltaT` loop mode uses the measured wall-clock time of each tick as dt; that cannot be "
     "reproduced, so dfc integrates with the trigger's fixed step size instead."
+)
+
+NO_TRIGGER_NOTE = (
+    "the file has no triggers (a group template, stepped by the architecture it is inserted into), so nothing gives a step; "
+    "20 ms, current Cedar's default step (`previous custom step size`); pass --dt to choose another"
 )
 
 
@@ -138,6 +144,9 @@ def resolve_timing(root: Group, dt_override_ms: Optional[float]) -> Timing:
     if dt_override_ms is not None:
         dt = dt_override_ms
         lines.append(f"dt = {format_duration(dt)}, given with --dt")
+    elif not infos:
+        dt = DEFAULT_STEP_MS
+        lines.append(f"dt = {format_duration(dt)}: {NO_TRIGGER_NOTE}")
     else:
         fixed = sorted({i.dt_ms for i in infos if i.dt_ms is not None})
         if not fixed:

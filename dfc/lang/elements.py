@@ -26,6 +26,7 @@ from dfc.lang.functions import (
 from dfc.lang.kinds import kinds_with
 from dfc.lang.values import (
     Border,
+    MAX_CELLS,
     MAX_DIMENSIONS,
     PerDimBool,
     PerDimFloat,
@@ -296,6 +297,61 @@ class FlipElement(_Processing):
     flipped: PerDimBool = Field(description="for each input dimension, whether it is reversed (one value: every dimension)")
 
 
+class MatrixSliceElement(_Processing):
+    """A sub-block of the input (Cedar MatrixSlice): per dimension d of size n, the cells [start_d, end_d) with
+    (anchor ``absolute``) start = lower_d, end = upper_d, or (anchor ``center``) upper_d the window's size and
+    lower_d an offset of its start: start = n//2 - (upper_d - upper_d//2) + lower_d, end = n//2 + upper_d//2; then
+    swapped when start > end, an empty range grown by one cell (end + 1, or start - 1 at the end), both clamped
+    to [0, n] (dfc.semantics.cedar.slicing.slice_range)."""
+
+    kind: Literal["matrix_slice"] = Field(description="cut a sub-block out of the input")
+    lower: list[Annotated[int, Field(ge=0)]] = Field(min_length=1, max_length=MAX_DIMENSIONS, description="per input dimension: the first cell (absolute) or the offset (center)")
+    upper: list[Annotated[int, Field(ge=0)]] = Field(min_length=1, max_length=MAX_DIMENSIONS, description="per input dimension: the end cell, exclusive (absolute) or the window's size (center)")
+    anchor: Literal["absolute", "center"] = Field("absolute", description="how `lower` and `upper` are read")
+
+    @model_validator(mode="after")
+    def _as_many_lower_as_upper(self) -> "MatrixSliceElement":
+        if len(self.lower) != len(self.upper):
+            raise ValueError(f"`lower` has {len(self.lower)} values and `upper` {len(self.upper)}; give one of each per input dimension")
+        return self
+
+
+class ThresholdElement(_Processing):
+    """out = [in > lower] * [in <= upper] cell by cell, for the bounds applied (Cedar Threshold, float input,
+    max value 1): the lower bound alone gives [in > lower], the upper alone [in <= upper], neither the input."""
+
+    kind: Literal["threshold"] = Field(description="1 where the input is between the bounds, else 0")
+    lower: Optional[float] = Field(0.0, description="the lower bound (strict: in > lower); null: not applied")
+    upper: Optional[float] = Field(None, description="the upper bound (inclusive: in <= upper); null: not applied")
+
+
+class NormalizationElement(_Processing):
+    """out = in / ||in|| (Cedar Normalization), the norm over every cell, or with ``along`` over each line of
+    cells along that dimension (each line divided by its own norm); a zero norm counts as 1."""
+
+    kind: Literal["normalization"] = Field(description="divide the input by its norm")
+    norm: Literal["l1", "l2", "inf"] = Field("l2", description="l1: sum of |x|; l2: sqrt of sum of x^2; inf: max |x|")
+    along: Optional[Annotated[int, Field(ge=0, lt=MAX_DIMENSIONS)]] = Field(None, description="normalise each line along this dimension by its own norm; null: the whole input")
+
+
+class RemoveMeanElement(_Processing):
+    """out = in - mean(in), the mean over every cell (Cedar RemoveMean)."""
+
+    kind: Literal["remove_mean"] = Field(description="subtract the mean over all cells")
+
+
+class ConstVectorElement(ElementBase):
+    """A constant vector: out[i] = values[i] (Cedar ConstVector)."""
+
+    kind: Literal["const_vector"] = Field(description="a constant 1-D vector of given values")
+    values: list[float] = Field(min_length=1, max_length=MAX_CELLS, description="the entries, one per cell")
+
+    @property
+    def shape(self) -> list[int]:
+        """One dimension, one cell per value."""
+        return [len(self.values)]
+
+
 ElementSpec = Annotated[
     Union[
         FieldElement,
@@ -316,6 +372,11 @@ ElementSpec = Annotated[
         ResizeElement,
         TransferFunctionElement,
         FlipElement,
+        MatrixSliceElement,
+        ThresholdElement,
+        NormalizationElement,
+        RemoveMeanElement,
+        ConstVectorElement,
     ],
     Field(discriminator="kind"),
 ]

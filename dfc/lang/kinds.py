@@ -98,10 +98,12 @@ KINDS: dict[str, Kind] = {
         Kind("boost", "boost", "source", ("switch",), ("output",), slot_rules=("scalar",)),
         Kind("gauss_input", "gauss input", "source", (), ("output",)),
         Kind("box_input", "box input", "source", (), ("output",)),
+        Kind("const_vector", "const vector", "source", (), ("output",)),
         Kind("input_port", "input port", "source", ("input",), ("output",), slot_rules=("own",)),
         Kind("output_port", "output port", "processing", ("input",), ("output",), slot_rules=("own",)),
         *(Kind(name, name, "processing", ("input",), ("output",)) for name in _PROCESSING),
         Kind("transfer_function", "transfer function", "processing", ("input",), ("output",)),
+        *(Kind(name, name.replace("_", " "), "processing", ("input",), ("output",)) for name in ("matrix_slice", "threshold", "normalization", "remove_mean")),
     )
 }
 """Every element kind of the language, by name."""

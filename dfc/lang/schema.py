@@ -62,6 +62,11 @@ from dfc.lang.elements import (  # noqa: F401 - the element kinds, importable fr
     ResizeElement,
     TransferFunctionElement,
     FlipElement,
+    MatrixSliceElement,
+    ThresholdElement,
+    NormalizationElement,
+    RemoveMeanElement,
+    ConstVectorElement,
     ElementSpec,
     DYNAMIC_KINDS,
     SOURCE_KINDS,
@@ -255,15 +260,15 @@ def json_schema() -> dict[str, Any]:
 
 
 __all__ = [  # the format, with the value types and functions it is built from (dfc.lang.values, dfc.lang.functions)
-    "AbsSigmoid", "ArchitectureFile", "ArrayKernel", "BoostElement", "Border", "BoxInputElement", "BoxKernel", "ConvolutionElement",
+    "AbsSigmoid", "ArchitectureFile", "ArrayKernel", "BoostElement", "Border", "BoxInputElement", "BoxKernel", "ConstVectorElement", "ConvolutionElement",
     "Coupling", "DYNAMIC_KINDS", "DogKernel", "Duration", "ElementBase", "ElementSpec", "ExpSigmoid",
     "FieldElement", "FlipElement", "GainElement", "GaussInputElement", "GaussKernel", "GaussPart", "HeavisideSigmoid",
     "HebbianElement", "InputPortElement", "IterativeBoostElement", "KernelList", "KernelSpec", "KernelUse",
     "LinearSigmoid", "MAX_CELLS", "MAX_DIMENSIONS", "MAX_KERNEL_CELLS", "MAX_SIGMA", "Mapping",
-    "MemoryTraceElement", "ModuleBody", "ModuleInstance", "NAME_PATTERN", "Name", "NoiseSpec", "NonNegativeFloat",
+    "MatrixSliceElement", "MemoryTraceElement", "ModuleBody", "ModuleInstance", "NAME_PATTERN", "Name", "NoiseSpec", "NonNegativeFloat", "NormalizationElement",
     "OUTPUTS", "OutputPortElement", "PATH_PATTERN", "PROCESSING_KINDS", "ParameterValue", "PerDimBool",
     "PerDimCount", "PerDimFloat", "PerDimPositive", "PipelineStep", "PositiveDuration", "PositiveFloat",
     "Probability", "ProductElement", "ProjectionElement", "ProjectionOp", "REFERENCE_SCHEMA", "Rate", "Reference",
-    "ReluSigmoid", "ResizeElement", "SLOTS", "SOURCE_KINDS", "Shape", "Sigmoid", "SlowBoostElement", "Strict",
-    "SumElement", "TransferFunctionElement", "default_field_sigmoid", "default_trace_sigmoid", "json_schema",
+    "ReluSigmoid", "RemoveMeanElement", "ResizeElement", "SLOTS", "SOURCE_KINDS", "Shape", "Sigmoid", "SlowBoostElement", "Strict",
+    "SumElement", "ThresholdElement", "TransferFunctionElement", "default_field_sigmoid", "default_trace_sigmoid", "json_schema",
 ]

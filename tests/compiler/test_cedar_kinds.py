@@ -1,6 +1,8 @@
 """The element kinds of Cedar's step library (docs/language.md): ``transfer_function`` (out = f(x), Cedar's
-TransferFunction), ``flip`` (out[i] = x[n - 1 - i] along the flipped axes, Cedar's Flip) and ``box_input``
-(amplitude on a box, reference elsewhere, Cedar's BoxInput), each on a case
+TransferFunction), ``flip`` (out[i] = x[n - 1 - i] along the flipped axes, Cedar's Flip), ``box_input``
+(amplitude on a box, reference elsewhere, Cedar's BoxInput), ``matrix_slice`` (a sub-block, Cedar's MatrixSlice
+with both anchors), ``threshold``, ``normalization``, ``remove_mean`` and ``const_vector`` (Cedar's Threshold,
+Normalization, RemoveMean, ConstVector), each on a case
 computed by hand, the compiled NumPy step and the reference interpreter equal (1e-12, float64), the C step
 bit-identical to the NumPy step, and both held to dfc.semantics.cedar."""
 
@@ -15,7 +17,8 @@ import dfc
 from dfc.graph.network import build_network
 from dfc.lang.diagnostics import DiagnosticError
 from dfc.reference import ReferenceInterpreter
-from dfc.semantics.cedar.elementwise import flip, transfer_function
+from dfc.semantics.cedar.elementwise import flip, normalization, remove_mean, threshold, transfer_function
+from dfc.semantics.cedar.slicing import matrix_slice
 from dfc.semantics.cedar.sources import box_input
 
 X = np.array([[0.0, 1.0, 2.0], [-1.0, 0.5, 3.0]])
@@ -102,14 +105,96 @@ def test_box_input_by_hand(tmp_path):
     assert np.array_equal(box_input([3, 5], 2.0, -1.0, [2, 10], [1, 3]), np.array(by_hand["bx"], float))
 
 
-CHAIN = {  # the three kinds between a port and a field, summed into its input and added straight into it
+def test_matrix_slice_by_hand(tmp_path):
+    slices = {
+        "ab": {"kind": "matrix_slice", "lower": [1, 0], "upper": [2, 2]},  # absolute: [1, 2) x [0, 2)
+        "sw": {"kind": "matrix_slice", "lower": [0, 2], "upper": [2, 0]},  # swapped: [0, 2) x [0, 2)
+        "eq": {"kind": "matrix_slice", "lower": [1, 3], "upper": [1, 3]},  # empty ranges grow by one: [1, 2) x [2, 3)
+        "ce": {"kind": "matrix_slice", "lower": [0, 0], "upper": [2, 1], "anchor": "center"},  # rows 1 - 1 .. 1 + 1, cols 1 - 1 .. 1 + 0
+        "cl": {"kind": "matrix_slice", "lower": [0, 1], "upper": [9, 9]},  # clamped to the size
+    }
+    net = _network(tmp_path, slices, [{"from": "port", "to": name} for name in slices])
+    compiled, reference = _both(net, X)
+    by_hand = {"ab": [[-1.0, 0.5]], "sw": [[0.0, 1.0], [-1.0, 0.5]], "eq": [[3.0]], "ce": [[0.0], [-1.0]], "cl": [[1.0, 2.0], [0.5, 3.0]]}
+    for name, want in by_hand.items():
+        want = np.array(want)
+        assert net.nodes[name].shape == want.shape, name
+        assert np.array_equal(compiled.read(name)[0], want) and np.array_equal(reference.read(name)[0], want), name
+        assert np.array_equal(matrix_slice(X, slices[name]["lower"], slices[name]["upper"], slices[name].get("anchor", "absolute").capitalize()), want), name
+
+
+def test_matrix_slice_needs_one_range_per_dimension_and_some_cells(tmp_path):
+    with pytest.raises(DiagnosticError, match="1 `lower`/`upper` value"):
+        _network(tmp_path, {"sl": {"kind": "matrix_slice", "lower": [0], "upper": [1]}}, [{"from": "port", "to": "sl"}])
+    with pytest.raises(DiagnosticError, match="cuts no cells"):
+        _network(tmp_path, {"sl": {"kind": "matrix_slice", "lower": [5, 0], "upper": [7, 1]}}, [{"from": "port", "to": "sl"}])
+    with pytest.raises(DiagnosticError, match="takes one"):
+        _network(tmp_path, {"sl": {"kind": "matrix_slice", "lower": [0, 0], "upper": [1, 1]}}, [{"from": "port", "to": "sl"}, {"from": "port", "to": "sl", "gain": 2}])
+
+
+def test_threshold_normalization_remove_mean_and_const_vector_by_hand(tmp_path):
+    steps = {
+        "both": {"kind": "threshold", "lower": 0.5, "upper": 2.0},
+        "low": {"kind": "threshold", "lower": 0.5},
+        "high": {"kind": "threshold", "lower": None, "upper": 0.5},
+        "none": {"kind": "threshold", "lower": None},
+        "l2": {"kind": "normalization"},
+        "l1": {"kind": "normalization", "norm": "l1"},
+        "inf": {"kind": "normalization", "norm": "inf"},
+        "rows": {"kind": "normalization", "norm": "l1", "along": 1},
+        "rm": {"kind": "remove_mean"},
+        "cv": {"kind": "const_vector", "values": [1.0, -2.0, 0.5]},
+    }
+    net = _network(tmp_path, steps, [{"from": "port", "to": name} for name in steps if name != "cv"])
+    compiled, reference = _both(net, X)
+    by_hand = {
+        "both": [[0, 1, 1], [0, 0, 0]], "low": [[0, 1, 1], [0, 0, 1]], "high": [[1, 0, 0], [1, 1, 0]], "none": X,
+        "l2": X / np.sqrt(15.25), "l1": X / 7.5, "inf": X / 3.0, "rows": X / np.array([[3.0], [4.5]]), "rm": X - 5.5 / 6, "cv": [1.0, -2.0, 0.5],
+    }
+    for name, want in by_hand.items():
+        assert np.abs(compiled.read(name)[0] - np.array(want, float)).max() <= 1e-15, name
+        assert np.abs(reference.read(name)[0] - np.array(want, float)).max() <= 1e-15, name
+    assert np.array_equal(threshold(X, 0.5, 2.0), np.array(by_hand["both"], float)) and np.abs(normalization(X, "L1Norm") - X / 7.5).max() <= 1e-15
+    assert np.abs(remove_mean(X) - by_hand["rm"]).max() <= 1e-15
+    compiled.set_input("port", np.zeros((2, 3)))  # a zero norm counts as 1
+    compiled.step()
+    assert np.array_equal(compiled.read("l2")[0], np.zeros((2, 3))) and np.array_equal(compiled.read("high")[0], np.ones((2, 3)))
+
+
+def test_normalization_along_one_dimension_of_a_3d_input_is_cedars(tmp_path):
+    x = np.random.default_rng(5).normal(size=(2, 3, 4))
+    data = {"name": "t", "dt": "10 ms", "elements": {"port": {"kind": "input_port", "shape": [2, 3, 4]}, "n": {"kind": "normalization", "along": 2}}, "couplings": [{"from": "port", "to": "n"}]}
+    (tmp_path / "t.yaml").write_text(yaml.safe_dump(data))
+    net = build_network(dfc.load(tmp_path / "t.yaml"))
+    compiled, reference = _both(net, x)
+    want = normalization(x, "L2Norm", [False, False, True])
+    assert np.abs(compiled.read("n")[0] - want).max() <= 1e-12 and np.abs(reference.read("n")[0] - want).max() <= 1e-12
+    with pytest.raises(DiagnosticError, match="along dimension 2, but its input has shape \\[2, 3\\]"):
+        _network(tmp_path, {"n": {"kind": "normalization", "along": 2}}, [{"from": "port", "to": "n"}])
+
+
+CHAIN = {  # the kinds between a port and two fields, summed into their inputs and added straight into them
     "tf": {"kind": "transfer_function", "sigmoid": SIGMOIDS[1]},
     "fl": {"kind": "flip", "flipped": [True, True]},
     "fl2": {"kind": "flip", "flipped": [False, True]},
     "u": {"kind": "field", "shape": [2, 3], "tau": "100 ms", "resting_level": -1.0, "noise": 0.0},
+    "v": {"kind": "field", "shape": [2, 2], "tau": "50 ms", "resting_level": -0.5, "noise": 0.0},
     "bx": {"kind": "box_input", "shape": [2, 3], "widths": [1, 2], "left_bounds": [1, 0], "amplitude": 0.7},
+    "sl": {"kind": "matrix_slice", "lower": [0, 1], "upper": [2, 3]},
+    "sl2": {"kind": "matrix_slice", "lower": [0, 0], "upper": [2, 2], "anchor": "center"},
+    "th": {"kind": "threshold", "lower": 0.2, "upper": 1.5},
+    "nm": {"kind": "normalization"},
+    "nm1": {"kind": "normalization", "norm": "inf", "along": 1},
+    "rm": {"kind": "remove_mean"},
+    "cv": {"kind": "const_vector", "values": [0.3, -0.2]},
 }
-CHAIN_COUPLINGS = [{"from": "bx", "to": "u"}, {"from": "bx", "to": "tf"}, {"from": "port", "to": "tf"}, {"from": "port", "to": "fl"}, {"from": "tf", "to": "fl2"}, {"from": "fl", "to": "u"}, {"from": "fl2", "to": "u"}]
+CHAIN_COUPLINGS = [
+    {"from": "bx", "to": "u"}, {"from": "bx", "to": "tf"}, {"from": "port", "to": "tf"}, {"from": "port", "to": "fl"}, {"from": "tf", "to": "fl2"},
+    {"from": "fl", "to": "u"}, {"from": "fl2", "to": "u"}, {"from": "port", "to": "sl"}, {"from": "sl", "to": "v"}, {"from": "u", "to": "sl2"},
+    {"from": "sl2", "to": "v", "gain": 0.5}, {"from": "port", "to": "th"}, {"from": "th", "to": "u"}, {"from": "tf", "to": "nm"}, {"from": "nm", "to": "u"},
+    {"from": "sl", "to": "nm1"}, {"from": "nm1", "to": "v"}, {"from": "fl", "to": "rm"}, {"from": "rm", "to": "u"},
+    {"from": "cv", "to": "v", "projection": {"mapping": [0]}},
+]
 
 
 def test_a_chain_of_both_kinds_equals_the_reference_over_many_steps(tmp_path):

@@ -14,6 +14,7 @@ from hypothesis import strategies as st
 import dfc
 from dfc.graph.network import build_network
 from dfc.reference import ReferenceInterpreter
+from dfc.semantics.cedar.slicing import slice_range
 
 EXAMPLES = sorted(p for p in Path("examples").glob("*.yaml"))
 
@@ -113,6 +114,10 @@ def kernels(draw, ndim: int):
     return {"kind": "box", "amplitude": draw(st.floats(-1, 1)), "width": draw(st.integers(1, 4))}
 
 
+def _shape(element: dict) -> list:
+    return [len(element["values"])] if element["kind"] == "const_vector" else element["shape"]
+
+
 @st.composite
 def architectures(draw):
     shapes = draw(st.lists(st.sampled_from([[], [7], [12], [5, 8], [6, 6], [1], [1, 8]]), min_size=2, max_size=5))
@@ -144,17 +149,32 @@ def architectures(draw):
             "sigmoid": {"kind": "abs", "beta": 5.0, "threshold": 0.3},
             "gate_threshold": draw(st.sampled_from([None, 0.1])),
         }
-        sources = [n for n in names if elements[n]["shape"] == shape]
+        sources = [n for n in names if _shape(elements[n]) == shape]
         couplings.append({"from": draw(st.sampled_from(sources)), "to": f"mt{j}"})
-        nodes = [n for n in names if elements[n]["shape"] == []]
+        nodes = [n for n in names if _shape(elements[n]) == []]
         if nodes and draw(st.booleans()):
             couplings.append({"from": draw(st.sampled_from(nodes)), "to": f"mt{j}", "slot": "gate"})
         names.append(f"mt{j}")
-    for j in range(draw(st.integers(0, 2))):  # Cedar's TransferFunction and Flip between elements
+    for j in range(draw(st.integers(0, 3))):  # Cedar's TransferFunction, Flip, MatrixSlice, Threshold, Normalization, RemoveMean
         src = draw(st.sampled_from(names))
-        shape = elements[src]["shape"]
-        if len(shape) and draw(st.booleans()):
+        shape = _shape(elements[src])
+        kind = draw(st.sampled_from(["transfer_function", "threshold", "normalization", "remove_mean"] + (["flip", "matrix_slice"] if len(shape) else [])))
+        if kind == "flip":
             elements[f"rv{j}"] = {"kind": "flip", "shape": shape, "flipped": draw(st.lists(st.booleans(), min_size=len(shape), max_size=len(shape)))}
+        elif kind == "matrix_slice":
+            lower, upper = (draw(st.lists(st.integers(0, n - 1), min_size=len(shape), max_size=len(shape))) for n in (min(shape), max(shape) + 2))
+            anchor = draw(st.sampled_from(["absolute", "center"]))
+            ranges = [slice_range(n, lo, up, anchor.capitalize()) for n, lo, up in zip(shape, lower, upper)]
+            if any(end <= start for start, end in ranges):
+                continue
+            elements[f"rv{j}"] = {"kind": "matrix_slice", "shape": [end - start for start, end in ranges], "lower": lower, "upper": upper, "anchor": anchor}
+        elif kind == "threshold":
+            elements[f"rv{j}"] = {"kind": "threshold", "shape": shape, "lower": draw(st.sampled_from([None, -0.2, 0.3])), "upper": draw(st.sampled_from([None, 0.8]))}
+        elif kind == "normalization":
+            along = draw(st.sampled_from([None, *range(len(shape))]))
+            elements[f"rv{j}"] = {"kind": "normalization", "shape": shape, "norm": draw(st.sampled_from(["l1", "l2", "inf"])), "along": along}
+        elif kind == "remove_mean":
+            elements[f"rv{j}"] = {"kind": "remove_mean", "shape": shape}
         else:
             elements[f"rv{j}"] = {"kind": "transfer_function", "shape": shape, "sigmoid": draw(st.sampled_from(SIGMOIDS))}
         couplings.append({"from": src, "to": f"rv{j}"})
@@ -164,11 +184,14 @@ def architectures(draw):
         elements["box"] = {"kind": "box_input", "shape": shapes[-1], "widths": draw(st.lists(st.integers(0, 9), min_size=n, max_size=n)),
                            "left_bounds": draw(st.lists(st.integers(0, 8), min_size=n, max_size=n)), "amplitude": draw(st.floats(-2, 2)), "reference": draw(st.sampled_from([0.0, 0.3]))}
         names.append("box")
+    if len(shapes[-1]) == 1 and draw(st.booleans()):  # Cedar's ConstVector
+        elements["cvec"] = {"kind": "const_vector", "values": draw(st.lists(st.floats(-2, 2), min_size=shapes[-1][0], max_size=shapes[-1][0]))}
+        names.append("cvec")
     elements["port"] = {"kind": "input_port", "shape": shapes[0]}
     couplings.append({"from": "port", "to": "f0", "gain": 0.5})
     for _ in range(draw(st.integers(1, 6))):
         src, dst = draw(st.sampled_from(names)), draw(st.sampled_from([n for n in names if n.startswith("f")]))
-        s_shape, d_shape = elements[src]["shape"], elements[dst]["shape"]
+        s_shape, d_shape = _shape(elements[src]), _shape(elements[dst])
         coupling = {"from": src, "to": dst, "gain": draw(st.floats(-1.5, 1.5))}
         if s_shape == d_shape and s_shape and draw(st.booleans()):
             coupling["kernel"] = draw(kernels(len(s_shape)))

@@ -19,11 +19,11 @@ RUNS = {  # file -> (dt in ms, Cedar classes that became ports)
     "cedar_tutorial_first_architecture_step_1.json": (1.0, set()),
     "cedar_tutorial_second_architecture.json": (1.0, {"cedar.processing.sources.Picture", "cedar.processing.steps.ColorConversion", "cedar.processing.steps.ChannelSplit"}),
     "cedar_template_elementary_behavior.json": (1.0, set()),
+    "cedar_example_epuck_braitenberg.json": (1.0, {"cedar.processing.steps.Component"}),
+    "cedar_plugins_object_recognition_backward_path.json": (20.0, {"cedar.proc.steps.CrossCorrelation"}),  # no trigger: 20 ms, said in the report
 }
 STOPS = {  # file -> the classes it still needs, each named in the error
     "cedar_tutorial_first_architecture_step_2.json": ["cedar.dynamics.SpaceToRateCode"],
-    "cedar_example_epuck_braitenberg.json": ["cedar.processing.MatrixSlice"],
-    "cedar_plugins_object_recognition_backward_path.json": ["cedar.processing.Normalization", "cedar.processing.RemoveMean"],
 }
 
 
@@ -59,3 +59,24 @@ def test_stops_naming_what_it_needs(tmp_path, name):
         assert f"`{cls}` is not importable yet: its semantics are written" in str(error.value)
     assert "unknown step type" not in str(error.value) and "CrossCorrelation" not in str(error.value)  # a dotted plugin: a port
     assert not (tmp_path / "out").exists()
+
+
+def test_the_epuck_braitenberg_vehicle_drives_its_wheels_from_its_ir_sensors(tmp_path):
+    """MatrixSlice [5, 8) and [0, 3) of the 8 IR values (the port's size: the largest the slices need), each
+    averaged, through the linear transfer functions and gains of 0.001, then a 0-D `kernel` convolution of each
+    one-cell box: wheels = 0.001 * (mean of IR 5..7, mean of IR 0..2)."""
+    report = import_cedar(CORPUS / "cedar_example_epuck_braitenberg.json", tmp_path / "out")
+    assert {r.cedar: r.kind for r in report.rows}["new Convolution"] == "product"
+    compiled = dfc.compile(dfc.load(tmp_path / "out" / "main.yaml"))
+    ir = np.array([10.0, 20.0, 60.0, 0.0, 5.0, 300.0, 90.0, 30.0])
+    compiled.set_input("sensors", ir)
+    compiled.step()
+    assert compiled.read("sensors").shape == (1, 8)
+    assert np.abs(compiled.read("wheels")[0] - 0.001 * np.array([ir[5:8].mean(), ir[0:3].mean()])).max() <= 1e-15
+
+
+def test_a_file_without_triggers_runs_at_cedars_default_step_and_says_so(tmp_path):
+    report = import_cedar(CORPUS / "cedar_plugins_object_recognition_backward_path.json", tmp_path / "out")
+    main = (tmp_path / "out" / "main.yaml").read_text()
+    assert "the file has no triggers" in main and any("the file has no triggers" in n for n in report.notes)
+    assert "20 ms" in main

@@ -19,9 +19,11 @@ import dfc
 import pytest
 
 from dfc.io.cedar import CedarImportError, import_cedar
-from dfc.semantics.cedar.elementwise import component_multiply, flip, transfer_function
+from dfc.semantics.cedar.convolution_input import convolve_with_kernel
+from dfc.semantics.cedar.elementwise import component_multiply, flip, normalization, remove_mean, threshold, transfer_function
+from dfc.semantics.cedar.slicing import matrix_slice
 from dfc.semantics.cedar.resize import resize
-from dfc.semantics.cedar.sources import box_input
+from dfc.semantics.cedar.sources import box_input, const_matrix, const_vector
 from test_cedar import conn, encode, gauss_input, gauss_kernel, neural_field, sig, transfer
 
 
@@ -173,6 +175,92 @@ def test_box_input_runs_with_cedars_numbers(tmp_path, cls):
     assert np.abs(compiled.read("u", "activation")[0] - u).max() < 1e-12
 
 
+def _steps_file(steps: list, connections: list) -> list:
+    """A 4 x 5 GaussInput `g` and a 2 x 3 x 4 one `g3` feeding the steps under test (no dynamics: no trigger)."""
+    return [
+        ("meta", [("format", "1")]),
+        ("steps", [
+            ("cedar.processing.sources.GaussInput", [("name", "g"), ("dimensionality", "2"), ("sizes", ["4", "5"]), ("amplitude", "2"), ("centers", ["1", "3"]), ("sigma", ["1", "2"]), ("cyclic", "false")]),
+            ("cedar.processing.sources.GaussInput", [("name", "g3"), ("dimensionality", "3"), ("sizes", ["2", "3", "4"]), ("amplitude", "1"), ("centers", ["0", "1", "2"]), ("sigma", ["1", "1", "2"]), ("cyclic", "false")]),
+            *steps,
+        ]),
+        ("connections", connections),
+    ]
+
+
+def _imported(tmp_path, steps: list, connections: list):
+    source = tmp_path / "steps.json"
+    source.write_text(encode(_steps_file(steps, connections)))
+    report = import_cedar(source, tmp_path / "out")
+    compiled = dfc.compile(dfc.load(tmp_path / "out" / "main.yaml"))
+    compiled.step()
+    return report, compiled
+
+
+G = gauss_input((4, 5), [1, 3], [1, 2], 2.0, False)
+
+
+def test_matrix_slice_threshold_normalization_remove_mean_run_with_cedars_numbers(tmp_path):
+    steps = [
+        ("cedar.processing.MatrixSlice", [("name", "sl"), ("range lower", ["1", "4"]), ("range upper", ["3", "1"])]),  # [1, 3) x [1, 4) (swapped)
+        ("cedar.processing.MatrixSlice", [("name", "ce"), ("anchor type", "Center"), ("range lower", ["0", "1"]), ("range upper", ["2", "3"])]),
+        ("cedar.processing.MatrixSlice", [("name", "fit"), ("range lower", ["2"]), ("range upper", ["4"])]),  # fitted: [2, 4) x [0, 1)
+        ("cedar.processing.Threshold", [("name", "th"), ("lower threshold", "0.5"), ("upper threshold", "1.5")]),
+        ("cedar.processing.Threshold", [("name", "th_low"), ("apply upper threshold", "false"), ("lower threshold", "0.2")]),
+        ("cedar.processing.Normalization", [("name", "nm"), ("normalization type", "L1Norm"), ("normalized dimensions", ["true", "true"])]),
+        ("cedar.processing.Normalization", [("name", "nm3"), ("normalization type", "InfinityNorm"), ("normalized dimensions", ["false", "true", "false"])]),
+        ("cedar.processing.Normalization", [("name", "nm_all"), ("normalized dimensions", "")]),  # L2 over all: flags fitted true
+        ("cedar.processing.RemoveMean", [("name", "rm")]),
+    ]
+    connections = [conn("g.Gauss input", f"{n}.matrix") for n in ("sl", "ce", "fit", "rm")] + [conn("g.Gauss input", f"{n}.input") for n in ("th", "th_low", "nm", "nm_all")]
+    report, compiled = _imported(tmp_path, steps, connections + [conn("g3.Gauss input", "nm3.input")])
+    kinds = {r.cedar: r.kind for r in report.rows}
+    assert [kinds[n] for n in ("sl", "th", "nm", "rm")] == ["matrix_slice", "threshold", "normalization", "remove_mean"]
+    g3 = gauss_input((2, 3, 4), [0, 1, 2], [1, 1, 2], 1.0, False)
+    want = {
+        "sl": matrix_slice(G, [1, 4], [3, 1]), "ce": matrix_slice(G, [0, 1], [2, 3], "Center"), "fit": matrix_slice(G, [2, 0], [4, 1]),
+        "th": threshold(G, 0.5, 1.5), "th_low": threshold(G, 0.2, apply_upper=False), "nm": normalization(G, "L1Norm", [True, True]),
+        "nm3": normalization(g3, "InfinityNorm", [False, True, False]), "nm_all": normalization(G, "L2Norm"), "rm": remove_mean(G),
+    }
+    assert want["sl"].shape == (2, 3) and want["ce"].shape == (2, 2) and want["fit"].shape == (2, 1) and 0 < want["th"].sum() < 20
+    for name, value in want.items():
+        assert compiled.read(name)[0].shape == value.shape and np.abs(compiled.read(name)[0] - value).max() <= 1e-12, name
+    assert "fitted to the input's 2 dimension(s)" in next(r.note for r in report.rows if r.cedar == "fit")
+
+
+def test_const_matrix_const_vector_and_a_0d_convolution_kernel_run_with_cedars_numbers(tmp_path):
+    steps = [
+        ("cedar.processing.sources.ConstMatrix", [("name", "cm"), ("sizes", ["4", "5"]), ("value", "0.25")]),
+        ("cedar.processing.ConstVector", [("name", "cv"), ("number of vector entries", "4"), ("entries", ["1", "-2", "3"])]),
+        ("cedar.processing.ConstVector", [("name", "one"), ("entries", ["1.5"])]),  # one entry: 0-D
+        ("cedar.processing.steps.Convolution", [("name", "cv0"), ("kernels", ""), ("convolution", [("borderType", "Zero"), ("mode", "Same")])]),
+        ("cedar.processing.steps.Sum", [("name", "s")]),
+    ]
+    connections = [conn("g.Gauss input", "cv0.matrix"), conn("one.vector", "cv0.kernel"), conn("cv0.result", "s.terms"), conn("cm.matrix", "s.terms")]
+    report, compiled = _imported(tmp_path, steps, connections)
+    kinds = {r.cedar: r.kind for r in report.rows}
+    assert (kinds["cm"], kinds["cv"], kinds["one"], kinds["cv0"]) == ("boost", "const_vector", "boost", "product")
+    assert np.array_equal(compiled.read("cv")[0], const_vector(4, [1, -2, 3])) and compiled.read("one")[0] == 1.5
+    assert np.array_equal(compiled.read("cm")[0], const_matrix([4, 5], 0.25))
+    assert np.abs(compiled.read("s")[0] - (convolve_with_kernel(G, np.array(1.5)) + 0.25)).max() <= 1e-12
+
+
+def test_a_convolution_by_a_computed_kernel_of_cells_is_an_error_naming_its_semantics(tmp_path):
+    steps = [("cedar.processing.steps.Convolution", [("name", "c"), ("kernels", "")])]
+    source = tmp_path / "k.json"
+    source.write_text(encode(_steps_file(steps, [conn("g.Gauss input", "c.matrix"), conn("g.Gauss input", "c.kernel")])))
+    with pytest.raises(CedarImportError, match="dfc.semantics.cedar.convolution_input"):
+        import_cedar(source, tmp_path / "out")
+
+
+def test_normalizing_two_of_three_dimensions_is_an_error_as_in_cedar(tmp_path):
+    steps = [("cedar.processing.Normalization", [("name", "n"), ("normalized dimensions", ["true", "true", "false"])])]
+    source = tmp_path / "n.json"
+    source.write_text(encode(_steps_file(steps, [conn("g3.Gauss input", "n.input")])))
+    with pytest.raises(CedarImportError, match="Cedar does not implement it"):
+        import_cedar(source, tmp_path / "out")
+
+
 # ----------------------------------------------------------------------------------------------
 # Steps with no meaning off the robot, and dotted plugins, become ports
 
@@ -221,7 +309,7 @@ def test_off_robot_steps_and_dotted_plugins_become_ports(tmp_path):
 def test_unknown_cedar_classes_stay_errors_and_pending_ones_say_why(tmp_path):
     for cls, message in (
         ("cedar.processing.steps.Foo", "unknown step type `cedar.processing.steps.Foo`"),
-        ("cedar.processing.Threshold", "its semantics are written (dfc.semantics.cedar.elementwise.threshold, read from Cedar's cedar/processing/steps/Threshold.cpp)"),
+        ("cedar.processing.ScalarDivision", "its semantics are written (dfc.semantics.cedar.elementwise.scalar_division, read from Cedar's cedar/processing/steps/ScalarDivision.cpp)"),
         ("cedar.dynamics.SpaceToRateCode", "dfc.semantics.cedar.rate_code.space_to_rate_step"),
     ):
         data = _ports_file()

@@ -12,6 +12,7 @@ from typing import Any, Optional
 import numpy as np
 
 from dfc.graph.network import Network
+from dfc.ir.lower import cedar_steps  # noqa: F401 - importing a module registers its kinds' functions
 from dfc.ir.lower.analysis import count_shared_terms, plan_folds, plan_slots
 from dfc.ir.lower.context import Lowering, Options
 from dfc.ir.lower.dynamics import lower_updates

@@ -1,0 +1,115 @@
+"""Lowering the kinds of Cedar's step library that have their own semantics (registry.PROCESSING, registry.FLOW),
+each with existing IR operations:
+
+* matrix_slice: a view of the input, [start_d:end_d) along each dimension (dfc.semantics.cedar.slicing.slice_range);
+* threshold: [x > lower] * [x <= upper] with NumPy's comparisons (0/1 in the float buffer);
+* normalization: x / ||x||, the norm a reduction over all cells or over one axis, a zero norm counted as 1;
+* remove_mean: x - mean(x) over all cells;
+* const_vector: a constant buffer holding the values.
+
+A processing function returns ``(items, flag)`` like those of processing.py: the items writing (or adding into,
+``mode``) ``dst`` and the result's zero flag (kept where a zero input gives a zero output).
+"""
+
+from __future__ import annotations
+
+from typing import Optional
+
+import numpy as np
+
+from dfc.graph.network import Node
+from dfc.ir.lower.context import Lowering
+from dfc.ir.lower.registry import register
+from dfc.ir.ops import Add, Cond, Operand, Reduce, Role, Ufunc, View, bcast
+from dfc.semantics.cedar.slicing import slice_range
+
+
+@register("matrix_slice", "processing")
+def lower_matrix_slice(ctx: Lowering, node: Node, src: Operand, flag: Optional[Cond], dst: View, mode: str):
+    """out = x[start_0:end_0, ...]: a view (a slice of zeros is zero: the flag stays)."""
+    spec = node.spec
+    shape = ctx.shape_of(node.inputs["input"][0])  # a slice has one input (dfc.graph.network)
+    ranges = [slice_range(n, lo, up, spec.anchor.capitalize()) for n, lo, up in zip(shape, spec.lower, spec.upper)]
+    index = ", ".join(":" if (start, end) == (0, n) else f"{start}:{end}" for (start, end), n in zip(ranges, shape))
+    view = src[f":, {index}"] if any(r != (0, n) for r, n in zip(ranges, shape)) else src
+    return ctx.write(view, dst, mode, node.shape), flag
+
+
+def threshold_at_zero(spec) -> float:
+    """The threshold's output for a zero input (0 when the output of a zero input is zero)."""
+    low = 1.0 if spec.lower is None else float(0.0 > spec.lower)
+    high = 1.0 if spec.upper is None else float(0.0 <= spec.upper)
+    return 0.0 if spec.lower is None and spec.upper is None else low * high
+
+
+@register("threshold", "processing")
+def lower_threshold(ctx: Lowering, node: Node, src: Operand, flag: Optional[Cond], dst: View, mode: str):
+    """out = [x > lower] * [x <= upper]; the flag stays only where a zero input gives 0."""
+    spec = node.spec
+    if spec.lower is None and spec.upper is None:
+        return ctx.write(src, dst, mode, node.shape), flag
+    out = dst if mode == "write" else ctx.tmp(node.shape, "th")
+    body: list = []
+    if spec.lower is not None:
+        body.append(Ufunc("greater", (src, float(spec.lower)), out))
+    if spec.upper is not None:
+        if spec.lower is None:
+            body.append(Ufunc("less_equal", (src, float(spec.upper)), out))
+        else:
+            high = ctx.tmp(node.shape, "thu")
+            body += [Ufunc("less_equal", (src, float(spec.upper)), high), Ufunc("multiply", (out, high), out)]
+    if mode == "add":
+        body.append(Add(dst, out))
+    return body, (flag if threshold_at_zero(spec) == 0.0 else None)
+
+
+def _norm(ctx: Lowering, node: Node, src: View, axes: tuple[int, ...], norm_shape: tuple[int, ...]) -> tuple[list, View]:
+    """The items computing ||x|| over ``axes`` (batch axis 0 excluded) into a new buffer, a zero norm made 1."""
+    ident = ctx.ident(node)
+    n = ctx.buffer(f"nrm_{ident}", norm_shape, Role.SCRATCH, f"the norm of {node.label}", zeroed=False)
+    t = ctx.tmp(node.shape, "nrm")
+    if node.spec.norm == "l2":
+        body: list = [Ufunc("multiply", (src, src), t), Reduce("sum", t, axes, n), Ufunc("sqrt", (n,), n)]
+    else:
+        body = [Ufunc("abs", (src,), t), Reduce("sum" if node.spec.norm == "l1" else "max", t, axes, n)]
+    zero = ctx.tmp(norm_shape, "nz")
+    body += [Ufunc("equal", (n, 0.0), zero), Ufunc("add", (n, zero), n)]
+    return body, n
+
+
+@register("normalization", "processing")
+def lower_normalization(ctx: Lowering, node: Node, src: Operand, flag: Optional[Cond], dst: View, mode: str):
+    """out = x / ||x|| (each line along ``along`` by its own norm); zeros stay zeros, so the flag stays."""
+    nd = len(node.shape)
+    along = node.spec.along
+    if not isinstance(src, View):
+        return ctx.write(src, dst, mode, node.shape), flag
+    if nd == 0:  # ||x|| = |x| for every norm
+        n, zero = ctx.tmp((), "nrm"), ctx.tmp((), "nz")
+        body: list = [Ufunc("abs", (src,), n), Ufunc("equal", (n, 0.0), zero), Ufunc("add", (n, zero), n)]
+        denominator = n
+    elif along is None:
+        body, n = _norm(ctx, node, src, tuple(range(1, nd + 1)), ())
+        denominator = n.suffix(bcast(nd))
+    else:  # the norm of every line along `along`, broadcast back along it
+        body, n = _norm(ctx, node, src, (along + 1,), tuple(s for d, s in enumerate(node.shape) if d != along))
+        denominator = n[":, " + ", ".join("None" if d == along else ":" for d in range(nd))]
+    return body + ctx.write(lambda out: Ufunc("divide", (src, denominator), out), dst, mode, node.shape), flag
+
+
+@register("remove_mean", "processing")
+def lower_remove_mean(ctx: Lowering, node: Node, src: Operand, flag: Optional[Cond], dst: View, mode: str):
+    """out = x - mean(x) over every cell (a zero input gives zero: the flag stays)."""
+    nd = len(node.shape)
+    if nd == 0 or not isinstance(src, View):  # one cell: x - x
+        return ctx.zero(dst, mode), flag
+    m = ctx.buffer(f"mean_{ctx.ident(node)}", (), Role.SCRATCH, f"the mean of {node.label}", zeroed=False)
+    body: list = [Reduce("mean", src, tuple(range(1, nd + 1)), m)]
+    return body + ctx.write(lambda out: Ufunc("subtract", (src, m.suffix(bcast(nd))), out), dst, mode, node.shape), flag
+
+
+@register("const_vector")
+def lower_const_vector(ctx: Lowering, node: Node) -> None:
+    name = ctx.reads[(node.id, "output")]
+    ctx.buffer(name, node.shape, Role.CONSTANT, f"const vector {node.id}")
+    ctx.initial[name] = np.asarray(node.spec.values, dtype=float)

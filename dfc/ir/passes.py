@@ -61,7 +61,9 @@ def simplify(cond: Cond) -> Cond:
         return neutral
     if len(kept) == len(values) and all(a is b for a, b in zip(kept, cond.values)):
         return cond  # nothing known: the condition as the lowering wrote it
-    return kept[0] if len(kept) == 1 else replace(cond, values=tuple(kept))
+    # a rewritten and/or is parenthesised as a whole: it may stand where the parent wrote its children bare
+    result = kept[0] if len(kept) == 1 else replace(cond, values=tuple(kept))
+    return replace(result, wrap=True) if isinstance(result, BoolOp) else result
 
 
 def _fold(items: list) -> list:

@@ -77,7 +77,7 @@ def test_known_parts_of_an_and_or_are_dropped_and_a_plan_without_known_guards_is
 
     a, b = FlagRef("a"), AnyOf(s0)
     assert simplify(BoolOp("or", (a, TRUE))) == TRUE and simplify(BoolOp("and", (a, FALSE))) == FALSE
-    assert simplify(BoolOp("or", (FALSE, a))) == a and simplify(BoolOp("and", (TRUE, a, b))) == BoolOp("and", (a, b))
+    assert simplify(BoolOp("or", (FALSE, a))) == a and simplify(BoolOp("and", (TRUE, a, b))) == BoolOp("and", (a, b), wrap=True)
     assert simplify(BoolOp("or", (FALSE, FALSE))) == FALSE and simplify(BoolOp("and", ())) == TRUE
     nested = BoolOp("and", (b, BoolOp("or", (a, b), wrap_each=False, wrap=True)), wrap_each=False)
     assert simplify(nested) is nested  # nothing known: as written (the NumPy text keeps its parentheses)
@@ -193,3 +193,32 @@ def test_every_pass_leaves_its_input_alone_and_a_second_run_changes_nothing():
         assert shape(rewrite(once)) == shape(once), rewrite.__name__
     prepared = drop_unused_buffers(join_starts(drop_unused_flags(fold_known_flags(lower(net)))))
     assert len(prepared.buffers) < len(lower(net).buffers) or len(prepared.constants) < len(lower(net).constants)
+
+
+def _value(cond, env: dict) -> bool:
+    from dfc.ir.ops import Const
+
+    if isinstance(cond, Const):
+        return cond.value
+    if isinstance(cond, FlagRef):
+        return env[cond.name]
+    parts = [_value(v, env) for v in cond.values]
+    return any(parts) if cond.op == "or" else all(parts)
+
+
+def test_a_simplified_condition_means_the_same_and_its_text_keeps_the_precedence():
+    import itertools
+
+    from dfc.compiler.numpy_backend import cond_source
+    from dfc.ir.ops import TRUE
+    from dfc.ir.passes import simplify
+
+    a, b, c = FlagRef("a"), FlagRef("b"), FlagRef("c")
+    inner = BoolOp("or", (FALSE, BoolOp("or", (b, c), wrap_each=False)), wrap_each=False, wrap=True)
+    outer = BoolOp("and", (a, inner), wrap_each=False)
+    assert cond_source(simplify(outer)) == "(a and (b or c))"  # not "a and b or c"
+    conds = [outer, BoolOp("or", (BoolOp("and", (a, TRUE, b), wrap_each=False), c), wrap_each=False),
+             BoolOp("and", (BoolOp("or", (a, FALSE, b), wrap_each=False), BoolOp("and", (c, TRUE)))), BoolOp("or", (a, b, TRUE))]
+    for cond, bits in itertools.product(conds, itertools.product((False, True), repeat=3)):
+        env = dict(zip("abc", bits))
+        assert _value(simplify(cond), env) == _value(cond, env), (cond, env)

@@ -23,7 +23,7 @@ from dfc.lang.kinds import KINDS, default_output, output_shape
 from dfc.lang.model import Step
 from dfc.semantics.cedar.elementwise import flip, normalization, remove_mean, threshold, transfer_function
 from dfc.semantics.cedar.slicing import matrix_slice
-from dfc.semantics.cedar.sources import box_input
+from dfc.semantics.cedar.sources import box_input, spatial_template
 from dfc.semantics.convolution import reference_convolve
 from dfc.semantics.kernels import centre_value, kernel_terms
 from dfc.semantics.noise import NoiseSource, seeds_for
@@ -195,6 +195,10 @@ class ReferenceInterpreter:
             return
         if kind == "const_vector":  # Cedar's ConstVector
             self.values[(node.id, "output")] = self._zeros(node.shape) + np.asarray(node.spec.values)
+            return
+        if kind == "spatial_template":  # Cedar's SpatialTemplate
+            spec = node.spec
+            self.values[(node.id, "output")] = self._zeros(node.shape) + spatial_template(*spec.shape, spec.mu_theta, spec.sigma_theta, spec.mu_r, spec.sigma_r)
             return
         if kind == "input_port" and node.id in self.ports:
             self.values[(node.id, "output")] = self.port_values[node.id].copy()

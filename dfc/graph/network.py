@@ -141,7 +141,7 @@ def _common_shape(node: Node, nodes: dict[str, Node], diag: Diagnostics) -> Opti
 def _infer_shapes(nodes: dict[str, Node], order: list[str], diag: Diagnostics) -> None:
     for nid in order:
         node = nodes[nid]
-        if node.kind in ("gauss_input", "box_input", "const_vector", "boost", "input_port", "output_port", "hebbian"):
+        if node.kind in ("gauss_input", "box_input", "const_vector", "spatial_template", "boost", "input_port", "output_port", "hebbian"):
             continue
         if node.kind == "resize":
             _check_resize(node, nodes, diag)

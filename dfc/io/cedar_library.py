@@ -234,7 +234,32 @@ def _const_matrix_shape(p: Params) -> Shape:
     return tuple(s for s in sizes[:2] if s > 1) if 1 in sizes[:2] else tuple(sizes[:2])
 
 
+_TEMPLATE_KEYS = {"size x": 50, "size y": 50, "mu th": 0.0, "sigma th hor": 0.25, "mu r": 15.0, "sigma r": 100.0}
+
+
+def _spatial_template(p: Params, ctx: Context) -> Built:
+    """SpatialTemplate.cpp (the parameter set ``size x``, ``size y``, ``mu th``, ``sigma th hor``, ``mu r``, ``sigma r``)."""
+    other = sorted({k for k, _ in p.obj.items() if k not in _TEMPLATE_KEYS and k not in ("name", "comments", "ui")})
+    if other:
+        raise p.error(f"parameters {other}: another parameter set of Cedar's SpatialTemplate than the one read (size x/y, mu th, sigma th hor, mu r, sigma r); not yet supported")
+    values = {k: p.num(k, d) for k, d in _TEMPLATE_KEYS.items()}
+    if values["sigma th hor"] <= 0 or values["sigma r"] <= 0:
+        raise p.error("`sigma th hor` and `sigma r` must be > 0 (Cedar divides by them)")
+    spec = {"kind": "spatial_template", "shape": list(_template_shape(p)), "mu_theta": number(values["mu th"]), "sigma_theta": number(values["sigma th hor"]),
+            "mu_r": number(values["mu r"]), "sigma_r": number(values["sigma r"])}
+    return Built(spec)
+
+
+def _template_shape(p: Params) -> Shape:
+    shape = (p.count("size x", 50), p.count("size y", 50))
+    if min(shape) < 2:
+        raise p.error(f"`size x` x `size y` = {shape[0]} x {shape[1]}: dfc's spatial_template is 2-D (both sizes >= 2)")
+    return shape
+
+
 LIBRARY: dict[str, Class] = {}
+for _name in ("cedar.processing.sources.SpatialTemplate", "cedar.processing.source.SpatialTemplate"):
+    LIBRARY[_name] = Class("spatial_template", {}, ("spatial pattern",), _spatial_template, _template_shape)
 for _name in _aliases("MatrixSlice"):
     LIBRARY[_name] = Class("matrix_slice", {"matrix": "input"}, ("slice",), _matrix_slice, out_shape=slice_shape)
 for _name in _aliases("Threshold"):
@@ -311,9 +336,7 @@ _PENDING = {
     ("ScalarsToVector",): ("slicing.scalars_to_vector", "cedar/processing/steps/ScalarsToVector.cpp"),
     ("VectorToScalars",): ("slicing.vector_to_scalars", "cedar/processing/steps/VectorToScalars.cpp"),
 }
-_PENDING_SOURCES = {
-    "SpatialTemplate": ("sources.spatial_template", "cedar/processing/sources/SpatialTemplate.cpp"),
-}
+_PENDING_SOURCES: dict[str, tuple[str, str]] = {}
 _PENDING_DYNAMICS = {
     "SpaceToRateCode": ("rate_code.space_to_rate_step", "cedar/dynamics/steps/SpaceToRateCode.cpp"),
     "RateMatrixToSpaceCode": ("rate_code.rate_matrix_to_space_code", "cedar/dynamics/steps/RateMatrixToSpaceCode.cpp"),

@@ -5,6 +5,7 @@ reference; ``dfc.lang.kinds`` holds each kind's slots, outputs and state. Import
 
 from __future__ import annotations
 
+import math
 from typing import Annotated, Literal, Optional, Union
 
 from pydantic import (
@@ -352,6 +353,21 @@ class ConstVectorElement(ElementBase):
         return [len(self.values)]
 
 
+
+class SpatialTemplateElement(ElementBase):
+    """A static log-polar Gaussian cone (Cedar SpatialTemplate): for the cell (i, j) relative to the centre,
+    x = i - (rows - 1)/2, y = j - (cols - 1)/2, theta = atan2(y, x) wrapped into (mu_theta - pi, mu_theta + pi],
+    r = ln sqrt(x^2 + y^2): out = exp(-(theta - mu_theta)^2 / (2 sigma_theta^2) - (r - mu_r)^2 / (2 sigma_r^2)),
+    0 at the centre cell (dfc.semantics.cedar.sources.spatial_template)."""
+
+    kind: Literal["spatial_template"] = Field(description="a static cone-shaped template of a spatial relation")
+    shape: Annotated[Shape, Field(min_length=2, max_length=2)]
+    mu_theta: float = Field(0.0, ge=-math.pi, le=math.pi, description="the cone's direction (radians; 0 along the rows, pi/2 along the columns)")
+    sigma_theta: float = Field(0.25, gt=0, description="the cone's angular width (radians)")
+    mu_r: float = Field(15.0, ge=0, description="the preferred log distance from the centre, ln(cells)")
+    sigma_r: float = Field(100.0, gt=0, description="the width in log distance")
+
+
 ElementSpec = Annotated[
     Union[
         FieldElement,
@@ -377,6 +393,7 @@ ElementSpec = Annotated[
         NormalizationElement,
         RemoveMeanElement,
         ConstVectorElement,
+        SpatialTemplateElement,
     ],
     Field(discriminator="kind"),
 ]

@@ -99,6 +99,7 @@ KINDS: dict[str, Kind] = {
         Kind("gauss_input", "gauss input", "source", (), ("output",)),
         Kind("box_input", "box input", "source", (), ("output",)),
         Kind("const_vector", "const vector", "source", (), ("output",)),
+        Kind("spatial_template", "spatial template", "source", (), ("output",)),
         Kind("input_port", "input port", "source", ("input",), ("output",), slot_rules=("own",)),
         Kind("output_port", "output port", "processing", ("input",), ("output",), slot_rules=("own",)),
         *(Kind(name, name, "processing", ("input",), ("output",)) for name in _PROCESSING),

@@ -35,6 +35,7 @@ LOOKS: dict[str, Look] = {
     "gauss_input": Look("parallelogram", "#b6d7a8", role="source"),
     "box_input": Look("parallelogram", "#b6d7a8", role="source"),
     "const_vector": Look("parallelogram", "#b6d7a8", role="source"),
+    "spatial_template": Look("parallelogram", "#b6d7a8", role="source"),
     "input_port": Look("cds", "#34495e", font="#ffffff", role="port"),
     "output_port": Look("cds", "#7d3c98", font="#ffffff", role="port"),
     **{k: Look("box", "#eeeeee", role="processing") for k in ("gain", "projection", "convolution", "sum", "product", "resize", "transfer_function", "flip",

@@ -2,7 +2,7 @@
 TransferFunction), ``flip`` (out[i] = x[n - 1 - i] along the flipped axes, Cedar's Flip), ``box_input``
 (amplitude on a box, reference elsewhere, Cedar's BoxInput), ``matrix_slice`` (a sub-block, Cedar's MatrixSlice
 with both anchors), ``threshold``, ``normalization``, ``remove_mean`` and ``const_vector`` (Cedar's Threshold,
-Normalization, RemoveMean, ConstVector), each on a case
+Normalization, RemoveMean, ConstVector) and ``spatial_template`` (Cedar's SpatialTemplate), each on a case
 computed by hand, the compiled NumPy step and the reference interpreter equal (1e-12, float64), the C step
 bit-identical to the NumPy step, and both held to dfc.semantics.cedar."""
 
@@ -19,7 +19,7 @@ from dfc.lang.diagnostics import DiagnosticError
 from dfc.reference import ReferenceInterpreter
 from dfc.semantics.cedar.elementwise import flip, normalization, remove_mean, threshold, transfer_function
 from dfc.semantics.cedar.slicing import matrix_slice
-from dfc.semantics.cedar.sources import box_input
+from dfc.semantics.cedar.sources import box_input, spatial_template
 
 X = np.array([[0.0, 1.0, 2.0], [-1.0, 0.5, 3.0]])
 SIGMOIDS = [
@@ -173,6 +173,21 @@ def test_normalization_along_one_dimension_of_a_3d_input_is_cedars(tmp_path):
         _network(tmp_path, {"n": {"kind": "normalization", "along": 2}}, [{"from": "port", "to": "n"}])
 
 
+def test_spatial_template_by_hand(tmp_path):
+    # a 3 x 3 template pointing along the rows (mu_theta 0): cell (2, 1) is x = 1, y = 0, theta 0, r = ln 1 = 0
+    net = _network(tmp_path, {"st": {"kind": "spatial_template", "shape": [3, 3], "mu_theta": 0.0, "sigma_theta": 0.5, "mu_r": 0.0, "sigma_r": 2.0}}, [])
+    compiled, reference = _both(net, X)
+    r2 = np.log(np.sqrt(2.0))
+    diagonal = np.exp(-0.5 * (np.pi / 4) ** 2 / 0.25 - 0.5 * r2**2 / 4)  # x = 1, y = +-1: theta = +-pi/4, r = ln sqrt 2
+    side = np.exp(-0.5 * (np.pi / 2) ** 2 / 0.25)  # x = 0, y = +-1: theta = +-pi/2
+    back = np.exp(-0.5 * np.pi**2 / 0.25)  # x = -1, y = 0: theta = pi (wrapped into (-pi, pi])
+    back_diagonal = np.exp(-0.5 * (3 * np.pi / 4) ** 2 / 0.25 - 0.5 * r2**2 / 4)
+    want = np.array([[back_diagonal, back, back_diagonal], [side, 0.0, side], [diagonal, 1.0, diagonal]])
+    for s in (compiled, reference):
+        assert np.abs(s.read("st")[0] - want).max() <= 1e-15
+    assert np.abs(spatial_template(3, 3, 0.0, 0.5, 0.0, 2.0) - want).max() <= 1e-15
+
+
 CHAIN = {  # the kinds between a port and two fields, summed into their inputs and added straight into them
     "tf": {"kind": "transfer_function", "sigmoid": SIGMOIDS[1]},
     "fl": {"kind": "flip", "flipped": [True, True]},
@@ -187,13 +202,14 @@ CHAIN = {  # the kinds between a port and two fields, summed into their inputs a
     "nm1": {"kind": "normalization", "norm": "inf", "along": 1},
     "rm": {"kind": "remove_mean"},
     "cv": {"kind": "const_vector", "values": [0.3, -0.2]},
+    "st": {"kind": "spatial_template", "shape": [2, 3], "mu_theta": 1.0, "sigma_theta": 0.8, "mu_r": 0.5, "sigma_r": 1.0},
 }
 CHAIN_COUPLINGS = [
     {"from": "bx", "to": "u"}, {"from": "bx", "to": "tf"}, {"from": "port", "to": "tf"}, {"from": "port", "to": "fl"}, {"from": "tf", "to": "fl2"},
     {"from": "fl", "to": "u"}, {"from": "fl2", "to": "u"}, {"from": "port", "to": "sl"}, {"from": "sl", "to": "v"}, {"from": "u", "to": "sl2"},
     {"from": "sl2", "to": "v", "gain": 0.5}, {"from": "port", "to": "th"}, {"from": "th", "to": "u"}, {"from": "tf", "to": "nm"}, {"from": "nm", "to": "u"},
     {"from": "sl", "to": "nm1"}, {"from": "nm1", "to": "v"}, {"from": "fl", "to": "rm"}, {"from": "rm", "to": "u"},
-    {"from": "cv", "to": "v", "projection": {"mapping": [0]}},
+    {"from": "cv", "to": "v", "projection": {"mapping": [0]}}, {"from": "st", "to": "u", "gain": 0.4},
 ]
 
 

@@ -187,6 +187,9 @@ def architectures(draw):
     if len(shapes[-1]) == 1 and draw(st.booleans()):  # Cedar's ConstVector
         elements["cvec"] = {"kind": "const_vector", "values": draw(st.lists(st.floats(-2, 2), min_size=shapes[-1][0], max_size=shapes[-1][0]))}
         names.append("cvec")
+    if len(shapes[-1]) == 2 and min(shapes[-1]) >= 2 and draw(st.booleans()):  # Cedar's SpatialTemplate
+        elements["tmpl"] = {"kind": "spatial_template", "shape": shapes[-1], "mu_theta": draw(st.floats(-3, 3)), "sigma_theta": draw(st.floats(0.2, 2)), "mu_r": draw(st.floats(0, 3)), "sigma_r": draw(st.floats(0.5, 5))}
+        names.append("tmpl")
     elements["port"] = {"kind": "input_port", "shape": shapes[0]}
     couplings.append({"from": "port", "to": "f0", "gain": 0.5})
     for _ in range(draw(st.integers(1, 6))):

@@ -23,7 +23,7 @@ from dfc.semantics.cedar.convolution_input import convolve_with_kernel
 from dfc.semantics.cedar.elementwise import component_multiply, flip, normalization, remove_mean, threshold, transfer_function
 from dfc.semantics.cedar.slicing import matrix_slice
 from dfc.semantics.cedar.resize import resize
-from dfc.semantics.cedar.sources import box_input, const_matrix, const_vector
+from dfc.semantics.cedar.sources import box_input, const_matrix, const_vector, spatial_template
 from test_cedar import conn, encode, gauss_input, gauss_kernel, neural_field, sig, transfer
 
 
@@ -243,6 +243,18 @@ def test_const_matrix_const_vector_and_a_0d_convolution_kernel_run_with_cedars_n
     assert np.array_equal(compiled.read("cv")[0], const_vector(4, [1, -2, 3])) and compiled.read("one")[0] == 1.5
     assert np.array_equal(compiled.read("cm")[0], const_matrix([4, 5], 0.25))
     assert np.abs(compiled.read("s")[0] - (convolve_with_kernel(G, np.array(1.5)) + 0.25)).max() <= 1e-12
+
+
+def test_spatial_template_runs_with_cedars_numbers_and_the_other_parameter_set_is_an_error(tmp_path):
+    template = ("cedar.processing.sources.SpatialTemplate", [("name", "st"), ("size x", "7"), ("size y", "9"), ("mu th", "1.2"), ("sigma th hor", "0.5"), ("mu r", "1"), ("sigma r", "2")])
+    report, compiled = _imported(tmp_path, [template], [])
+    assert {r.cedar: r.kind for r in report.rows}["st"] == "spatial_template"
+    assert np.abs(compiled.read("st")[0] - spatial_template(7, 9, 1.2, 0.5, 1.0, 2.0)).max() <= 1e-12
+    old = ("cedar.processing.sources.SpatialTemplate", [("name", "st"), ("size x", "7"), ("sigma th vert", "0.5")])
+    source = tmp_path / "old.json"
+    source.write_text(encode(_steps_file([old], [])))
+    with pytest.raises(CedarImportError, match="another parameter set"):
+        import_cedar(source, tmp_path / "out2")
 
 
 def test_a_convolution_by_a_computed_kernel_of_cells_is_an_error_naming_its_semantics(tmp_path):

@@ -5,7 +5,7 @@ each with existing IR operations:
 * threshold: [x > lower] * [x <= upper] with NumPy's comparisons (0/1 in the float buffer);
 * normalization: x / ||x||, the norm a reduction over all cells or over one axis, a zero norm counted as 1;
 * remove_mean: x - mean(x) over all cells;
-* const_vector: a constant buffer holding the values.
+* const_vector, spatial_template: a constant buffer holding the values (dfc.semantics.cedar.sources).
 
 A processing function returns ``(items, flag)`` like those of processing.py: the items writing (or adding into,
 ``mode``) ``dst`` and the result's zero flag (kept where a zero input gives a zero output).
@@ -22,6 +22,7 @@ from dfc.ir.lower.context import Lowering
 from dfc.ir.lower.registry import register
 from dfc.ir.ops import Add, Cond, Operand, Reduce, Role, Ufunc, View, bcast
 from dfc.semantics.cedar.slicing import slice_range
+from dfc.semantics.cedar.sources import spatial_template
 
 
 @register("matrix_slice", "processing")
@@ -113,3 +114,16 @@ def lower_const_vector(ctx: Lowering, node: Node) -> None:
     name = ctx.reads[(node.id, "output")]
     ctx.buffer(name, node.shape, Role.CONSTANT, f"const vector {node.id}")
     ctx.initial[name] = np.asarray(node.spec.values, dtype=float)
+
+
+@register("spatial_template")
+def lower_spatial_template(ctx: Lowering, node: Node) -> None:
+    name = ctx.reads[(node.id, "output")]
+    ctx.buffer(name, node.shape, Role.CONSTANT, f"spatial template {node.id}")
+    ctx.initial[name] = spatial_template_value(node.spec)
+
+
+def spatial_template_value(spec) -> np.ndarray:
+    """The template of a spatial_template element (dfc.semantics.cedar.sources.spatial_template)."""
+    rows, cols = spec.shape
+    return spatial_template(rows, cols, spec.mu_theta, spec.sigma_theta, spec.mu_r, spec.sigma_r)

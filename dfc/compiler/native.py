@@ -7,8 +7,9 @@ each run written as one C function ``int kN(void **P)`` over the same buffers (n
 pointers, bound when the library is loaded):
 
 * ``Ufunc`` (add, subtract, multiply, divide, maximum, minimum, abs, negative, the comparisons), ``Copy`` (also
-  with ``where``), ``Fill``; ``Reduce`` with max or min;
-* the zero flags (``SetFlag``) and the ``Guard`` blocks whose conditions are built from them and ``AnyOf``;
+  with ``where``), ``Fill``; ``Reduce`` with max or min, and sums in NumPy's own order (``native_ir.sum_order``);
+* the zero flags (``SetFlag``) and the ``Guard`` blocks whose conditions are built from them, ``AnyOf`` and
+  ``First`` (the step's ``first``, which the step writes to a one-byte table before its first kernel);
 * the pool-noise windows (their offsets are still drawn by each element's own stream, just before the kernel
   runs) and the counter-based noise (``philox``: generated inside the kernel, bit for bit the numbers of the
   NumPy step, dfc/semantics/philox.py).
@@ -33,7 +34,7 @@ from typing import Any, Optional
 import numpy as np
 
 from dfc.compiler.native_c import CRenderer
-from dfc.compiler.native_ir import _BINARY, _COMPARE, _CTYPE, _MINMAX, _UNARY, Access, Any_, BoolOp, Elementwise, Flag, FlagRef, If, Item, Operand, PhiloxNoise, Reduce, Untranslatable, compute_dtype, squeezed
+from dfc.compiler.native_ir import _BINARY, _COMPARE, _CTYPE, _MINMAX, _UNARY, Access, Any_, BoolOp, Elementwise, First, Flag, FlagRef, If, Item, Operand, PhiloxNoise, Reduce, Untranslatable, compute_dtype, squeezed, sum_order
 from dfc.compiler.numpy_backend import render
 from dfc.ir import ops as o
 from dfc.ir.plan import Plan
@@ -86,6 +87,8 @@ class Translator:
         self.nz_base = self._base(("table", "nz"), np.dtype(np.uint8))
         self.starts_base = self._base(("table", "starts"), np.dtype(np.int64))
         self.literal_base = self._base(("table", "literals"), np.dtype(np.float64))
+        self.first_base = -1  # the table holding the step's `first`, once a kernel tests it
+        self.first_ok = False  # `first` exists where the items being translated run (the step, not outputs())
 
     def _owner(self, name: str) -> str:
         try:
@@ -157,7 +160,7 @@ class Translator:
         if isinstance(op, o.Ufunc) and op.op in _ELEMENTWISE:
             lay = self._layout(op.out)
             return self._checked(Elementwise(lay.shape, self._access(lay, lay.shape), op.op, [self._operand(a, lay.shape) for a in op.args]))
-        if isinstance(op, o.Reduce) and op.fn in ("max", "min"):
+        if isinstance(op, o.Reduce) and op.fn in ("max", "min", "sum"):
             return self._reduce(op)
         raise Untranslatable(type(op).__name__)
 
@@ -177,6 +180,10 @@ class Translator:
             return FlagRef(self.flags[cond.name])
         if isinstance(cond, o.Const):
             return cond.value
+        if isinstance(cond, o.First) and self.first_ok:
+            if self.first_base < 0:
+                self.first_base = self._base(("table", "first"), np.dtype(np.uint8))
+            return First()
         if isinstance(cond, o.BoolOp):
             return BoolOp(cond.op, [self._cond(v) for v in cond.values])
         raise Untranslatable(f"condition {cond}")
@@ -215,7 +222,8 @@ class Translator:
         """NumPy buffers an input overlapping its output through another view; a C loop would not."""
         for a in stmt.args + ([stmt.where] if stmt.where else []):
             if isinstance(a, Access) and a.base == stmt.out.base and (a.offset, a.strides) != (stmt.out.offset, stmt.out.strides):
-                raise Untranslatable("input overlaps the output")
+                if not _disjoint(a, stmt.out, stmt.shape):
+                    raise Untranslatable("input overlaps the output")
         kinds = {a.dtype.kind for a in stmt.args if isinstance(a, Access)}
         if kinds - {"f", "b"} or stmt.out.dtype.kind not in "fb":
             raise Untranslatable("types")
@@ -231,7 +239,10 @@ class Translator:
         kept = tuple(n for d, n in enumerate(src.shape) if d not in axes)
         if out.shape != kept or out.base == src.base or any(src.shape[a] == 0 for a in axes):
             raise Untranslatable("reduce shape")
-        return Reduce(op.fn, self._access(out, out.shape), self._access(src, src.shape), src.shape, axes)
+        reduce = Reduce(op.fn, self._access(out, out.shape), self._access(src, src.shape), src.shape, axes)
+        if op.fn == "sum":
+            reduce.order = sum_order(reduce)
+        return reduce
 
     # ---------------------------------------------------------------- blocks
     def block(self, items: list, top: bool) -> list:
@@ -292,6 +303,22 @@ class Translator:
         return {i for i, key in enumerate(self.bases) if key[0] == "array" and key[1] not in self.outside and key[1] in self.plan.buffers}
 
 
+def _disjoint(a: Access, b: Access, shape: tuple[int, ...], limit: int = 1 << 18) -> bool:
+    """No element read through ``a`` is one written through ``b`` (two views of one buffer, e.g. a cyclic pad's
+    margin copied from its interior): a C loop then computes what NumPy's buffered copy does. Decided on the
+    element offsets themselves, up to ``limit`` cells (beyond: not known, so not disjoint)."""
+    if a.dynamic or b.dynamic or int(np.prod(shape)) > limit:
+        return False
+
+    def cells(x: Access) -> np.ndarray:
+        grid = np.full(shape, x.offset, np.int64)
+        for d, (n, s) in enumerate(zip(shape, x.strides)):
+            grid += (np.arange(n, dtype=np.int64) * s).reshape((n,) + (1,) * (len(shape) - d - 1))
+        return grid.ravel()
+
+    return not np.intersect1d(cells(a), cells(b)).size
+
+
 def _calls(op: Any) -> int:
     if isinstance(op, o.Guard):
         return sum(1 for _ in _cond_views(op.cond)) + sum(_calls(x) for it in op.body + op.orelse for x in (it.ops if isinstance(it, o.Line) else [it]) if not isinstance(x, o.Comment))
@@ -321,7 +348,7 @@ class NativePlan:
         nz = np.zeros(max(len(tr.flags), 1), np.uint8)
         starts = np.zeros(max(len(tr.streams), 1), np.int64)
         literals = np.array(self.literal_values or [0.0], np.float64)
-        tables = {"nz": nz, "starts": starts, "literals": literals}
+        tables = {"nz": nz, "starts": starts, "literals": literals, "first": np.zeros(1, np.uint8)}
         owners: list[np.ndarray] = []
         for key in tr.bases:
             if key[0] == "table":
@@ -337,7 +364,7 @@ class NativePlan:
         lib = ctypes.CDLL(str(library))
         table = (ctypes.c_void_p * len(owners))(*[a.ctypes.data for a in owners])
         fillers = {name: _starts_filler([(slot, ns[tr.streams[slot][0]].pool_windows[0][tr.streams[slot][1]]) for slot in slots], starts) for name, slots in tr.fillers.items()}
-        namespace: dict[str, Any] = {"_NZ": nz, "_fp_errors": _fp_errors, "_native_table": table, "_native_owners": owners, "_native_lib": lib, **fillers}
+        namespace: dict[str, Any] = {"_NZ": nz, "_FIRST": tables["first"], "_fp_errors": _fp_errors, "_native_table": table, "_native_owners": owners, "_native_lib": lib, **fillers}
         for i in range(len(tr.kernels)):
             fn = getattr(lib, f"k{i}")
             fn.restype = ctypes.c_int
@@ -385,11 +412,16 @@ def translate_plan(plan: Plan, noise: dict[str, NoiseBinding], title: str, keep:
     tr = Translator(plan, noise, keep or set())
     # a step's phases are one sequence, so a run of operations (and a kernel) may span them
     step = [it for phase in ("flags", "flow", "updates", "fields") for it in plan.phase(phase)]
-    merged = [o.Comment("phases 1 to 4 as one sequence: kernels (a run may span phases) and NumPy calls")] + tr.block(step, True)
+    tr.first_ok = True
+    merged = tr.block(step, True)
+    tr.first_ok = False
+    if tr.first_base >= 0:  # the kernels test `first`: the step writes it where they read it
+        merged.insert(0, o.Statement("_FIRST[0] = first"))
+    merged.insert(0, o.Comment("phases 1 to 4 as one sequence: kernels (a run may span phases) and NumPy calls"))
     translated = {"outputs": tr.block(plan.outputs, True), "flags": [], "flow": merged, "updates": [], "fields": []}
-    renderer = CRenderer(tr.kernels, tr.dtypes, tr.nz_base, tr.starts_base, tr.literal_base, tr.candidates(), tr.philox)
+    renderer = CRenderer(tr.kernels, tr.dtypes, tr.nz_base, tr.starts_base, tr.literal_base, tr.candidates(), tr.philox, tr.first_base)
     c_source = renderer.c_source(title)
-    names = [f"_k{i}" for i in range(len(tr.kernels))] + ["_NZ", "_fp_errors"] + sorted(tr.fillers)
+    names = [f"_k{i}" for i in range(len(tr.kernels))] + ["_NZ", "_fp_errors"] + (["_FIRST"] if tr.first_base >= 0 else []) + sorted(tr.fillers)
     native = _with_phases(plan, translated)
     return NativePlan(render(native, names), c_source, tr, renderer.literal_values)
 

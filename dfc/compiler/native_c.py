@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from dfc.compiler.native_ir import _BINARY, _COMPARE, _CTYPE, _MINMAX, Access, Any_, Elementwise, Flag, FlagRef, Item, Not, Operand, PhiloxNoise, Reduce, compute_dtype
+from dfc.compiler.native_ir import _BINARY, _COMPARE, _CTYPE, _MINMAX, Access, Any_, Elementwise, First, Flag, FlagRef, Item, Not, Operand, PhiloxNoise, Reduce, _collapse, compute_dtype
 from dfc.semantics import philox
 
 _PRELUDE = """\
@@ -35,6 +35,30 @@ static inline double dfc_maxd(double a, double b) { return (a >= b || a != a) ? 
 static inline double dfc_mind(double a, double b) { return (a <= b || a != a) ? a : b; }
 """
 
+_PAIRWISE = """
+/* NumPy's pairwise summation of a contiguous run (numpy/_core/src/umath/loops_utils.h.src), operation for operation */
+static T dfc_pairwise_T(const T *a, long n) {
+    if (n < 8) {
+        T res = -0.0; /* as NumPy: a sum of only -0 stays -0 */
+        for (long i = 0; i < n; i++) res += a[i];
+        return res;
+    }
+    if (n <= 128) {
+        T r[8];
+        long i;
+        for (int j = 0; j < 8; j++) r[j] = a[j];
+        for (i = 8; i < n - (n % 8); i += 8)
+            for (int j = 0; j < 8; j++) r[j] += a[i + j];
+        T res = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]));
+        for (; i < n; i++) res += a[i];
+        return res;
+    }
+    long n2 = n / 2;
+    n2 -= n2 % 8;
+    return dfc_pairwise_T(a, n2) + dfc_pairwise_T(a + n2, n - n2);
+}
+"""
+
 
 class CRenderer:
     """Writes the kernels (lists of items over the base table ``P``) as one C file.
@@ -43,18 +67,20 @@ class CRenderer:
     flags, the noise windows' starts and the literal table; ``candidates``: the bases nothing outside the kernels
     reads or writes (scratch that may live in registers)."""
 
-    def __init__(self, kernels: list[list], dtypes: list[np.dtype], nz_base: int, starts_base: int, literal_base: int, candidates: set[int], philox: bool):
+    def __init__(self, kernels: list[list], dtypes: list[np.dtype], nz_base: int, starts_base: int, literal_base: int, candidates: set[int], philox: bool, first_base: int = -1):
         self.kernels = kernels
         self.dtypes = dtypes
         self._nz_base, self._starts_base, self._literal_base = nz_base, starts_base, literal_base
         self.candidates = candidates
         self.philox = philox
+        self._first_base = first_base
         self.literal_values: list[float] = []
         self._locals: set[tuple[int, int]] = set()  # (loop, base): a temporary living in a register
         self._seen: dict[int, Any] = {}  # base -> [(loop, first access is a write)], or None: not a loop's
         self._label = 0
         self._loops = 0
         self._hoisted: dict[int, tuple[str, str]] = {}  # access -> (C name, "value" | "offset") in the loop being rendered
+        self._sums: set[str] = set()  # C types of the pairwise sums the kernels call
 
     def _render(self, k: int, items: list[Item]) -> str:
         self._used: dict[int, str] = {}
@@ -226,14 +252,44 @@ class CRenderer:
             return f"if ({mask}) {target} = {value}"
         return f"{target} = {value}"
 
-    def _reduce_c(self, r: Reduce, ind: str) -> list[str]:
-        """max/min over the reduced axes: a SIMD reduction (max and min are exact in any order) and a NaN
-        test beside it, since NumPy's maximum/minimum propagate NaN."""
+    def _reduce_axes(self, r: Reduce) -> tuple:
+        """The kept axes merged (their source and output strides) and the reduced axes merged (source strides)."""
         kept = [d for d in range(len(r.src_shape)) if d not in r.axes]
         kdims, (ks, ko) = _collapse(tuple(r.src_shape[d] for d in kept), [tuple(r.src.strides[d] for d in kept), r.out.strides])
         rdims, (rs,) = _collapse(tuple(r.src_shape[d] for d in r.axes), [tuple(r.src.strides[d] for d in r.axes)])
         self._outside_loops(r.src)
         self._outside_loops(r.out)
+        return kdims, ks, ko, rdims, rs
+
+    def _sum_c(self, r: Reduce, ind: str) -> list[str]:
+        """A sum in NumPy's order (``native_ir.sum_order``): ``0 + pairwise(run)`` per cell, or the cells summed
+        along the reduced axis in order, the kept axes innermost (a loop that vectorises)."""
+        kdims, ks, ko, rdims, rs = self._reduce_axes(r)
+        c = _CTYPE[r.src.dtype]
+        self._sums.add(c)
+        x, y = self._ptr(r.src), self._ptr(r.out)
+        src = " + ".join([str(r.src.offset)] + [f"k{d} * {s}" for d, s in enumerate(ks) if s])
+        out = " + ".join([str(r.out.offset)] + [f"k{d} * {s}" for d, s in enumerate(ko) if s])
+        lines, inner = _open_loops(kdims, ind, "k")
+        if r.order == "pairwise":
+            n = rdims[0] if rdims else 1
+            lines.append(f"{inner}{y}[{out}] = ({c})0 + dfc_pairwise_{c}({x} + {src}, {n});")
+            return lines + _close_loops(kdims, ind)
+        body = _close_loops(kdims, ind)
+        zero = [f"{inner}{y}[{out}] = ({c})0;"]
+        lines = lines + zero + body
+        lines.append(f"{ind}for (long r = 0; r < {rdims[0]}; r++) {{")
+        loops, deep = _open_loops(kdims, ind + "    ", "k")
+        lines += loops + [f"{deep}{y}[{out}] = {y}[{out}] + {x}[{src} + r * {rs[0]}];"] + _close_loops(kdims, ind + "    ")
+        lines.append(f"{ind}}}")
+        return [f"{ind}{{"] + ["    " + line for line in lines] + [f"{ind}}}"]
+
+    def _reduce_c(self, r: Reduce, ind: str) -> list[str]:
+        """max/min over the reduced axes: a SIMD reduction (max and min are exact in any order) and a NaN
+        test beside it, since NumPy's maximum/minimum propagate NaN."""
+        if r.kind == "sum":
+            return self._sum_c(r, ind)
+        kdims, ks, ko, rdims, rs = self._reduce_axes(r)
         c = _CTYPE[r.src.dtype]
         if not rdims:  # reduced axes of length 1
             rdims, rs = [1], (0,)
@@ -291,6 +347,9 @@ class CRenderer:
             return [f"{ind}{var} = {int(cond)};"]
         if isinstance(cond, FlagRef):
             return [f"{ind}{var} = {self._nz(cond.slot)};"]
+        if isinstance(cond, First):
+            self._used[self._first_base] = "unsigned char"
+            return [f"{ind}{var} = b{self._first_base}[0];"]
         if isinstance(cond, Any_):
             return self._any_c(cond.src, cond.shape, var, ind)
         if isinstance(cond, Not):
@@ -325,7 +384,7 @@ class CRenderer:
                 self._locals.update((loop, base) for loop, _ in seen)
         self._loops, self._label, self.literal_values = 0, 0, []
         kernels = [self._render(k, items) for k, items in enumerate(self.kernels)]
-        prelude = _PRELUDE + (philox.c_source() if self.philox else "")
+        prelude = _PRELUDE + "".join(_PAIRWISE.replace("T", ct) for ct in sorted(self._sums)) + (philox.c_source() if self.philox else "")
         return f"/* {title}: kernels of the native step, generated by dfc (dfc/compiler/native.py) */\n{prelude}\n" + "\n\n".join(kernels) + "\n"
 
 
@@ -342,23 +401,6 @@ def _fusable(group: list[Elementwise], st: Elementwise) -> bool:
                 views.setdefault(a.base, set()).add((a.offset, a.strides))
         written.add(s.out.base)
     return all(len(views[b]) == 1 for b in written)
-
-
-def _collapse(shape: tuple[int, ...], strides: list[tuple[int, ...]]) -> tuple[list[int], list[tuple[int, ...]]]:
-    """Drop axes of length 1 and merge neighbouring axes every access walks contiguously."""
-    keep = [d for d, n in enumerate(shape) if n != 1]
-    dims = [shape[d] for d in keep]
-    cols = [[s[d] for d in keep] for s in strides]
-    d = len(dims) - 2
-    while d >= 0:
-        if all(c[d] == c[d + 1] * dims[d + 1] for c in cols):
-            dims[d] *= dims[d + 1]
-            del dims[d + 1]
-            for c in cols:
-                c[d] = c[d + 1]
-                del c[d + 1]
-        d -= 1
-    return dims, [tuple(c) for c in cols]
 
 
 def _open_loops(dims: list[int], ind: str, var: str = "i") -> tuple[list[str], str]:

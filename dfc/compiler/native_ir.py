@@ -2,7 +2,8 @@
 
 An ``Access`` is an array as C sees it (a base pointer, an offset and strides in elements over the iteration
 shape of its statement); a statement is an ``Elementwise`` ufunc/copy/fill, a ``Reduce`` (max or min over axes),
-a ``Flag`` (``nz = x.any()``), a ``PhiloxNoise`` (fresh noise added into a field) or an ``If`` whose condition is built from ``Any_``, ``FlagRef``, ``BoolOp`` and ``Not``.
+a ``Flag`` (``nz = x.any()``), a ``PhiloxNoise`` (fresh noise added into a field) or an ``If`` whose condition is built
+from ``Any_``, ``FlagRef``, ``First``, ``BoolOp`` and ``Not``.
 """
 
 from __future__ import annotations
@@ -64,11 +65,30 @@ def squeezed(st: Elementwise) -> Elementwise:
 
 @dataclass
 class Reduce:
-    kind: str  # max | min
+    kind: str  # max | min | sum
     out: Access  # over the kept axes
     src: Access  # over the source's shape
     src_shape: tuple[int, ...]
     axes: tuple[int, ...]
+    order: str = ""  # sum: "pairwise" | "sequential" (sum_order)
+
+
+def sum_order(r: Reduce) -> str:
+    """The order in which ``np.add.reduce`` sums each output cell, mirrored by the kernel bit for bit.
+
+    NumPy starts from the identity (0) and its iterator puts the axis of smallest source stride innermost. When
+    the reduced axes merge into one contiguous run (stride 1), every cell is ``0 + pairwise(run)`` (NumPy's
+    pairwise summation: blocks of at most 128 summed with 8 accumulators, halved at multiples of 8 above that);
+    when a kept axis is the contiguous one and the reduced axes merge into one, every cell is summed along it in
+    order, ``((0 + x0) + x1) + ...``. Any other layout is left to NumPy."""
+    kept = [d for d in range(len(r.src_shape)) if d not in r.axes]
+    rdims, (rs,) = _collapse(tuple(r.src_shape[d] for d in r.axes), [tuple(r.src.strides[d] for d in r.axes)])
+    ks = [r.src.strides[d] for d, n in zip(kept, (r.src_shape[d] for d in kept)) if n != 1]
+    if len(rdims) <= 1 and (not rdims or rs[0] == 1):
+        return "pairwise"
+    if len(rdims) == 1 and 1 in ks and rs[0] != 0:
+        return "sequential"
+    raise Untranslatable("a sum over this layout (NumPy's order is not known)")
 
 
 @dataclass
@@ -96,12 +116,17 @@ class Any_:
     shape: tuple[int, ...]
 
 
-Cond = Union[Any_, "FlagRef", "BoolOp", "Not", bool]
+Cond = Union[Any_, "FlagRef", "First", "BoolOp", "Not", bool]
 
 
 @dataclass
 class FlagRef:
     slot: int
+
+
+@dataclass
+class First:
+    """The step is the first after a reset (a byte the step writes before its kernels run)."""
 
 
 @dataclass
@@ -135,3 +160,20 @@ def compute_dtype(stmt: Elementwise) -> np.dtype:
     if arrays:
         return np.dtype(np.bool_)
     return stmt.out.dtype if stmt.out.dtype.kind == "f" else np.dtype(np.float64)
+
+
+def _collapse(shape: tuple[int, ...], strides: list[tuple[int, ...]]) -> tuple[list[int], list[tuple[int, ...]]]:
+    """Drop axes of length 1 and merge neighbouring axes every access walks contiguously."""
+    keep = [d for d, n in enumerate(shape) if n != 1]
+    dims = [shape[d] for d in keep]
+    cols = [[s[d] for d in keep] for s in strides]
+    d = len(dims) - 2
+    while d >= 0:
+        if all(c[d] == c[d + 1] * dims[d + 1] for c in cols):
+            dims[d] *= dims[d + 1]
+            del dims[d + 1]
+            for c in cols:
+                c[d] = c[d + 1]
+                del c[d + 1]
+        d -= 1
+    return dims, [tuple(c) for c in cols]

@@ -9,10 +9,10 @@ each ``M_a`` along its axis. Methods:
 ``banded``  zero border only: the input is copied into a zero-padded buffer; each block of ``s`` output
             rows is one small matmul with the same (s x (s+K-1)) Toeplitz block over a strided window
             (no copies); cost ~ s + K - 1 per output and axis.
-``taps``    zero border, separable: one statement per tap (or mirrored pair of taps) and axis over the
-            zero-padded input; slow as NumPy (two or three calls each), fast as native kernels, which
-            fuse an axis's taps into one loop: offered only to a step that runs them; cost ~ K per
-            output and axis.
+``taps``    zero or cyclic border, separable: one statement per tap (or mirrored pair of taps) and axis over
+            the padded input (zero margins, or margins copied from the other end: a cyclic kernel no longer
+            than its axis); slow as NumPy (two or three calls each), fast as native kernels, which fuse an
+            axis's taps into one loop: offered only to a step that runs them; cost ~ K per output and axis.
 ``fft``     any kernel (separable or dense): cyclic borders by circular FFT convolution, other borders
             by padding; cost ~ log n per output, independent of the kernel's size.
 
@@ -251,9 +251,14 @@ class TapsConvolution(Convolution):
     method = "taps"
 
     def emit(self, src: View, dst: View, accumulate: bool) -> Emitted:
+        """Zero border: zero margins that stay zero (buffers shared by every use of a geometry). Cyclic border:
+        margins that are copies of the other end of the axis (``pad[p] = x[(p - hi) mod n]``, buffers ``bpc*``);
+        the 2-D pass 0 writes the interior of pass 1's buffer, whose margins are then copied from it."""
         code = Emitted()
         nd = len(self.shape)
-        assert self.border == "zero" and nd in (1, 2) and all(t.separable for t in self.terms)
+        assert taps_possible(self.terms, self.shape, self.border)
+        cyclic = self.border == "cyclic"
+        c = "c" if cyclic else ""
         B = self.batch
         tmp = View(f"{self.name}_t")
         code.scratch[tmp.text] = ((B,) + self.shape, False)
@@ -266,20 +271,23 @@ class TapsConvolution(Convolution):
             assert all(lo <= 0 <= hi for lo, hi in zip(term.lows, his)), "kernel windows contain offset 0"
             if nd == 1:
                 (n,), (K,), (hi,) = self.shape, Ks, his
-                pad = f"bp_{n}_{K}_{hi}"
-                code.scratch[pad] = ((B, n + K - 1), True)
-                code.lines.append(Copy(View(pad)[f":, {hi}:{hi + n}"], src))
-                windows = [View(pad)[f":, {K - 1 - j}:{K - 1 - j + n}"] for j in range(K)]
+                pad = View(f"bp{c}_{n}_{K}_{hi}")
+                code.scratch[pad.text] = ((B, n + K - 1), not cyclic)
+                _fill(code, pad, src, n, K, hi, ":, ", "", cyclic)
+                windows = [pad[f":, {K - 1 - j}:{K - 1 - j + n}"] for j in range(K)]
                 self._taps(code, windows, [w * term.amplitude for w in term.taps[0]], res, tmp)
             else:
                 (n0, n1), (K0, K1), (h0, h1) = self.shape, Ks, his
-                p0, p1 = f"bp0_{n0}x{n1}_{K0}_{h0}", f"bp1_{n0}x{n1}_{K1}_{h1}"
-                code.scratch[p0] = ((B, n0 + K0 - 1, n1), True)
-                code.scratch[p1] = ((B, n0, n1 + K1 - 1), True)
-                code.lines.append(Copy(View(p0)[f":, {h0}:{h0 + n0}, :"], src))
-                rows = [View(p0)[f":, {K0 - 1 - j}:{K0 - 1 - j + n0}, :"] for j in range(K0)]
-                self._taps(code, rows, list(term.taps[0]), View(p1)[f":, :, {h1}:{h1 + n1}"], tmp)
-                cols = [View(p1)[f":, :, {K1 - 1 - j}:{K1 - 1 - j + n1}"] for j in range(K1)]
+                p0, p1 = View(f"bp{c}0_{n0}x{n1}_{K0}_{h0}"), View(f"bp{c}1_{n0}x{n1}_{K1}_{h1}")
+                code.scratch[p0.text] = ((B, n0 + K0 - 1, n1), not cyclic)
+                code.scratch[p1.text] = ((B, n0, n1 + K1 - 1), not cyclic)
+                _fill(code, p0, src, n0, K0, h0, ":, ", ", :", cyclic)
+                rows = [p0[f":, {K0 - 1 - j}:{K0 - 1 - j + n0}, :"] for j in range(K0)]
+                interior = p1[f":, :, {h1}:{h1 + n1}"]
+                self._taps(code, rows, list(term.taps[0]), interior, tmp)
+                if cyclic:
+                    _fill(code, p1, interior, n1, K1, h1, ":, :, ", "", cyclic, interior=False)
+                cols = [p1[f":, :, {K1 - 1 - j}:{K1 - 1 - j + n1}"] for j in range(K1)]
                 self._taps(code, cols, [w * term.amplitude for w in term.taps[1]], res, tmp)
             code.lines.append(Ufunc("add", (dst, res), dst) if acc else Copy(dst, res))
         return code
@@ -301,6 +309,35 @@ class TapsConvolution(Convolution):
             code.lines.append(Line([Ufunc("add", (windows[j], windows[K - 1 - j]), tmp), Ufunc("multiply", (tmp, float(weights[j])), tmp), Ufunc("add", (out, tmp), out)]))
         if K % 2:
             code.lines.append(Line([Ufunc("multiply", (windows[K // 2], float(weights[K // 2])), tmp), Ufunc("add", (out, tmp), out)]))
+
+
+def _fill(code: Emitted, pad: View, src: View, n: int, K: int, hi: int, lead: str, trail: str, cyclic: bool, interior: bool = True) -> None:
+    """Fill a pad along one axis: its interior ``[hi, hi + n)`` from ``src`` (unless the interior already holds it:
+    ``interior=False``, src its view); a cyclic pad's margins from the other end, ``pad[:hi] = x[n - hi:]`` and
+    ``pad[hi + n:] = x[:K - 1 - hi]``. ``lead``/``trail``: the index text of the axes before and after."""
+    if interior:
+        code.lines.append(Copy(pad[f"{lead}{hi}:{hi + n}{trail}"], src))
+    if not cyclic:
+        return
+    if hi:
+        code.lines.append(Copy(pad[f"{lead}0:{hi}{trail}"], src[f"{lead}{n - hi}:{n}{trail}"]))
+    if K - 1 - hi:
+        code.lines.append(Copy(pad[f"{lead}{hi + n}:{n + K - 1}{trail}"], src[f"{lead}0:{K - 1 - hi}{trail}"]))
+
+
+def taps_possible(terms: Sequence[Term], shape: Sequence[int], border: str) -> bool:
+    """The taps method's domain: separable terms on 1-D or 2-D, zero border, or cyclic with every tap vector no
+    longer than its axis (one copy of the other end fills a margin), windows holding offset 0."""
+    if len(shape) not in (1, 2) or not all(t.separable for t in terms) or border not in ("zero", "cyclic"):
+        return False
+    if border == "zero":
+        return True
+    for t in terms:
+        for a, n in enumerate(shape):
+            K, lo = len(t.taps[a]), t.lows[a]
+            if not (K <= n and lo <= 0 <= lo + K - 1):
+                return False
+    return True
 
 
 class FFTConvolution(Convolution):
@@ -367,17 +404,22 @@ def available_methods(terms: Sequence[Term], shape: Sequence[int], border: str, 
         out.append("matrix")
         if border == "zero" and len(shape) in (1, 2):
             out.append("banded")
-            if native:
-                out.append("taps")
+        if native and taps_possible(terms, shape, border):
+            out.append("taps")
     out.append("fft")
     return out
 
 
-def estimated_cost_us(method: str, terms: Sequence[Term], shape: Sequence[int], batch: int, dtype: np.dtype) -> float:
-    """A deterministic cost model (microseconds), calibrated on this project's reference machine
-    (2-core Xeon, AVX-512, OpenBLAS, float32 100x100 matmul 15 us, rfft2 28 us); see docs/semantics.md."""
+def estimated_cost_us(method: str, terms: Sequence[Term], shape: Sequence[int], batch: int, dtype: np.dtype, border: str = "zero") -> float:
+    """A deterministic cost model (microseconds). Zero, reflect and replicate borders keep the figures of this
+    project's first reference machine (2-core Xeon, AVX-512, OpenBLAS, float32 100x100 matmul 15 us, rfft2
+    28 us): the golden record pins the choices they make (refitted to today's machine, 34 recorded choices of
+    batched float64 fields would move from matrix to banded). A cyclic border, which no recorded architecture
+    has, is costed with today's machine (AMD EPYC, AVX2: a 100x100 matmul 27 us float32, 52 float64; an rfft2 +
+    irfft2 pair 99 and 139 us, ~33 of them fixed). docs/speed.md."""
     cells = batch * int(np.prod(shape))
-    flop_rate = 130e3 if np.dtype(dtype) == np.float32 else 70e3  # flops per us
+    f32 = np.dtype(dtype) == np.float32
+    flop_rate = (130e3 if f32 else 70e3) if border != "cyclic" else (73e3 if f32 else 38e3)  # flops per us
     call = 1.5  # overhead of one NumPy call, us
     if method == "matrix":
         work = sum(2.0 * cells * sum(shape) for _ in terms)
@@ -400,18 +442,22 @@ def estimated_cost_us(method: str, terms: Sequence[Term], shape: Sequence[int], 
             for a in range(len(shape)):
                 K = len(t.taps[a])
                 total += cells * K * per_tap * _tap_operations(K, symmetric(list(t.taps[a]))) / _tap_operations(K, False) + 0.5
+                if border == "cyclic":  # the two margin copies of the pass: cells of the margins, a loop each
+                    total += (K - 1) * cells / shape[a] * 0.3e-3 + 0.1
         return total
-    # fft: forward + multiply + inverse, padded size
+    # fft: forward + multiply + inverse, padded size (a cyclic border transforms the field itself)
     padded = 1
     for a, n in enumerate(shape):
         k = max(len(t.taps[a]) if t.separable else t.dense.shape[a] for t in terms) if terms else 1
-        padded *= n + k - 1
+        padded *= n if border == "cyclic" else n + k - 1
+    if border == "cyclic":
+        return batch * padded * math.log2(max(padded, 2)) * (4.8e-4 if f32 else 7.9e-4) + 33.0
     return batch * padded * math.log2(max(padded, 2)) * 6e-4 + 4 * call
 
 
 def choose_method(terms: Sequence[Term], shape: Sequence[int], border: str, batch: int, dtype: np.dtype, native: bool = False) -> str:
     options = available_methods(terms, shape, border, native)
-    return min(options, key=lambda m: estimated_cost_us(m, terms, shape, batch, dtype))
+    return min(options, key=lambda m: estimated_cost_us(m, terms, shape, batch, dtype, border))
 
 
 def make_convolution(method: str, name: str, terms: Sequence[Term], shape: Sequence[int], border: str, batch: int, dtype: np.dtype) -> Convolution:

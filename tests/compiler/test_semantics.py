@@ -229,7 +229,7 @@ def test_every_convolution_method_gives_the_same_result(shape, kernel, border):
     x = np.random.default_rng(1).standard_normal((2,) + shape)
     expected = reference_convolve(x, terms, border)
     methods = available_methods(terms, shape, border, native=True)
-    assert "fft" in methods and ("taps" in methods) == ("banded" in methods)
+    assert "fft" in methods and ("banded" not in methods or "taps" in methods)  # taps: also cyclic (kernel <= axis)
     for method in methods:
         got = make_convolution(method, "c", terms, shape, border, 2, np.float64).apply(x)
         assert np.abs(got - expected).max() <= 1e-12, method

@@ -73,7 +73,7 @@ def convolution(ctx: Lowering, name: str, terms: list, shape: tuple[int, ...], b
     taps = ctx.options.taps
     options = available_methods(terms, shape, border, taps or forced == "taps")
     method = forced if forced in options else choose_method(terms, shape, border, ctx.batch, ctx.dtype, taps)
-    ctx.convolutions.append(ConvChoice(where, label, shape, border, method, estimated_cost_us(method, terms, shape, ctx.batch, ctx.dtype)))
+    ctx.convolutions.append(ConvChoice(where, label, shape, border, method, estimated_cost_us(method, terms, shape, ctx.batch, ctx.dtype, border)))
     return make_convolution(method, name, terms, shape, border, ctx.batch, ctx.dtype)
 
 

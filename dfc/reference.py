@@ -22,6 +22,7 @@ from dfc.graph.state import initial_value
 from dfc.lang.kinds import KINDS, default_output, output_shape
 from dfc.lang.model import Step
 from dfc.semantics.cedar.elementwise import flip, normalization, remove_mean, threshold, transfer_function
+from dfc.semantics.cedar.rate_code import ramp as cedar_ramp, space_to_rate_step
 from dfc.semantics.cedar.slicing import matrix_slice
 from dfc.semantics.cedar.sources import box_input, spatial_template
 from dfc.semantics.convolution import reference_convolve
@@ -309,6 +310,11 @@ class ReferenceInterpreter:
                 ramp = np.minimum(b + spec.rate * dt, spec.limit)
                 held = np.where(stop > spec.stop_threshold, b, ramp) if stop is not None else ramp
                 updates[node.id] = np.where(ready > spec.ready_threshold, held, 0.0) if ready is not None else np.zeros_like(b)
+            elif node.kind == "space_to_rate_code":  # Cedar's SpaceToRateCode, instance by instance
+                x, a = self.state[node.id], self._slot(node, "input", (spec.size,))
+                a = self._zeros((spec.size,)) if a is None else a
+                positions = cedar_ramp(spec.size, spec.lower, spec.upper)
+                updates[node.id] = np.array([space_to_rate_step(float(x[b]), a[b], positions, dt, spec.tau, spec.jump, spec.no_peak == "nan") for b in range(self.batch)])
             elif node.kind == "hebbian":
                 W = self.state[node.id]
                 pre, post, gate = self._slot(node, "pre"), self._slot(node, "post"), self._slot(node, "gate")

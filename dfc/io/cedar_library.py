@@ -18,6 +18,7 @@ from dfc.io.cedar_classes import Built, Class, Context, Shape
 from dfc.io.cedar_params import FIELD_SIGMOID, Params, number, sigmoid
 from dfc.semantics.cedar.slicing import ANCHORS, slice_range
 from dfc.semantics.cedar.sources import const_vector
+from dfc.units import UnitError, format_duration, parse_duration_ms
 
 CEDAR_NAMESPACES = ("cedar.processing.", "cedar.dynamics.")
 
@@ -257,7 +258,30 @@ def _template_shape(p: Params) -> Shape:
     return shape
 
 
+def _space_to_rate_code(p: Params, ctx: Context) -> Built:
+    """SpaceToRateCode.cpp: ``tau`` (a time, 100 ms; a plain number in files of a Cedar before time units: ms, as
+    the fields' time scale), ``lowerLimit`` (0), ``upperLimit`` (1), ``jump to fixed point``; 1-D input only."""
+    if len(ctx.in_shape) != 1 or ctx.in_shape[0] < 2:
+        raise p.error(f"a {len(ctx.in_shape)}-D input of {list(ctx.in_shape)}: Cedar's SpaceToRateCode reads a 1-D input (at least 2 cells)")
+    if p.flag("use cyclic mean", False):
+        raise p.error("`use cyclic mean` true (the cyclic mean of Cedar's cyclicMean, a Taylor-series approximation) is not supported yet")
+    text, note = str(p.raw("tau", "100 ms")), ""
+    try:
+        tau = parse_duration_ms(text)
+    except UnitError:
+        tau = p.num("tau", 100)
+        note = f"`tau` {text!r} has no unit (a Cedar before time units): milliseconds, as the fields' time scale"
+    if tau <= 0:
+        raise p.error(f"`tau` {text!r} must be > 0")
+    spec = {"kind": "space_to_rate_code", "size": ctx.in_shape[0], "tau": format_duration(tau), "lower": number(p.num("lowerLimit", 0)),
+            "upper": number(p.num("upperLimit", 1))}
+    if p.flag("jump to fixed point", False):
+        spec["jump"] = True
+    return Built(spec, note)
+
+
 LIBRARY: dict[str, Class] = {}
+LIBRARY["cedar.dynamics.SpaceToRateCode"] = Class("space_to_rate_code", {"input": "input"}, ("output",), _space_to_rate_code, lambda p: (), looped=True)
 for _name in ("cedar.processing.sources.SpatialTemplate", "cedar.processing.source.SpatialTemplate"):
     LIBRARY[_name] = Class("spatial_template", {}, ("spatial pattern",), _spatial_template, _template_shape)
 for _name in _aliases("MatrixSlice"):
@@ -338,7 +362,6 @@ _PENDING = {
 }
 _PENDING_SOURCES: dict[str, tuple[str, str]] = {}
 _PENDING_DYNAMICS = {
-    "SpaceToRateCode": ("rate_code.space_to_rate_step", "cedar/dynamics/steps/SpaceToRateCode.cpp"),
     "RateMatrixToSpaceCode": ("rate_code.rate_matrix_to_space_code", "cedar/dynamics/steps/RateMatrixToSpaceCode.cpp"),
 }
 PENDING: dict[str, tuple[str, str]] = {}

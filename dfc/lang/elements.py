@@ -126,6 +126,24 @@ class IterativeBoostElement(ElementBase, _InitialState):
     stop_threshold: float = Field(0.8, description="the ramp holds while input `stop` is above this")
 
 
+class SpaceToRateCodeElement(ElementBase, _InitialState):
+    """A rate code relaxing to the centre of mass of its 1-D input a (Cedar SpaceToRateCode), a 0-D state x:
+
+    tau dx/dt = -s x + o, s = sum_i a_i, o = sum_i p_i a_i, p_i = lower + i (upper - lower) / (size - 1);
+    each step of dt in Cedar's sub-steps h = dt, or h = tau / s when dt s / tau >= 2, in closed form
+    (dfc.semantics.cedar.rate_code.space_to_rate_step). With ``jump``: x = o / s at once (``no_peak`` when s = 0).
+    Starts at 0 unless ``initial`` says otherwise.
+    """
+
+    kind: Literal["space_to_rate_code"] = Field(description="a 0-D rate code of the centre of mass of a 1-D input (Cedar SpaceToRateCode)")
+    size: Annotated[int, Field(ge=2, le=MAX_CELLS)] = Field(description="cells of its 1-D input")
+    tau: PositiveDuration = Field(description="time constant, e.g. `100 ms`")
+    lower: float = Field(0.0, description="the position of the input's first cell")
+    upper: float = Field(1.0, description="the position of the input's last cell")
+    jump: bool = Field(False, description="jump to the fixed point o / s every step (Cedar's `jump to fixed point`)")
+    no_peak: Literal["zero", "nan"] = Field("zero", description="the fixed point of a jump when the input sums to 0: 0, or NaN (o / s, as one Cedar version divides)")
+
+
 class BoostElement(ElementBase):
     """A constant source: out = amplitude while active. With a `switch` input: out = amplitude * [switch > switch_threshold]."""
 
@@ -374,6 +392,7 @@ ElementSpec = Annotated[
         MemoryTraceElement,
         SlowBoostElement,
         IterativeBoostElement,
+        SpaceToRateCodeElement,
         BoostElement,
         GaussInputElement,
         BoxInputElement,

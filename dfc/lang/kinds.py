@@ -27,9 +27,10 @@ from typing import Any, Callable, Literal, Optional
 
 Shape = tuple[int, ...]
 Role = Literal["dynamic", "source", "processing"]
-SlotRule = Literal["own", "scalar", "gate", "pre", "post", "free"]
+SlotRule = Literal["own", "scalar", "gate", "pre", "post", "cells", "free"]
 """The shape a slot expects: ``own`` the element's shape, ``scalar`` 0-D, ``gate`` 0-D or the element's shape,
-``pre``/``post`` the Hebbian population shapes, ``free`` whatever comes (a processing step infers its shape)."""
+``pre``/``post`` the Hebbian population shapes, ``cells`` 1-D of the element's ``size`` (a space-to-rate code's
+input), ``free`` whatever comes (a processing step infers its shape)."""
 
 
 def _initial_or(default: Callable[[Any], float]) -> Callable[[Any], float]:
@@ -93,6 +94,8 @@ KINDS: dict[str, Kind] = {
              slot_rules=("own", "own"), initial=_initial_or(_zero)),
         Kind("iterative_boost", "boost ramp", "dynamic", ("ready", "stop"), ("activation",), state=("activation",), in_flow=False,
              slot_rules=("own", "own"), initial=_initial_or(_zero)),
+        Kind("space_to_rate_code", "space to rate code", "dynamic", ("input",), ("activation",), state=("activation",), in_flow=False,
+             slot_rules=("cells",), initial=_initial_or(_zero)),
         Kind("hebbian", "hebbian weights", "dynamic", ("pre", "post", "gate"), ("to_pre", "to_post", "weights"), state=("weights",),
              probe_only=("weights",), slot_rules=("pre", "post", "scalar")),
         Kind("boost", "boost", "source", ("switch",), ("output",), slot_rules=("scalar",)),
@@ -131,6 +134,8 @@ def slot_shape(kind: str, spec: Any, shape: Shape, slot: str) -> Optional[Shape]
         return ()
     if rule in ("pre", "post"):
         return tuple(getattr(spec, f"{rule}_shape"))
+    if rule == "cells":
+        return (int(spec.size),)
     return None
 
 

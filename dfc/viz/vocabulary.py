@@ -31,6 +31,7 @@ LOOKS: dict[str, Look] = {
     "slow_boost": Look("hexagon", "#f9cb9c"),
     "iterative_boost": Look("trapezium", "#f9cb9c"),
     "hebbian": Look("box3d", "#d9d2e9"),
+    "space_to_rate_code": Look("octagon", "#ffe599"),
     "boost": Look("invhouse", "#b6d7a8", role="source"),
     "gauss_input": Look("parallelogram", "#b6d7a8", role="source"),
     "box_input": Look("parallelogram", "#b6d7a8", role="source"),

@@ -2,7 +2,8 @@
 TransferFunction), ``flip`` (out[i] = x[n - 1 - i] along the flipped axes, Cedar's Flip), ``box_input``
 (amplitude on a box, reference elsewhere, Cedar's BoxInput), ``matrix_slice`` (a sub-block, Cedar's MatrixSlice
 with both anchors), ``threshold``, ``normalization``, ``remove_mean`` and ``const_vector`` (Cedar's Threshold,
-Normalization, RemoveMean, ConstVector) and ``spatial_template`` (Cedar's SpatialTemplate), each on a case
+Normalization, RemoveMean, ConstVector) ``spatial_template`` (Cedar's SpatialTemplate) and ``space_to_rate_code`` (Cedar's SpaceToRateCode: its
+sub-steps, the jump to the fixed point, no peak), each on a case
 computed by hand, the compiled NumPy step and the reference interpreter equal (1e-12, float64), the C step
 bit-identical to the NumPy step, and both held to dfc.semantics.cedar."""
 
@@ -18,6 +19,8 @@ from dfc.graph.network import build_network
 from dfc.lang.diagnostics import DiagnosticError
 from dfc.reference import ReferenceInterpreter
 from dfc.semantics.cedar.elementwise import flip, normalization, remove_mean, threshold, transfer_function
+from dfc.semantics.cedar.rate_code import ramp as cedar_ramp
+from dfc.semantics.cedar.rate_code import space_to_rate_step
 from dfc.semantics.cedar.slicing import matrix_slice
 from dfc.semantics.cedar.sources import box_input, spatial_template
 
@@ -188,6 +191,48 @@ def test_spatial_template_by_hand(tmp_path):
     assert np.abs(spatial_template(3, 3, 0.0, 0.5, 0.0, 2.0) - want).max() <= 1e-15
 
 
+def _rate_code(tmp_path, **params):
+    data = {"name": "t", "dt": "20 ms", "elements": {"port": {"kind": "input_port", "shape": [11]},
+            "r": {"kind": "space_to_rate_code", "size": 11, "tau": "100 ms", "lower": 0, "upper": 10, **params}}, "couplings": [{"from": "port", "to": "r"}]}
+    (tmp_path / "r.yaml").write_text(yaml.safe_dump(data))
+    net = build_network(dfc.load(tmp_path / "r.yaml"))
+    return dfc.compile(net, native=False), ReferenceInterpreter(net)
+
+
+def test_space_to_rate_code_by_hand(tmp_path):
+    # one cell at position 7: s = 1, o = 7, dt/tau s = 0.2 < 2: x <- x + 0.2 (7 - x) = 1.4, 2.52, 3.416
+    peak = np.zeros(11)
+    peak[7] = 1.0
+    for s in _rate_code(tmp_path):
+        got = []
+        for _ in range(3):
+            s.set_input("port", peak)
+            s.step()
+            got.append(float(s.read("r")[0]))
+        assert np.abs(np.array(got) - [1.4, 2.52, 3.416]).max() <= 1e-12
+        # s = 100: unstable for one Euler step (dt/tau s = 20), so h = tau/s = 1 ms: v = 0, the fixed point 7 at once
+        s.set_input("port", 100 * peak)
+        s.step()
+        assert abs(float(s.read("r")[0]) - 7.0) <= 1e-12
+        s.set_input("port", np.zeros(11))  # no peak: s = 0, the state holds
+        s.step()
+        assert abs(float(s.read("r")[0]) - 7.0) <= 1e-12
+    for no_peak, want in (("zero", 0.0), ("nan", np.nan)):
+        for s in _rate_code(tmp_path, jump=True, no_peak=no_peak):
+            s.set_input("port", 2 * peak + np.eye(11)[3])  # o / s = (14 + 3) / 3
+            s.step()
+            assert abs(float(s.read("r")[0]) - 17 / 3) <= 1e-12
+            s.set_input("port", np.zeros(11))
+            s.step()
+            assert np.array_equal(s.read("r")[0], want, equal_nan=True)
+
+
+def test_cedars_ramp_accumulates_its_step():
+    assert np.abs(cedar_ramp(50, 0.0, 49.0) - np.arange(50.0)).max() == 0.0
+    positions = cedar_ramp(4, 0.0, 1.0)
+    assert positions[0] == 0.0 and abs(positions[-1] - 1.0) <= 1e-15 and space_to_rate_step(0.0, np.ones(4), positions, 10.0, 100.0) == 0.1 * positions.sum()
+
+
 CHAIN = {  # the kinds between a port and two fields, summed into their inputs and added straight into them
     "tf": {"kind": "transfer_function", "sigmoid": SIGMOIDS[1]},
     "fl": {"kind": "flip", "flipped": [True, True]},
@@ -203,6 +248,8 @@ CHAIN = {  # the kinds between a port and two fields, summed into their inputs a
     "rm": {"kind": "remove_mean"},
     "cv": {"kind": "const_vector", "values": [0.3, -0.2]},
     "st": {"kind": "spatial_template", "shape": [2, 3], "mu_theta": 1.0, "sigma_theta": 0.8, "mu_r": 0.5, "sigma_r": 1.0},
+    "rc": {"kind": "space_to_rate_code", "size": 3, "tau": "50 ms", "lower": -1.0, "upper": 2.0},
+    "rj": {"kind": "space_to_rate_code", "size": 3, "tau": "50 ms", "jump": True},
 }
 CHAIN_COUPLINGS = [
     {"from": "bx", "to": "u"}, {"from": "bx", "to": "tf"}, {"from": "port", "to": "tf"}, {"from": "port", "to": "fl"}, {"from": "tf", "to": "fl2"},
@@ -210,6 +257,8 @@ CHAIN_COUPLINGS = [
     {"from": "sl2", "to": "v", "gain": 0.5}, {"from": "port", "to": "th"}, {"from": "th", "to": "u"}, {"from": "tf", "to": "nm"}, {"from": "nm", "to": "u"},
     {"from": "sl", "to": "nm1"}, {"from": "nm1", "to": "v"}, {"from": "fl", "to": "rm"}, {"from": "rm", "to": "u"},
     {"from": "cv", "to": "v", "projection": {"mapping": [0]}}, {"from": "st", "to": "u", "gain": 0.4},
+    {"from": "u", "to": "rc", "projection": {"mapping": ["drop", 0]}, "gain": 30.0}, {"from": "rc", "to": "u", "gain": -0.3},
+    {"from": "th", "to": "rj", "projection": {"mapping": ["drop", 0]}}, {"from": "rj", "to": "v", "gain": 0.2},
 ]
 
 

@@ -115,7 +115,7 @@ def kernels(draw, ndim: int):
 
 
 def _shape(element: dict) -> list:
-    return [len(element["values"])] if element["kind"] == "const_vector" else element["shape"]
+    return [len(element["values"])] if element["kind"] == "const_vector" else element.get("shape", [])
 
 
 @st.composite
@@ -155,10 +155,13 @@ def architectures(draw):
         if nodes and draw(st.booleans()):
             couplings.append({"from": draw(st.sampled_from(nodes)), "to": f"mt{j}", "slot": "gate"})
         names.append(f"mt{j}")
+    mean_free: set[str] = set()  # remove_mean outputs and what only reorders them
     for j in range(draw(st.integers(0, 3))):  # Cedar's TransferFunction, Flip, MatrixSlice, Threshold, Normalization, RemoveMean
         src = draw(st.sampled_from(names))
         shape = _shape(elements[src])
-        kind = draw(st.sampled_from(["transfer_function", "threshold", "normalization", "remove_mean"] + (["flip", "matrix_slice"] if len(shape) else [])))
+        # a mean-free value is 0 up to rounding where its input is uniform: nothing discontinuous or scale-free reads it
+        cancels = src in mean_free
+        kind = draw(st.sampled_from((["remove_mean"] if cancels else ["transfer_function", "threshold", "normalization", "remove_mean"]) + (["flip", "matrix_slice"] if len(shape) else [])))
         if kind == "flip":
             elements[f"rv{j}"] = {"kind": "flip", "shape": shape, "flipped": draw(st.lists(st.booleans(), min_size=len(shape), max_size=len(shape)))}
         elif kind == "matrix_slice":
@@ -179,6 +182,8 @@ def architectures(draw):
             elements[f"rv{j}"] = {"kind": "transfer_function", "shape": shape, "sigmoid": draw(st.sampled_from(SIGMOIDS))}
         couplings.append({"from": src, "to": f"rv{j}"})
         names.append(f"rv{j}")
+        if kind == "remove_mean" or cancels:
+            mean_free.add(f"rv{j}")
     if shapes[-1] and draw(st.booleans()):  # Cedar's BoxInput
         n = len(shapes[-1])
         elements["box"] = {"kind": "box_input", "shape": shapes[-1], "widths": draw(st.lists(st.integers(0, 9), min_size=n, max_size=n)),
@@ -190,6 +195,13 @@ def architectures(draw):
     if len(shapes[-1]) == 2 and min(shapes[-1]) >= 2 and draw(st.booleans()):  # Cedar's SpatialTemplate
         elements["tmpl"] = {"kind": "spatial_template", "shape": shapes[-1], "mu_theta": draw(st.floats(-3, 3)), "sigma_theta": draw(st.floats(0.2, 2)), "mu_r": draw(st.floats(0, 3)), "sigma_r": draw(st.floats(0.5, 5))}
         names.append("tmpl")
+    one_d = [n for n in names if len(_shape(elements[n])) == 1 and _shape(elements[n])[0] >= 2]
+    if one_d and draw(st.booleans()):  # Cedar's SpaceToRateCode reading a 1-D element
+        src = draw(st.sampled_from(one_d))
+        elements["rate"] = {"kind": "space_to_rate_code", "size": _shape(elements[src])[0], "tau": f"{draw(st.sampled_from([30, 100]))} ms",
+                            "lower": draw(st.floats(-5, 0)), "upper": draw(st.floats(1, 50)), "jump": draw(st.booleans())}
+        couplings.append({"from": src, "to": "rate", "gain": draw(st.sampled_from([1.0, 40.0]))})
+        names.append("rate")
     elements["port"] = {"kind": "input_port", "shape": shapes[0]}
     couplings.append({"from": "port", "to": "f0", "gain": 0.5})
     for _ in range(draw(st.integers(1, 6))):

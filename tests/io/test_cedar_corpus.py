@@ -21,10 +21,9 @@ RUNS = {  # file -> (dt in ms, Cedar classes that became ports)
     "cedar_template_elementary_behavior.json": (1.0, set()),
     "cedar_example_epuck_braitenberg.json": (1.0, {"cedar.processing.steps.Component"}),
     "cedar_plugins_object_recognition_backward_path.json": (20.0, {"cedar.proc.steps.CrossCorrelation"}),  # no trigger: 20 ms, said in the report
+    "cedar_tutorial_first_architecture_step_2.json": (1.0, set()),
 }
-STOPS = {  # file -> the classes it still needs, each named in the error
-    "cedar_tutorial_first_architecture_step_2.json": ["cedar.dynamics.SpaceToRateCode"],
-}
+STOPS: dict[str, list[str]] = {}  # file -> the classes it still needs, each named in the error (none today)
 
 
 def test_every_fixture_is_listed_with_its_origin():
@@ -46,12 +45,13 @@ def test_imports_validates_and_runs(tmp_path, name):
     compiled = dfc.compile(arch)
     compiled.run(20)
     for row in report.rows:
-        if row.kind in ("field", "memory_trace"):
+        if row.kind in ("field", "memory_trace", "space_to_rate_code"):
             path = row.file[: -len(".yaml")].replace("/", ".") + "." + row.names[0] if row.file != "main.yaml" else row.names[0]
             assert np.isfinite(compiled.read(path, "activation")).all(), row.cedar
 
 
-@pytest.mark.parametrize("name", sorted(STOPS))
+@pytest.mark.skipif(not STOPS, reason="every corpus file imports today")
+@pytest.mark.parametrize("name", sorted(STOPS) or ["-"])
 def test_stops_naming_what_it_needs(tmp_path, name):
     with pytest.raises(CedarImportError) as error:
         import_cedar(CORPUS / name, tmp_path / "out")
@@ -80,3 +80,19 @@ def test_a_file_without_triggers_runs_at_cedars_default_step_and_says_so(tmp_pat
     main = (tmp_path / "out" / "main.yaml").read_text()
     assert "the file has no triggers" in main and any("the file has no triggers" in n for n in report.notes)
     assert "20 ms" in main
+
+
+def test_the_tutorials_peak_readout_reads_the_peak_position(tmp_path):
+    """Tutorial step 2: a SpaceToRateCode (lowerLimit 0, upperLimit 49) reads the 50 cells of the association
+    field projected onto its first dimension; it holds 0 while no peak forms (s = 0) and relaxes towards the
+    centre of mass of what it reads: the same numbers as dfc.semantics.cedar.rate_code, step by step."""
+    from dfc.semantics.cedar.rate_code import ramp, space_to_rate_step
+
+    import_cedar(CORPUS / "cedar_tutorial_first_architecture_step_2.json", tmp_path / "out")
+    compiled = dfc.compile(dfc.load(tmp_path / "out" / "main.yaml"))
+    x, positions = 0.0, ramp(50, 0.0, 49.0)
+    for _ in range(50):
+        a = compiled.read("association")[0].sum(axis=1)  # f(u) now, projected (SUM over dimension 1): what the readout reads next
+        compiled.step()
+        x = space_to_rate_step(x, a, positions, 1.0, 100.0)
+        assert abs(compiled.read("peak_readout")[0] - x) <= 1e-9 * max(1.0, abs(x))

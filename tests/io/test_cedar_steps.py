@@ -21,6 +21,7 @@ import pytest
 from dfc.io.cedar import CedarImportError, import_cedar
 from dfc.semantics.cedar.convolution_input import convolve_with_kernel
 from dfc.semantics.cedar.elementwise import component_multiply, flip, normalization, remove_mean, threshold, transfer_function
+from dfc.semantics.cedar.rate_code import ramp, space_to_rate_step
 from dfc.semantics.cedar.slicing import matrix_slice
 from dfc.semantics.cedar.resize import resize
 from dfc.semantics.cedar.sources import box_input, const_matrix, const_vector, spatial_template
@@ -257,6 +258,30 @@ def test_spatial_template_runs_with_cedars_numbers_and_the_other_parameter_set_i
         import_cedar(source, tmp_path / "out2")
 
 
+@pytest.mark.parametrize("jump", [False, True])
+def test_space_to_rate_code_runs_with_cedars_numbers(tmp_path, jump):
+    data = [
+        ("meta", [("format", "1")]),
+        ("steps", [
+            ("cedar.processing.sources.GaussInput", [("name", "g"), ("dimensionality", "1"), ("sizes", ["30"]), ("amplitude", "3"), ("centers", ["20"]), ("sigma", ["2"]), ("cyclic", "false")]),
+            ("cedar.dynamics.SpaceToRateCode", [("name", "r"), ("lowerLimit", "-1"), ("upperLimit", "2"), ("tau", "0.05 s"), ("jump to fixed point", "true" if jump else "false")]),
+        ]),
+        ("triggers", [("cedar.processing.LoopedTrigger", [("name", "t"), ("step size", "0.01 s"), ("loop mode", "fake deltaT"), ("fake Euler step size", "0.01 s"), ("listeners", ["r"])])]),
+        ("connections", [conn("g.Gauss input", "r.input")]),
+    ]
+    source = tmp_path / "r.json"
+    source.write_text(encode(data))
+    report = import_cedar(source, tmp_path / "out")
+    assert {r.cedar: r.kind for r in report.rows}["r"] == "space_to_rate_code"
+    compiled = dfc.compile(dfc.load(tmp_path / "out" / "main.yaml"))
+    a, positions, x = gauss_input((30,), [20], [2], 3.0, False), ramp(30, -1.0, 2.0), 0.0
+    for _ in range(5):  # s = 3 sqrt(2 pi) 2 = 15: dt s / tau = 3 >= 2, so Cedar's sub-steps of tau / s
+        compiled.step()
+        x = space_to_rate_step(x, a, positions, 10.0, 50.0, jump)
+        assert abs(compiled.read("r")[0] - x) <= 1e-12
+    assert abs(x - float((a * positions).sum() / a.sum())) <= 1e-9  # at the centre of mass
+
+
 def test_a_convolution_by_a_computed_kernel_of_cells_is_an_error_naming_its_semantics(tmp_path):
     steps = [("cedar.processing.steps.Convolution", [("name", "c"), ("kernels", "")])]
     source = tmp_path / "k.json"
@@ -322,7 +347,7 @@ def test_unknown_cedar_classes_stay_errors_and_pending_ones_say_why(tmp_path):
     for cls, message in (
         ("cedar.processing.steps.Foo", "unknown step type `cedar.processing.steps.Foo`"),
         ("cedar.processing.ScalarDivision", "its semantics are written (dfc.semantics.cedar.elementwise.scalar_division, read from Cedar's cedar/processing/steps/ScalarDivision.cpp)"),
-        ("cedar.dynamics.SpaceToRateCode", "dfc.semantics.cedar.rate_code.space_to_rate_step"),
+        ("cedar.dynamics.RateMatrixToSpaceCode", "dfc.semantics.cedar.rate_code.rate_matrix_to_space_code"),
     ):
         data = _ports_file()
         data[1] = ("steps", [*data[1][1], (cls, [("name", "x")])])

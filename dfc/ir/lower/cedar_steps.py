@@ -5,7 +5,10 @@ each with existing IR operations:
 * threshold: [x > lower] * [x <= upper] with NumPy's comparisons (0/1 in the float buffer);
 * normalization: x / ||x||, the norm a reduction over all cells or over one axis, a zero norm counted as 1;
 * remove_mean: x - mean(x) over all cells;
-* const_vector, spatial_template: a constant buffer holding the values (dfc.semantics.cedar.sources).
+* const_vector, spatial_template: a constant buffer holding the values (dfc.semantics.cedar.sources);
+* space_to_rate_code (phase 3): Cedar's closed-form sub-steps of tau dx/dt = -s x + o, on (B,) scalars, written so
+  that no operation divides by zero (the simulator raises on it): a zero s or 1 - v is replaced by 1 where the
+  result is then overwritten (dfc.semantics.cedar.rate_code.space_to_rate_step).
 
 A processing function returns ``(items, flag)`` like those of processing.py: the items writing (or adding into,
 ``mode``) ``dst`` and the result's zero flag (kept where a zero input gives a zero output).
@@ -20,7 +23,8 @@ import numpy as np
 from dfc.graph.network import Node
 from dfc.ir.lower.context import Lowering
 from dfc.ir.lower.registry import register
-from dfc.ir.ops import Add, Cond, Operand, Reduce, Role, Ufunc, View, bcast
+from dfc.ir.ops import Add, Comment, Cond, Copy, Fill, Line, Operand, Reduce, Role, Ufunc, View, bcast
+from dfc.semantics.cedar.rate_code import ramp
 from dfc.semantics.cedar.slicing import slice_range
 from dfc.semantics.cedar.sources import spatial_template
 
@@ -127,3 +131,44 @@ def spatial_template_value(spec) -> np.ndarray:
     """The template of a spatial_template element (dfc.semantics.cedar.sources.spatial_template)."""
     rows, cols = spec.shape
     return spatial_template(rows, cols, spec.mu_theta, spec.sigma_theta, spec.mu_r, spec.sigma_r)
+
+
+@register("space_to_rate_code", "update")
+def lower_space_to_rate_code(ctx: Lowering, node: Node) -> None:
+    """x <- v_r (v^T x + h o / tau S_T) + h_r o / tau (Cedar's sub-steps), or x <- o / s with ``jump``."""
+    spec = node.spec
+    ident = ctx.ident(node)
+    x = ctx.buffer(f"v_{ident}", (), Role.STATE, f"state of {node.id}")
+    a = ctx.slot_value(node, "input")
+    out = ctx.phase3
+    out.append(Comment(f"space to rate code `{node.id}`: tau dx/dt = -s x + o (Cedar's sub-steps)"))
+    if a is None:  # s = o = 0: the state holds (a jump goes to its no-peak value)
+        if spec.jump:
+            out.append(Copy(x, ctx.const(f"np_{ident}", np.array(0.0 if spec.no_peak == "zero" else np.nan))))
+        return
+
+    def scalar(name: str, boolean: bool = False) -> View:
+        return ctx.buffer(f"sr{name}_{ident}", (), Role.SCRATCH, zeroed=False, boolean=boolean)  # sr: not the state v_
+
+    U = Ufunc
+    p = ctx.const(f"ramp_{ident}", ramp(spec.size, spec.lower, spec.upper).reshape(1, spec.size))
+    t = ctx.buffer(f"srap_{ident}", (spec.size,), Role.SCRATCH, zeroed=False)
+    s, o, zero, safe = scalar("s"), scalar("o"), scalar("z", True), scalar("ss")
+    out.append(Line([Reduce("sum", a, (1,), s), U("multiply", (a, p), t), Reduce("sum", t, (1,), o)]))
+    out.append(Line([U("equal", (s, 0.0), zero), U("add", (s, zero), safe)]))  # s, with 1 where it is 0
+    if spec.jump:
+        out.append(U("divide", (o, safe), x))
+        out.append(Copy(x, ctx.const(f"np_{ident}", np.array(0.0 if spec.no_peak == "zero" else np.nan)), zero))
+        return
+    dt, tau = float(ctx.net.dt_ms), float(spec.tau)
+    h, big, steps, rest, v, vr, vt, d, dz, st, w = (scalar(n, n in ("big", "dz")) for n in ("h", "big", "T", "hr", "v", "vr", "vt", "d", "dz", "st", "w"))
+    out.append(Line([U("multiply", (s, dt / tau), h), U("greater_equal", (h, 2.0), big)]))  # dt / tau * s >= 2
+    out.append(Line([U("divide", (tau, safe), w), Fill(h, dt), Copy(h, w, big)]))  # h = dt, or tau / s where unstable
+    out.append(Line([U("divide", (dt, h), steps), U("floor", (steps,), steps), U("multiply", (h, steps), rest), U("subtract", (dt, rest), rest)]))
+    out.append(Line([U("multiply", (h, s), v), U("divide", (v, tau), v), U("subtract", (1.0, v), v)]))
+    out.append(Line([U("multiply", (rest, s), vr), U("divide", (vr, tau), vr), U("subtract", (1.0, vr), vr)]))
+    out.append(Line([U("power", (v, steps), vt), U("subtract", (1.0, v), d), U("equal", (d, 0.0), dz), U("add", (d, dz), d)]))
+    out.append(Line([U("subtract", (1.0, vt), st), U("divide", (st, d), st), Copy(st, steps, dz)]))  # S_T, T where v = 1
+    # x = v_r (v^T x + h o / tau S_T) + h_r o / tau
+    out.append(Line([U("multiply", (h, o), w), U("divide", (w, tau), w), U("multiply", (w, st), w), U("multiply", (vt, x), d), U("add", (d, w), d), U("multiply", (vr, d), d)]))
+    out.append(Line([U("multiply", (rest, o), w), U("divide", (w, tau), w), U("add", (d, w), x)]))

@@ -5,9 +5,10 @@ a 0-D state x relaxing to the centre of mass of its 1-D input a (usually a field
 
     τ dx/dt = −s·x + o,   s = Σ_i a_i,   o = Σ_i p_i·a_i,
 
-with positions p = ``cedar::aux::math::ramp(n, lowerLimit, upperLimit)`` (taken here as n evenly spaced values
-from ``lowerLimit`` to ``upperLimit``, defaults 0 and 1; ramp's own file was not read, so the positions are an
-argument). Parameters ``tau`` (100 ms), ``jump to fixed point`` (false), ``use cyclic mean`` (false; not
+with positions p = ``cedar::aux::math::ramp(n, lowerLimit, upperLimit)`` (defaults 0 and 1; cedar/auxiliaries/
+math/tools.h, commit fbb01b2: step = (upper − lower)/(n − 1), p_0 = lower, p_{i+1} = p_i + step accumulated in
+double, n > 1; an older tools.h, commit 012c7d0, divides by n instead, so its last cell sits one step short of
+upper). Parameters ``tau`` (100 ms), ``jump to fixed point`` (false), ``use cyclic mean`` (false; not
 implemented here). Each Cedar step of length dt is integrated in sub-steps: h = dt, or h = τ/s when
 h·s/τ ≥ 2 (the stability bound); T = ⌊dt/h⌋ sub-steps of h and a rest h_r = dt − T·h, in closed form:
 v = 1 − h·s/τ, v_r = 1 − h_r·s/τ, S_T = (1 − v^T)/(1 − v) (T when v = 1),
@@ -33,8 +34,15 @@ import numpy as np
 
 
 def ramp(n: int, lower: float = 0.0, upper: float = 1.0) -> np.ndarray:
-    """The positions of SpaceToRateCode's cells (see the module docstring)."""
-    return np.linspace(lower, upper, int(n))
+    """The positions of SpaceToRateCode's cells: Cedar's ramp, the step accumulated (see the module docstring)."""
+    if int(n) < 2:
+        raise ValueError(f"Cedar's ramp needs at least 2 cells, not {n}")
+    step = (upper - lower) / (int(n) - 1)
+    values, value = [], float(lower)
+    for _ in range(int(n)):
+        values.append(value)
+        value += step
+    return np.array(values)
 
 
 def space_to_rate_fixed_point(a: np.ndarray, positions: np.ndarray, nan_if_no_peak: bool = False) -> float:

@@ -1,8 +1,9 @@
 """The tonic lock of the fixed-goal protocol (docs/architecture.md §5; issue 14 item 2): does the paper's own LC
 (mid.json's `Core` group, imported) lock the way dfc's `locus_coeruleus` module does when driven by the same inputs?
 
-    python examples/paper/tonic_lock.py record [SEED] [SECONDS]   # the closed loop of experiments/persistence.yaml
-                                                                  #   (baseline, cube): the LC's inputs and state
+    python examples/paper/tonic_lock.py record [SEED] [SECONDS] [OVERRIDE...]   # the closed loop of
+        # experiments/persistence.yaml (baseline, cube): the LC's inputs and state -> out/tonic_lock/seedSEED.h5
+        # (with overrides: seedSEED-changed.h5)
     python examples/paper/tonic_lock.py replay [SEED]             # both LCs driven by the recorded inputs
     python examples/paper/tonic_lock.py threshold                 # the boost at which a tonic peak holds itself
 """
@@ -24,9 +25,10 @@ STATE = ("slow_boost", "stop_node", "explore_node", "exploit_node", "active_node
 RECORD_EVERY = 5  # steps of 20 ms: 100 ms
 
 
-def record(seed: int = 6, seconds: float = 400.0, out: Path | None = None) -> Path:
+def record(seed: int = 6, seconds: float = 400.0, out: Path | None = None, overrides: tuple[str, ...] = ()) -> Path:
     """Run the baseline run ``seed`` of experiments/persistence.yaml (its world, options, dtype and noise) for
-    ``seconds`` and record the LC's inputs and state every 100 ms into ``out`` (an HDF5 recording)."""
+    ``seconds`` and record the LC's inputs and state every 100 ms into ``out`` (an HDF5 recording); ``overrides``
+    (``locus_coeruleus.…=…``) are added to the run's, to measure a change in the closed loop."""
     from dfc.app.job import execute, prepare, start
     from dfc.lang.diagnostics import Diagnostics
     from dfc.sweep import load_sweep, task_for
@@ -39,6 +41,7 @@ def record(seed: int = 6, seconds: float = 400.0, out: Path | None = None) -> Pa
     probes = [f"{LC}.{n}" for n in INPUTS] + [f"{LC}.{n}" for n in STATE]
     probes += [f"{LC}.tonic_nf:activation", f"{LC}.phasic_nf:activation", f"{LC}.object_decision_nf:activation"]
     job = replace(task.job, duration=f"{seconds:g} s", record=out, probes=probes, every=RECORD_EVERY,
+                  overrides=[*task.job.overrides, *overrides],
                   command=f"examples/paper/tonic_lock.py record {seed} {seconds:g}")
     prepared = prepare(job, Diagnostics())
     outcome = execute(start(job, prepared), prepared.total)
@@ -195,10 +198,14 @@ def lock(trace: dict[str, np.ndarray], hold_s: float = 30.0) -> dict[str, float 
 # The excerpt: the seconds around the collapse, small enough to keep (examples/paper/tonic_lock_seed6.npz)
 
 EXCERPT = HERE / "tonic_lock_seed6.npz"
-WINDOW_S = (185.0, 265.0)
+WINDOW_S = {6: (185.0, 265.0), 9: (177.0, 257.0)}  # 14 s before the collapse to 66 s after it
 
 
-def excerpt(recording: Path, out: Path = EXCERPT, window: tuple[float, float] = WINDOW_S) -> Path:
+def excerpt_of(seed: int) -> Path:
+    return HERE / f"tonic_lock_seed{seed}.npz"
+
+
+def excerpt(recording: Path, out: Path, window: tuple[float, float]) -> Path:
     """Keep the LC's inputs of ``window`` (seconds) of a recording: object selection every 100 ms and the errors
     MT, which must be constant there (learning progress, attempts, force and unstuck zero), as in seed 6."""
     rec = Recorded(recording)
@@ -250,6 +257,14 @@ VARIANTS = [  # (name, LC, overrides, object scale)
     ("mid.json, object selection x 1.25", "mid", (), 1.25),
     ("mid.json, object selection x 1.5", "mid", (), 1.5),
     ("mid.json, object selection x 2", "mid", (), 2.0),
+]
+
+WEAK = 'lc.tonic_nf.lateral={"kind": "gauss", "sigma": 3, "amplitude": %s}'
+FIXES = [  # candidate changes of dfc's LC (proposals; architectures/curiosity/ is unchanged)
+    ("dfc, tonic kernel amplitude 0.5", "dfc", (WEAK % 0.5,), 1.0),
+    ("dfc, tonic kernel amplitude 0.3", "dfc", (WEAK % 0.3,), 1.0),
+    ("dfc, tonic kernel amplitude 0.1", "dfc", (WEAK % 0.1,), 1.0),
+    ("dfc, tonic global inhibition -0.03", "dfc", ("lc.tonic_nf.global_inhibition=-0.03",), 1.0),
 ]
 
 
@@ -326,7 +341,9 @@ def race(lc: Harness, error: float, count: int = 20, seed: int = 1, overrides: t
 if __name__ == "__main__":
     what, args = sys.argv[1], sys.argv[2:]
     if what == "record":
-        record(int(args[0]) if args else 6, float(args[1]) if len(args) > 1 else 400.0)
+        seed = int(args[0]) if args else 6
+        name = f"seed{seed}" + ("-changed" if len(args) > 2 else "")
+        record(seed, float(args[1]) if len(args) > 1 else 400.0, OUT / f"{name}.h5", tuple(args[2:]))
     elif what == "replay":
         seed = int(args[0]) if args else 6
         seconds = float(args[1]) if len(args) > 1 else 300.0
@@ -335,12 +352,14 @@ if __name__ == "__main__":
             for s in noise_seeds:
                 print(lc.name, "noise seed", s, lock(replay(lc, OUT / f"seed{seed}.h5", seconds, s)), flush=True)
     elif what == "excerpt":
-        print(excerpt(OUT / f"seed{int(args[0]) if args else 6}.h5"))
-    elif what == "grid":  # the excerpt through both LCs and their variants, noise seeds 1..N
-        count = int(args[0]) if args else 10
-        for name, key, overrides, scale in VARIANTS:
+        seed = int(args[0]) if args else 6
+        print(excerpt(OUT / f"seed{seed}.h5", excerpt_of(seed), WINDOW_S[seed]))
+    elif what in ("grid", "fixes"):  # fixes SEED N: the same for the candidate changes of FIXES; grid SEED N: the excerpt of SEED through both LCs and their variants, noise seeds 1..N
+        seed, count = (int(args[0]) if args else 6), (int(args[1]) if len(args) > 1 else 10)
+        only = args[2] if len(args) > 2 else ""
+        for name, key, overrides, scale in [v for v in (VARIANTS if what == "grid" else FIXES) if only in v[0]]:
             lc = lcs()[key]
-            results = [lock(replay_excerpt(lc, s, scale, overrides)) for s in range(1, count + 1)]
+            results = [lock(replay_excerpt(lc, s, scale, overrides, excerpt_of(seed))) for s in range(1, count + 1)]
             print(summary(name, results), flush=True)
     elif what == "race":  # race LC E1,E2,... [overrides...]
         lc, errors = lcs()[args[0]], [float(e) for e in args[1].split(",")]

@@ -40,3 +40,10 @@ def test_mid_json_locks_the_same_way_with_dfcs_tonic_level(lcs):
     """The lock is the tonic level's, not a difference of structure: mid.json's Core with -1.0 locks like dfc."""
     mid = tonic_lock.lock(tonic_lock.replay_excerpt(lcs["mid"], overrides=("Core.decision_tonic.resting_level=-1.0",)))
     assert mid["locked"] and mid["decision"] == "tonic", mid
+
+
+def test_seed_9_locks_mid_json_too(lcs):
+    """The paper's own LC locks the same way: with seed 9's inputs (the highest stored error 0.38, so the phasic NF
+    needs a higher boost) mid.json's tonic NF re-ignites on the fading object at ~0.87 and holds itself."""
+    mid = tonic_lock.lock(tonic_lock.replay_excerpt(lcs["mid"], path=tonic_lock.excerpt_of(9)))
+    assert mid["locked"] and mid["decision"] == "tonic" and mid["boost"] > 0.643, mid

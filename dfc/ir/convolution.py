@@ -340,6 +340,19 @@ def taps_possible(terms: Sequence[Term], shape: Sequence[int], border: str) -> b
     return True
 
 
+def _pocketfft() -> str:
+    """The module path of pocketfft's r2c/c2r under scipy.fft (private: "" when this scipy has no such module,
+    and the FFT method then calls scipy.fft.rfftn/irfftn, the same numbers a little slower)."""
+    try:
+        from scipy.fft._pocketfft import pypocketfft
+    except ImportError:
+        return ""
+    return "scipy.fft._pocketfft.pypocketfft" if hasattr(pypocketfft, "r2c") and hasattr(pypocketfft, "c2r") else ""
+
+
+POCKETFFT = _pocketfft()
+
+
 class FFTConvolution(Convolution):
     method = "fft"
 
@@ -381,6 +394,16 @@ class FFTConvolution(Convolution):
         kname = f"{self.name}_k"
         code.constants[kname] = spectrum.astype(np.complex64 if self.dtype == np.float32 else np.complex128)
         spec = View(f"{self.name}_f")
+        if self.border == "cyclic" and POCKETFFT:
+            # the field itself is transformed (no padding): pocketfft's own r2c/c2r, which scipy.fft.rfftn/irfftn
+            # call, without their argument handling (~15 us a call here) and writing the result in place
+            code.lines.append(Line([Statement(f"{spec} = {POCKETFFT}.r2c({src}, {axes}, True, 0, None, 1)", (src,), (spec,)), Ufunc("multiply", (spec, View(kname)), spec)]))
+            inverse = f"{POCKETFFT}.c2r({spec}, {axes}, {size[-1]}, False, 2, %s, 1)"
+            if accumulate:
+                code.lines.append(Ufunc("add", (dst, Expr(inverse % "None", (spec,))), dst))
+            else:
+                code.lines.append(Statement(inverse % dst, (spec,), (dst,)))
+            return code
         code.lines.append(Line([Statement(f"{spec} = scipy.fft.rfftn({pad_src}, s={size}, axes={axes})", (pad_src,), (spec,)), Ufunc("multiply", (spec, View(kname)), spec)]))
         value = f"scipy.fft.irfftn({spec}, s={size}, axes={axes})"
         if crop:
@@ -450,8 +473,8 @@ def estimated_cost_us(method: str, terms: Sequence[Term], shape: Sequence[int], 
     for a, n in enumerate(shape):
         k = max(len(t.taps[a]) if t.separable else t.dense.shape[a] for t in terms) if terms else 1
         padded *= n if border == "cyclic" else n + k - 1
-    if border == "cyclic":
-        return batch * padded * math.log2(max(padded, 2)) * (4.8e-4 if f32 else 7.9e-4) + 33.0
+    if border == "cyclic":  # pocketfft's r2c/c2r called directly: ~8 us of fixed cost left
+        return batch * padded * math.log2(max(padded, 2)) * (4.8e-4 if f32 else 7.9e-4) + (8.0 if POCKETFFT else 33.0)
     return batch * padded * math.log2(max(padded, 2)) * 6e-4 + 4 * call
 
 

@@ -15,6 +15,7 @@ import dfc
 from dfc.compiler.compiled import CompiledArchitecture
 from dfc.compiler.convolution import available_methods, make_convolution
 from dfc.compiler.native_ir import Access, Reduce, Untranslatable, sum_order
+from dfc.ir.ops import View
 from dfc.lang.schema import GaussKernel
 from dfc.semantics.convolution import reference_convolve
 from dfc.semantics.kernels import kernel_terms
@@ -207,3 +208,25 @@ def test_a_kernel_sum_is_numpy_s_sum_bit_for_bit(tmp_path, n):
             plain.step()
             assert np.array_equal(native.read("total"), plain.read("total"))
             assert native.read("total").tobytes() == plain.read("total").tobytes()  # the sign of a zero too
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+@pytest.mark.parametrize("shape", [(100,), (37, 100), (24, 24)])
+def test_a_cyclic_fft_is_scipy_s_fft_bit_for_bit(dtype, shape):
+    """A cyclic FFT convolution calls pocketfft's r2c/c2r directly (without scipy.fft's argument handling): the
+    same numbers as scipy.fft.rfftn/irfftn, written into the destination or added to it."""
+    import scipy.fft
+
+    from dfc.ir.convolution import POCKETFFT
+
+    if not POCKETFFT:
+        pytest.skip("this scipy has no scipy.fft._pocketfft.pypocketfft")
+    terms = kernel_terms(GaussKernel(kind="gauss", sigma=[2.0], amplitude=3.0), shape, "cyclic")
+    conv = make_convolution("fft", "c", terms, shape, "cyclic", 2, dtype)
+    x = np.random.default_rng(5).standard_normal((2,) + shape).astype(dtype)
+    axes = tuple(range(1, len(shape) + 1))
+    spectrum = conv.method.emit(View("x"), View("out"), accumulate=False).constants["c_k"]
+    expected = scipy.fft.irfftn(scipy.fft.rfftn(x, s=shape, axes=axes) * spectrum, s=shape, axes=axes)
+    got = conv.apply(x)
+    assert got.dtype == dtype and np.array_equal(got, expected)
+    assert np.abs(got - reference_convolve(x.astype(float), terms, "cyclic")).max() <= (1e-4 if dtype == np.float32 else 1e-12)

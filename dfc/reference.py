@@ -98,8 +98,12 @@ def normalize(x: np.ndarray, norm: str, along: Optional[int]) -> np.ndarray:
     return np.moveaxis(out, -1, along)
 
 
+def _squeezed(x: np.ndarray, squeeze: bool) -> np.ndarray:
+    return np.squeeze(x, axis=tuple(d for d, n in enumerate(x.shape) if n == 1)) if squeeze else x
+
+
 CEDAR_STEPS = {  # one instance (no batch axis) of each Cedar step kind, through dfc.semantics.cedar
-    "matrix_slice": lambda x, spec: matrix_slice(x, spec.lower, spec.upper, spec.anchor.capitalize()),
+    "matrix_slice": lambda x, spec: _squeezed(matrix_slice(x, spec.lower, spec.upper, spec.anchor.capitalize()), spec.squeeze),
     "threshold": lambda x, spec: threshold(x, spec.lower or 0.0, spec.upper or 0.0, spec.lower is not None, spec.upper is not None),
     "normalization": lambda x, spec: normalize(x, spec.norm, spec.along),
     "remove_mean": lambda x, spec: remove_mean(x),
@@ -196,6 +200,14 @@ class ReferenceInterpreter:
             return
         if kind == "const_vector":  # Cedar's ConstVector
             self.values[(node.id, "output")] = self._zeros(node.shape) + np.asarray(node.spec.values)
+            return
+        if kind == "scalars_to_vector":  # Cedar's ScalarsToVector
+            value = self._zeros(node.shape)
+            for slot in node.inputs:
+                entry = self._slot(node, slot)
+                if entry is not None:
+                    value[(slice(None), int(slot.rsplit("_", 1)[1])) if node.shape else slice(None)] = entry
+            self.values[(node.id, "output")] = value
             return
         if kind == "spatial_template":  # Cedar's SpatialTemplate
             spec = node.spec

@@ -102,6 +102,9 @@ def build_network(architecture: Architecture, diagnostics: Optional[Diagnostics]
 
     _infer_shapes(nodes, order, diag)
     for node in nodes.values():
+        if node.kind == "scalars_to_vector":
+            _check_entries(node, diag)
+    for node in nodes.values():
         if node.kind in KINDS and KINDS[node.kind].slot_rules:  # slots that expect a fixed shape
             _check_slots(node, nodes, diag)
     check_kernels(nodes, diag)
@@ -141,7 +144,7 @@ def _common_shape(node: Node, nodes: dict[str, Node], diag: Diagnostics) -> Opti
 def _infer_shapes(nodes: dict[str, Node], order: list[str], diag: Diagnostics) -> None:
     for nid in order:
         node = nodes[nid]
-        if node.kind in ("gauss_input", "box_input", "const_vector", "spatial_template", "boost", "input_port", "output_port", "hebbian"):
+        if node.kind in ("gauss_input", "box_input", "const_vector", "spatial_template", "scalars_to_vector", "boost", "input_port", "output_port", "hebbian"):
             continue
         if node.kind == "resize":
             _check_resize(node, nodes, diag)
@@ -210,6 +213,18 @@ def _check_flip(node: Node, diag: Diagnostics) -> None:
         )
 
 
+def _check_entries(node: Node, diag: Diagnostics) -> None:
+    """A scalars_to_vector of `size` cells reads slots scalar_0 .. scalar_<size - 1> only."""
+    for slot, sigs in node.inputs.items():
+        if sigs and int(slot.rsplit("_", 1)[1]) >= node.spec.size:
+            diag.error(
+                f"`{node.label}` has {node.spec.size} cell(s), but `{sigs[0].node}` couples into its slot `{slot}`",
+                sigs[0].location,
+                hint=f"its slots are scalar_0 .. scalar_{node.spec.size - 1}; raise `size` or pick another slot",
+                code="slot",
+            )
+
+
 def _slice_shape(node: Node, diag: Diagnostics) -> Shape:
     """A matrix slice cuts each of its input's dimensions (1-D to 3-D), one `lower` and `upper` per dimension."""
     spec, incoming = node.spec, node.shape
@@ -238,7 +253,8 @@ def _slice_shape(node: Node, diag: Diagnostics) -> Shape:
             code="shape",
         )
         return incoming
-    return tuple(end - start for start, end in ranges)
+    sizes = tuple(end - start for start, end in ranges)
+    return tuple(n for n in sizes if n != 1) if spec.squeeze else sizes
 
 
 def _target_shape_of(node: Node, nodes: dict[str, Node]) -> Optional[Shape]:

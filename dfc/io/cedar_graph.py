@@ -296,7 +296,7 @@ class Graph:
             raise Params(step).error(f"size mismatch: `{source}` gives {_text(given)} but the field has {_text(own or ())} (only equal sizes or 0-D inputs add)")
         if cls.kind == "memory_trace" and slot == "input" and given != own:
             raise Params(step).error(f"size mismatch: `{source}` gives {_text(given)} but the Preshape has {_text(own or ())}")
-        if (cls.kind == "memory_trace" and slot == "peak detector" or cls.kind == "iterative_boost") and given:
+        if (cls.kind == "memory_trace" and slot == "peak detector" or cls.kind in ("iterative_boost", "scalars_to_vector")) and given:
             raise Params(step).error(f"`{slot}` must be 0-D; `{source}` gives {_text(given)}")
         if cls.kind in ("sum", "product"):
             full = {s for s in (self.shapes.get(e.source, ()) for e in self.inputs(edge.target.node)) if s}

@@ -141,12 +141,17 @@ def _matrix_slice(p: Params, ctx: Context) -> Built:
     lower, upper, anchor, note = _slice_ranges(p, ndim)
     if any(end <= start for start, end in (slice_range(n, lo, up, anchor) for n, lo, up in zip(ctx.in_shape, lower, upper))):
         raise p.error(f"the ranges {lower} .. {upper} cut no cells out of the input of shape {list(ctx.in_shape)} (Cedar's slice would be empty)")
-    return Built({"kind": "matrix_slice", "lower": lower, "upper": upper, "anchor": anchor.lower()}, note)
+    spec = {"kind": "matrix_slice", "lower": lower, "upper": upper, "anchor": anchor.lower()}
+    if ndim <= 2 and 1 in slice_shape(p, ctx.in_shape, squeeze=False):
+        spec["squeeze"] = True  # Cedar's 1 x 1 matrix is 0-D, its 1 x N and N x 1 are 1-D
+    return Built(spec, note)
 
 
-def slice_shape(p: Params, in_shape: Shape) -> Shape:
+def slice_shape(p: Params, in_shape: Shape, squeeze: bool = True) -> Shape:
+    """The slice's shape as Cedar sees it: one-cell dimensions of a 1-D or 2-D slice dropped (1 x 1 is 0-D)."""
     lower, upper, anchor, _ = _slice_ranges(p, len(in_shape))
-    return tuple(end - start for start, end in (slice_range(n, lo, up, anchor) for n, lo, up in zip(in_shape, lower, upper)))
+    sizes = tuple(end - start for start, end in (slice_range(n, lo, up, anchor) for n, lo, up in zip(in_shape, lower, upper)))
+    return tuple(n for n in sizes if n != 1) if squeeze and len(in_shape) <= 2 else sizes
 
 
 def slice_needs(p: Params) -> Shape:
@@ -216,8 +221,8 @@ def _const_vector(p: Params, ctx: Context) -> Built:
 
 def _vector_size(p: Params) -> int:
     n = p.count("number of vector entries", 1)
-    if n < 1:
-        raise p.error("`number of vector entries` must be >= 1")
+    if not 1 <= n <= 255:
+        raise p.error(f"`number of vector entries` {n}: Cedar takes 1 to 255")
     return n
 
 
@@ -280,7 +285,15 @@ def _space_to_rate_code(p: Params, ctx: Context) -> Built:
     return Built(spec, note)
 
 
+def _scalars_to_vector(p: Params, ctx: Context) -> Built:
+    """ScalarsToVector.cpp: the N x 1 column of its 0-D inputs ``scalar 0`` .. ``scalar N-1`` (0 where unconnected)."""
+    return Built({"kind": "scalars_to_vector", "size": _vector_size(p)})
+
+
 LIBRARY: dict[str, Class] = {}
+for _name in _aliases("ScalarsToVector"):
+    LIBRARY[_name] = Class("scalars_to_vector", {f"scalar {i}": f"scalar_{i}" for i in range(255)}, ("vector",), _scalars_to_vector,
+                           lambda p: (_vector_size(p),) if _vector_size(p) > 1 else ())
 LIBRARY["cedar.dynamics.SpaceToRateCode"] = Class("space_to_rate_code", {"input": "input"}, ("output",), _space_to_rate_code, lambda p: (), looped=True)
 for _name in ("cedar.processing.sources.SpatialTemplate", "cedar.processing.source.SpatialTemplate"):
     LIBRARY[_name] = Class("spatial_template", {}, ("spatial pattern",), _spatial_template, _template_shape)
@@ -357,7 +370,6 @@ def port_role(cls: str) -> str:
 
 _PENDING = {
     ("ScalarDivision",): ("elementwise.scalar_division", "cedar/processing/steps/ScalarDivision.cpp"),
-    ("ScalarsToVector",): ("slicing.scalars_to_vector", "cedar/processing/steps/ScalarsToVector.cpp"),
     ("VectorToScalars",): ("slicing.vector_to_scalars", "cedar/processing/steps/VectorToScalars.cpp"),
 }
 _PENDING_SOURCES: dict[str, tuple[str, str]] = {}

@@ -327,6 +327,7 @@ class MatrixSliceElement(_Processing):
     lower: list[Annotated[int, Field(ge=0)]] = Field(min_length=1, max_length=MAX_DIMENSIONS, description="per input dimension: the first cell (absolute) or the offset (center)")
     upper: list[Annotated[int, Field(ge=0)]] = Field(min_length=1, max_length=MAX_DIMENSIONS, description="per input dimension: the end cell, exclusive (absolute) or the window's size (center)")
     anchor: Literal["absolute", "center"] = Field("absolute", description="how `lower` and `upper` are read")
+    squeeze: bool = Field(False, description="drop the dimensions the slice leaves with one cell (as Cedar, whose 1 x 1 matrix is 0-D and 1 x N is 1-D)")
 
     @model_validator(mode="after")
     def _as_many_lower_as_upper(self) -> "MatrixSliceElement":
@@ -372,6 +373,22 @@ class ConstVectorElement(ElementBase):
 
 
 
+MAX_SCALARS = 255
+"""Slots of a scalars_to_vector (Cedar's ScalarsToVector takes at most 255 entries)."""
+
+
+class ScalarsToVectorElement(ElementBase):
+    """A vector of 0-D inputs (Cedar ScalarsToVector): out[i] = the input at slot ``scalar_i``, 0 where nothing is
+    connected; ``size`` cells (one cell: 0-D, Cedar's 1 x 1 matrix)."""
+
+    kind: Literal["scalars_to_vector"] = Field(description="a 1-D vector assembled from 0-D inputs, one per slot scalar_0, scalar_1, ...")
+    size: Annotated[int, Field(ge=1, le=MAX_SCALARS)] = Field(description="cells (slots scalar_0 .. scalar_<size - 1>)")
+
+    @property
+    def shape(self) -> list[int]:
+        return [self.size] if self.size > 1 else []
+
+
 class SpatialTemplateElement(ElementBase):
     """A static log-polar Gaussian cone (Cedar SpatialTemplate): for the cell (i, j) relative to the centre,
     x = i - (rows - 1)/2, y = j - (cols - 1)/2, theta = atan2(y, x) wrapped into (mu_theta - pi, mu_theta + pi],
@@ -413,6 +430,7 @@ ElementSpec = Annotated[
         RemoveMeanElement,
         ConstVectorElement,
         SpatialTemplateElement,
+        ScalarsToVectorElement,
     ],
     Field(discriminator="kind"),
 ]

@@ -81,6 +81,9 @@ class Kind:
         return self.slot_rules[self.slots.index(slot)] if self.slot_rules else "free"
 
 
+SCALAR_SLOTS = tuple(f"scalar_{i}" for i in range(255))
+"""The slots of a scalars_to_vector: entry i of the vector (Cedar's ScalarsToVector: at most 255)."""
+
 _PROCESSING = ("gain", "projection", "convolution", "sum", "product", "resize", "flip")
 
 KINDS: dict[str, Kind] = {
@@ -108,6 +111,7 @@ KINDS: dict[str, Kind] = {
         *(Kind(name, name, "processing", ("input",), ("output",)) for name in _PROCESSING),
         Kind("transfer_function", "transfer function", "processing", ("input",), ("output",)),
         *(Kind(name, name.replace("_", " "), "processing", ("input",), ("output",)) for name in ("matrix_slice", "threshold", "normalization", "remove_mean")),
+        Kind("scalars_to_vector", "scalars to vector", "processing", SCALAR_SLOTS, ("output",), slot_rules=("scalar",) * len(SCALAR_SLOTS)),
     )
 }
 """Every element kind of the language, by name."""

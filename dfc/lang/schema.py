@@ -69,6 +69,7 @@ from dfc.lang.elements import (  # noqa: F401 - the element kinds, importable fr
     RemoveMeanElement,
     ConstVectorElement,
     SpatialTemplateElement,
+    ScalarsToVectorElement,
     ElementSpec,
     DYNAMIC_KINDS,
     SOURCE_KINDS,
@@ -271,6 +272,6 @@ __all__ = [  # the format, with the value types and functions it is built from (
     "OUTPUTS", "OutputPortElement", "PATH_PATTERN", "PROCESSING_KINDS", "ParameterValue", "PerDimBool",
     "PerDimCount", "PerDimFloat", "PerDimPositive", "PipelineStep", "PositiveDuration", "PositiveFloat",
     "Probability", "ProductElement", "ProjectionElement", "ProjectionOp", "REFERENCE_SCHEMA", "Rate", "Reference",
-    "ReluSigmoid", "RemoveMeanElement", "ResizeElement", "SLOTS", "SOURCE_KINDS", "Shape", "Sigmoid", "SlowBoostElement", "SpaceToRateCodeElement", "SpatialTemplateElement", "Strict",
+    "ReluSigmoid", "RemoveMeanElement", "ResizeElement", "SLOTS", "ScalarsToVectorElement", "SOURCE_KINDS", "Shape", "Sigmoid", "SlowBoostElement", "SpaceToRateCodeElement", "SpatialTemplateElement", "Strict",
     "SumElement", "ThresholdElement", "TransferFunctionElement", "default_field_sigmoid", "default_trace_sigmoid", "json_schema",
 ]

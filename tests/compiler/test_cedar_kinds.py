@@ -3,7 +3,7 @@ TransferFunction), ``flip`` (out[i] = x[n - 1 - i] along the flipped axes, Cedar
 (amplitude on a box, reference elsewhere, Cedar's BoxInput), ``matrix_slice`` (a sub-block, Cedar's MatrixSlice
 with both anchors), ``threshold``, ``normalization``, ``remove_mean`` and ``const_vector`` (Cedar's Threshold,
 Normalization, RemoveMean, ConstVector) ``spatial_template`` (Cedar's SpatialTemplate) and ``space_to_rate_code`` (Cedar's SpaceToRateCode: its
-sub-steps, the jump to the fixed point, no peak), each on a case
+sub-steps, the jump to the fixed point, no peak) and ``scalars_to_vector`` (Cedar's ScalarsToVector), each on a case
 computed by hand, the compiled NumPy step and the reference interpreter equal (1e-12, float64), the C step
 bit-identical to the NumPy step, and both held to dfc.semantics.cedar."""
 
@@ -21,7 +21,7 @@ from dfc.reference import ReferenceInterpreter
 from dfc.semantics.cedar.elementwise import flip, normalization, remove_mean, threshold, transfer_function
 from dfc.semantics.cedar.rate_code import ramp as cedar_ramp
 from dfc.semantics.cedar.rate_code import space_to_rate_step
-from dfc.semantics.cedar.slicing import matrix_slice
+from dfc.semantics.cedar.slicing import matrix_slice, scalars_to_vector
 from dfc.semantics.cedar.sources import box_input, spatial_template
 
 X = np.array([[0.0, 1.0, 2.0], [-1.0, 0.5, 3.0]])
@@ -115,15 +115,18 @@ def test_matrix_slice_by_hand(tmp_path):
         "eq": {"kind": "matrix_slice", "lower": [1, 3], "upper": [1, 3]},  # empty ranges grow by one: [1, 2) x [2, 3)
         "ce": {"kind": "matrix_slice", "lower": [0, 0], "upper": [2, 1], "anchor": "center"},  # rows 1 - 1 .. 1 + 1, cols 1 - 1 .. 1 + 0
         "cl": {"kind": "matrix_slice", "lower": [0, 1], "upper": [9, 9]},  # clamped to the size
+        "sq": {"kind": "matrix_slice", "lower": [1, 0], "upper": [2, 3], "squeeze": True},  # row 1 as a vector
+        "pt": {"kind": "matrix_slice", "lower": [1, 2], "upper": [2, 3], "squeeze": True},  # one cell: 0-D
     }
     net = _network(tmp_path, slices, [{"from": "port", "to": name} for name in slices])
     compiled, reference = _both(net, X)
-    by_hand = {"ab": [[-1.0, 0.5]], "sw": [[0.0, 1.0], [-1.0, 0.5]], "eq": [[3.0]], "ce": [[0.0], [-1.0]], "cl": [[1.0, 2.0], [0.5, 3.0]]}
+    by_hand = {"ab": [[-1.0, 0.5]], "sw": [[0.0, 1.0], [-1.0, 0.5]], "eq": [[3.0]], "ce": [[0.0], [-1.0]], "cl": [[1.0, 2.0], [0.5, 3.0]], "sq": [-1.0, 0.5, 3.0], "pt": 3.0}
     for name, want in by_hand.items():
         want = np.array(want)
         assert net.nodes[name].shape == want.shape, name
         assert np.array_equal(compiled.read(name)[0], want) and np.array_equal(reference.read(name)[0], want), name
-        assert np.array_equal(matrix_slice(X, slices[name]["lower"], slices[name]["upper"], slices[name].get("anchor", "absolute").capitalize()), want), name
+        cut = matrix_slice(X, slices[name]["lower"], slices[name]["upper"], slices[name].get("anchor", "absolute").capitalize())
+        assert np.array_equal(cut.reshape(want.shape), want), name
 
 
 def test_matrix_slice_needs_one_range_per_dimension_and_some_cells(tmp_path):
@@ -233,6 +236,23 @@ def test_cedars_ramp_accumulates_its_step():
     assert positions[0] == 0.0 and abs(positions[-1] - 1.0) <= 1e-15 and space_to_rate_step(0.0, np.ones(4), positions, 10.0, 100.0) == 0.1 * positions.sum()
 
 
+def test_scalars_to_vector_by_hand(tmp_path):
+    steps = {
+        "n": {"kind": "field", "tau": "10 ms", "resting_level": 2.0, "sigmoid": {"kind": "linear", "factor": 1.0, "offset": 0.0}},
+        "sv": {"kind": "scalars_to_vector", "size": 4},
+        "one": {"kind": "scalars_to_vector", "size": 1},
+        "b": {"kind": "boost", "amplitude": -1.5},
+    }
+    couplings = [{"from": "b", "to": "sv", "slot": "scalar_3"}, {"from": "n", "to": "sv"}, {"from": "b", "to": "one"}, {"from": "n", "to": "sv", "slot": "scalar_1", "gain": 0.5}]
+    net = _network(tmp_path, steps, couplings)
+    compiled, reference = _both(net, X)
+    for s in (compiled, reference):
+        assert np.array_equal(s.read("sv")[0], [2.0, 1.0, 0.0, -1.5]) and s.read("one")[0] == -1.5
+    assert scalars_to_vector([2.0, 1.0, None, -1.5]).tolist() == [2.0, 1.0, 0.0, -1.5]
+    with pytest.raises(DiagnosticError, match="slot `scalar_4`"):
+        _network(tmp_path, {"sv": {"kind": "scalars_to_vector", "size": 4}, "b": {"kind": "boost", "amplitude": 1.0}}, [{"from": "b", "to": "sv", "slot": "scalar_4"}])
+
+
 CHAIN = {  # the kinds between a port and two fields, summed into their inputs and added straight into them
     "tf": {"kind": "transfer_function", "sigmoid": SIGMOIDS[1]},
     "fl": {"kind": "flip", "flipped": [True, True]},
@@ -250,6 +270,8 @@ CHAIN = {  # the kinds between a port and two fields, summed into their inputs a
     "st": {"kind": "spatial_template", "shape": [2, 3], "mu_theta": 1.0, "sigma_theta": 0.8, "mu_r": 0.5, "sigma_r": 1.0},
     "rc": {"kind": "space_to_rate_code", "size": 3, "tau": "50 ms", "lower": -1.0, "upper": 2.0},
     "rj": {"kind": "space_to_rate_code", "size": 3, "tau": "50 ms", "jump": True},
+    "sv": {"kind": "scalars_to_vector", "size": 3},
+    "pt": {"kind": "matrix_slice", "lower": [1, 2], "upper": [2, 3], "squeeze": True},
 }
 CHAIN_COUPLINGS = [
     {"from": "bx", "to": "u"}, {"from": "bx", "to": "tf"}, {"from": "port", "to": "tf"}, {"from": "port", "to": "fl"}, {"from": "tf", "to": "fl2"},
@@ -259,6 +281,8 @@ CHAIN_COUPLINGS = [
     {"from": "cv", "to": "v", "projection": {"mapping": [0]}}, {"from": "st", "to": "u", "gain": 0.4},
     {"from": "u", "to": "rc", "projection": {"mapping": ["drop", 0]}, "gain": 30.0}, {"from": "rc", "to": "u", "gain": -0.3},
     {"from": "th", "to": "rj", "projection": {"mapping": ["drop", 0]}}, {"from": "rj", "to": "v", "gain": 0.2},
+    {"from": "rc", "to": "sv"}, {"from": "rj", "to": "sv", "slot": "scalar_2", "gain": -0.1}, {"from": "sv", "to": "u", "projection": {"mapping": [1]}, "gain": 0.05},
+    {"from": "fl", "to": "pt"}, {"from": "pt", "to": "sv", "slot": "scalar_1"},
 ]
 
 

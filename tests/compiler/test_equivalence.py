@@ -115,6 +115,8 @@ def kernels(draw, ndim: int):
 
 
 def _shape(element: dict) -> list:
+    if element["kind"] == "scalars_to_vector":
+        return [element["size"]] if element["size"] > 1 else []
     return [len(element["values"])] if element["kind"] == "const_vector" else element.get("shape", [])
 
 
@@ -170,7 +172,9 @@ def architectures(draw):
             ranges = [slice_range(n, lo, up, anchor.capitalize()) for n, lo, up in zip(shape, lower, upper)]
             if any(end <= start for start, end in ranges):
                 continue
-            elements[f"rv{j}"] = {"kind": "matrix_slice", "shape": [end - start for start, end in ranges], "lower": lower, "upper": upper, "anchor": anchor}
+            squeeze = draw(st.booleans())
+            sizes = [end - start for start, end in ranges]
+            elements[f"rv{j}"] = {"kind": "matrix_slice", "shape": [n for n in sizes if n != 1] if squeeze else sizes, "lower": lower, "upper": upper, "anchor": anchor, "squeeze": squeeze}
         elif kind == "threshold":
             elements[f"rv{j}"] = {"kind": "threshold", "shape": shape, "lower": draw(st.sampled_from([None, -0.2, 0.3])), "upper": draw(st.sampled_from([None, 0.8]))}
         elif kind == "normalization":
@@ -202,6 +206,13 @@ def architectures(draw):
                             "lower": draw(st.floats(-5, 0)), "upper": draw(st.floats(1, 50)), "jump": draw(st.booleans())}
         couplings.append({"from": src, "to": "rate", "gain": draw(st.sampled_from([1.0, 40.0]))})
         names.append("rate")
+    zero_d = [n for n in names if not _shape(elements[n])]
+    if zero_d and draw(st.booleans()):  # Cedar's ScalarsToVector of 0-D elements
+        size = draw(st.integers(1, 5))
+        elements["vec"] = {"kind": "scalars_to_vector", "size": size}
+        for i in sorted(set(draw(st.lists(st.integers(0, size - 1), min_size=1, max_size=size)))):
+            couplings.append({"from": draw(st.sampled_from(zero_d)), "to": "vec", "slot": f"scalar_{i}", "gain": draw(st.floats(-2, 2))})
+        names.append("vec")
     elements["port"] = {"kind": "input_port", "shape": shapes[0]}
     couplings.append({"from": "port", "to": "f0", "gain": 0.5})
     for _ in range(draw(st.integers(1, 6))):

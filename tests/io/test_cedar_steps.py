@@ -22,7 +22,7 @@ from dfc.io.cedar import CedarImportError, import_cedar
 from dfc.semantics.cedar.convolution_input import convolve_with_kernel
 from dfc.semantics.cedar.elementwise import component_multiply, flip, normalization, remove_mean, threshold, transfer_function
 from dfc.semantics.cedar.rate_code import ramp, space_to_rate_step
-from dfc.semantics.cedar.slicing import matrix_slice
+from dfc.semantics.cedar.slicing import matrix_slice, scalars_to_vector
 from dfc.semantics.cedar.resize import resize
 from dfc.semantics.cedar.sources import box_input, const_matrix, const_vector, spatial_template
 from test_cedar import conn, encode, gauss_input, gauss_kernel, neural_field, sig, transfer
@@ -219,14 +219,27 @@ def test_matrix_slice_threshold_normalization_remove_mean_run_with_cedars_number
     assert [kinds[n] for n in ("sl", "th", "nm", "rm")] == ["matrix_slice", "threshold", "normalization", "remove_mean"]
     g3 = gauss_input((2, 3, 4), [0, 1, 2], [1, 1, 2], 1.0, False)
     want = {
-        "sl": matrix_slice(G, [1, 4], [3, 1]), "ce": matrix_slice(G, [0, 1], [2, 3], "Center"), "fit": matrix_slice(G, [2, 0], [4, 1]),
+        "sl": matrix_slice(G, [1, 4], [3, 1]), "ce": matrix_slice(G, [0, 1], [2, 3], "Center"), "fit": matrix_slice(G, [2, 0], [4, 1])[:, 0],  # 2 x 1: Cedar's 1-D
         "th": threshold(G, 0.5, 1.5), "th_low": threshold(G, 0.2, apply_upper=False), "nm": normalization(G, "L1Norm", [True, True]),
         "nm3": normalization(g3, "InfinityNorm", [False, True, False]), "nm_all": normalization(G, "L2Norm"), "rm": remove_mean(G),
     }
-    assert want["sl"].shape == (2, 3) and want["ce"].shape == (2, 2) and want["fit"].shape == (2, 1) and 0 < want["th"].sum() < 20
+    assert want["sl"].shape == (2, 3) and want["ce"].shape == (2, 2) and want["fit"].shape == (2,) and 0 < want["th"].sum() < 20
     for name, value in want.items():
         assert compiled.read(name)[0].shape == value.shape and np.abs(compiled.read(name)[0] - value).max() <= 1e-12, name
     assert "fitted to the input's 2 dimension(s)" in next(r.note for r in report.rows if r.cedar == "fit")
+
+
+def test_a_one_cell_matrix_slice_is_cedars_0d_and_feeds_a_node(tmp_path):
+    """Cedar's 1 x 1 matrix is 0-D: a MatrixSlice of one entry of a vector drives a 0-D field (`squeeze`)."""
+    steps = [
+        ("cedar.processing.sources.GaussInput", [("name", "v"), ("dimensionality", "1"), ("sizes", ["6"]), ("amplitude", "2"), ("centers", ["4"]), ("sigma", ["1"]), ("cyclic", "false")]),
+        ("cedar.processing.MatrixSlice", [("name", "pick"), ("range lower", ["3"]), ("range upper", ["4"])]),
+        neural_field("node", [], 20, -1, sig("ExpSigmoid", 4), 0, []),
+    ]
+    report, compiled = _imported(tmp_path, steps, [conn("v.Gauss input", "pick.matrix"), conn("pick.slice", "node.input")])
+    assert "squeeze: true" in (tmp_path / "out" / "main.yaml").read_text()
+    value = gauss_input((6,), [4], [1], 2.0, False)[3]
+    assert compiled.read("pick").shape == (1,) and abs(compiled.read("pick")[0] - value) <= 1e-15
 
 
 def test_const_matrix_const_vector_and_a_0d_convolution_kernel_run_with_cedars_numbers(tmp_path):
@@ -280,6 +293,21 @@ def test_space_to_rate_code_runs_with_cedars_numbers(tmp_path, jump):
         x = space_to_rate_step(x, a, positions, 10.0, 50.0, jump)
         assert abs(compiled.read("r")[0] - x) <= 1e-12
     assert abs(x - float((a * positions).sum() / a.sum())) <= 1e-9  # at the centre of mass
+
+
+def test_scalars_to_vector_runs_with_cedars_numbers(tmp_path):
+    steps = [
+        ("cedar.processing.sources.Boost", [("name", "b"), ("strength", "3"), ("active", "true")]),
+        ("cedar.processing.sources.Boost", [("name", "c"), ("strength", "-0.5"), ("active", "true")]),
+        ("cedar.processing.ScalarsToVector", [("name", "sv"), ("number of vector entries", "4")]),
+    ]
+    report, compiled = _imported(tmp_path, steps, [conn("b.boost", "sv.scalar 0"), conn("c.boost", "sv.scalar 2")])
+    assert {r.cedar: r.kind for r in report.rows}["sv"] == "scalars_to_vector"
+    assert np.array_equal(compiled.read("sv")[0], scalars_to_vector([3.0, None, -0.5, None]))
+    source = tmp_path / "bad.json"
+    source.write_text(encode(_steps_file([steps[2]], [conn("g.Gauss input", "sv.scalar 1")])))
+    with pytest.raises(CedarImportError, match="must be 0-D"):
+        import_cedar(source, tmp_path / "out2")
 
 
 def test_a_convolution_by_a_computed_kernel_of_cells_is_an_error_naming_its_semantics(tmp_path):

@@ -5,6 +5,7 @@ each with existing IR operations:
 * threshold: [x > lower] * [x <= upper] with NumPy's comparisons (0/1 in the float buffer);
 * normalization: x / ||x||, the norm a reduction over all cells or over one axis, a zero norm counted as 1;
 * remove_mean: x - mean(x) over all cells;
+* scalars_to_vector: each connected slot's 0-D value copied into its cell (0 elsewhere);
 * const_vector, spatial_template: a constant buffer holding the values (dfc.semantics.cedar.sources);
 * space_to_rate_code (phase 3): Cedar's closed-form sub-steps of tau dx/dt = -s x + o, on (B,) scalars, written so
   that no operation divides by zero (the simulator raises on it): a zero s or 1 - v is replaced by 1 where the
@@ -23,7 +24,7 @@ import numpy as np
 from dfc.graph.network import Node
 from dfc.ir.lower.context import Lowering
 from dfc.ir.lower.registry import register
-from dfc.ir.ops import Add, Comment, Cond, Copy, Fill, Line, Operand, Reduce, Role, Ufunc, View, bcast
+from dfc.ir.ops import FALSE, Add, Comment, Cond, Copy, Fill, Line, Operand, Reduce, Role, Ufunc, View, bcast
 from dfc.semantics.cedar.rate_code import ramp
 from dfc.semantics.cedar.slicing import slice_range
 from dfc.semantics.cedar.sources import spatial_template
@@ -31,12 +32,18 @@ from dfc.semantics.cedar.sources import spatial_template
 
 @register("matrix_slice", "processing")
 def lower_matrix_slice(ctx: Lowering, node: Node, src: Operand, flag: Optional[Cond], dst: View, mode: str):
-    """out = x[start_0:end_0, ...]: a view (a slice of zeros is zero: the flag stays)."""
+    """out = x[start_0:end_0, ...]: a view (a slice of zeros is zero: the flag stays); ``squeeze``: a one-cell
+    range is an integer index."""
     spec = node.spec
     shape = ctx.shape_of(node.inputs["input"][0])  # a slice has one input (dfc.graph.network)
     ranges = [slice_range(n, lo, up, spec.anchor.capitalize()) for n, lo, up in zip(shape, spec.lower, spec.upper)]
-    index = ", ".join(":" if (start, end) == (0, n) else f"{start}:{end}" for (start, end), n in zip(ranges, shape))
-    view = src[f":, {index}"] if any(r != (0, n) for r, n in zip(ranges, shape)) else src
+    def cut(start: int, end: int, n: int) -> str:
+        if spec.squeeze and end - start == 1:
+            return str(start)  # an integer index drops the dimension
+        return ":" if (start, end) == (0, n) else f"{start}:{end}"
+
+    index = ", ".join(cut(start, end, n) for (start, end), n in zip(ranges, shape))
+    view = src[f":, {index}"] if index.replace(", ", "").replace(":", "") else src
     return ctx.write(view, dst, mode, node.shape), flag
 
 
@@ -118,6 +125,20 @@ def lower_const_vector(ctx: Lowering, node: Node) -> None:
     name = ctx.reads[(node.id, "output")]
     ctx.buffer(name, node.shape, Role.CONSTANT, f"const vector {node.id}")
     ctx.initial[name] = np.asarray(node.spec.values, dtype=float)
+
+
+@register("scalars_to_vector")
+def lower_scalars_to_vector(ctx: Lowering, node: Node) -> None:
+    """out[i] = the 0-D input of slot scalar_i, 0 where nothing is connected."""
+    name = ctx.reads[(node.id, "output")]
+    out = ctx.buffer(name, node.shape, Role.OUTPUT, f"scalars to vector {node.id}")
+    ctx.phase2.append(Comment(f"scalars to vector `{node.id}`"))
+    connected = {slot: ctx.slot_value(node, slot) for slot, sigs in node.inputs.items() if sigs}
+    if len(connected) < node.spec.size:
+        ctx.phase2.append(Fill(out, 0.0))
+    for slot, value in connected.items():
+        ctx.phase2.append(Copy(out[f":, {slot.rsplit('_', 1)[1]}"] if node.shape else out, value))
+    ctx.flags[(node.id, "output")] = None if connected else FALSE
 
 
 @register("spatial_template")

@@ -102,6 +102,7 @@ class _Module:
     names: NameTable = field(default_factory=NameTable)
     steps: dict[str, str] = field(default_factory=dict)  # Cedar step -> dfc element
     plugin_ports: dict[tuple[str, str], str] = field(default_factory=dict)  # (plugin, slot) -> port
+    outputs: dict[tuple[str, str], str] = field(default_factory=dict)  # (step, output slot) -> its own element (Class.per_output)
     connectors: dict[str, str] = field(default_factory=dict)  # Cedar connector -> port
     exposed: list[tuple[str, dict[str, Any]]] = field(default_factory=list)  # plugin ports offered upwards
     text: ModuleText = field(default_factory=ModuleText)
@@ -136,6 +137,9 @@ class _Importer:
                     m.plugin_ports[(step.name, slot)] = m.names.add(step.name if len(slots) == 1 else f"{step.name} {slot}")
             else:
                 m.steps[step.name] = m.names.add(step.name)
+                if CLASSES[step.cls].per_output:
+                    for slot in dict.fromkeys(e.source.slot for e in self.graph.outputs(Node(step.group.path, step.name, "step"))):
+                        m.outputs[(step.name, slot)] = m.names.add(f"{step.name} {slot}")
         for sub in group.groups.values():
             sub_name = m.names.add(sub.name)
             self.plan(sub, f"{children}{sub_name}.yaml", sub_name)
@@ -174,7 +178,7 @@ class _Importer:
     def element(self, m: _Module, step: Step) -> None:
         cls = CLASSES[step.cls]
         node = Node(step.group.path, step.name, "step")
-        if cls.kind in PROCESSING_KINDS and not self.graph.inputs(node):
+        if cls.kind in PROCESSING_KINDS and not self.graph.inputs(node) and not cls.per_output:
             built = Built({"kind": "sum", "shape": list(self.graph.shape(node, cls.outputs[0]))}, "no input connected: outputs 0 (a dfc `sum` of nothing)")
         else:
             built = cls.build(Params(step), Context(self.graph.in_shape(node), self.timing.tick_ms(step), self.graph.slot_shapes(node)))  # type: ignore[misc]
@@ -188,7 +192,13 @@ class _Importer:
             notes.append(self.initial(m, step, name, spec, item))
         comment = f"Cedar {step.cls} `{step.name}`" + "".join(f"\n{n}" for n in notes)
         m.text.elements.append((name, spec, comment))
-        self.report.rows.append(Row(step.path, step.cls, m.rel, [name], spec["kind"], "; ".join(notes)))
+        names = [name]
+        for slot, extra in built.outputs.items():  # a step whose output slots are elements of their own
+            if (step.name, slot) in m.outputs:
+                names.append(m.outputs[(step.name, slot)])
+                m.text.elements.append((names[-1], extra, f"Cedar {step.cls} `{step.name}`, output `{slot}`"))
+                m.text.couplings.append(({"from": name, "to": names[-1]}, ""))
+        self.report.rows.append(Row(step.path, step.cls, m.rel, names, spec["kind"], "; ".join(notes)))
 
     def initial(self, m: _Module, step: Step, name: str, spec: dict[str, Any], item: SavedSlot) -> str:
         """Use a saved slot as the element's initial state; returns the note for the table."""
@@ -262,6 +272,8 @@ class _Importer:
             step = self.graph.steps[node]
             if is_plugin(step.cls):
                 return m.plugin_ports[(step.name, end.slot)], None
+            if (step.name, end.slot) in m.outputs:
+                return m.outputs[(step.name, end.slot)], None
             return m.steps[step.name], "activation" if end.slot == "activation" and CLASSES[step.cls].kind == "field" else None
         if node.group == m.group.path:
             return m.connectors[node.name], None

@@ -20,6 +20,7 @@ class Built:
 
     spec: dict[str, Any]
     note: str = ""
+    outputs: dict[str, dict[str, Any]] = field(default_factory=dict)  # Cedar output slot -> its own element, reading this one
 
 
 @dataclass
@@ -44,3 +45,5 @@ class Class:
     looped: bool = False  # stepped by a trigger (Cedar's looped steps)
     ignored: dict[str, str] = field(default_factory=dict)  # ignored input slot -> why
     out_shape: Optional[Callable[[Params, Shape], Shape]] = None  # output shape from the input's (projection, resize)
+    per_output: bool = False  # each connected output slot is an element of its own (Built.outputs), fed by the step's
+    input_shape: Optional[Callable[[Params], Shape]] = None  # the shape its input must have (for an input nothing else sizes)

@@ -237,6 +237,8 @@ class Graph:
             return None
         seen.add(node)
         cls = CLASSES[step.cls]
+        if cls.input_shape is not None:
+            return cls.input_shape(Params(step))
         if cls.kind in ("field", "memory_trace") and edge.target.slot == "input":
             return cls.shape(Params(step))  # type: ignore[misc]
         if cls.kind in ("gain", "sum", "product", "convolution", "transfer_function", "flip", "threshold", "normalization", "remove_mean"):

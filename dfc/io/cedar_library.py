@@ -4,7 +4,9 @@
   tests/semantics and tests/io/test_cedar_steps.py against dfc.semantics.cedar): ComponentMultiply ->
   ``product``, Resize LINEAR of a 1-D or 2-D input -> ``resize`` (linear), MatrixTypeConverter -> ``sum`` of
   its one input (a cast, the identity in float), TransferFunction (formerly Sigmoid) -> ``transfer_function``,
-  Flip -> ``flip``, BoxInput -> ``box_input``.
+  Flip -> ``flip``, BoxInput -> ``box_input``, and the kinds made for Cedar's library (MatrixSlice, Threshold,
+  Normalization, RemoveMean, ConstVector, ScalarsToVector, SpatialTemplate, SpaceToRateCode); ConstMatrix ->
+  ``boost``; VectorToScalars -> a ``sum`` and one ``matrix_slice`` per connected output (``Class.per_output``).
 * ``PORT_CLASSES``: steps that have no meaning off the robot (images, cameras, network, robot components):
   each becomes ports named after it, like the paper's plugins (``dfc.io.cedar_steps.PLUGINS``). Any class
   id outside Cedar's own namespaces (``cedar.proc.steps.RewardHebbTrace``: a plugin) does too.
@@ -290,7 +292,29 @@ def _scalars_to_vector(p: Params, ctx: Context) -> Built:
     return Built({"kind": "scalars_to_vector", "size": _vector_size(p)})
 
 
+def _v2s_size(p: Params) -> int:
+    n = p.count("number of vector entries", 3)
+    if not 1 <= n <= 255:
+        raise p.error(f"`number of vector entries` {n}: Cedar takes 1 to 255")
+    return n
+
+
+def _vector_to_scalars(p: Params, ctx: Context) -> Built:
+    """VectorToScalars.cpp: output ``scalar i`` = entry i of the N x 1 ``input vector`` (N = ``number of vector
+    entries``, default 3). dfc: the step is a `sum` of its input, each connected output a one-cell `matrix_slice`
+    of it with `squeeze` (0-D)."""
+    n = _v2s_size(p)
+    shape = (n,) if n > 1 else ()
+    if "input vector" in ctx.slots and ctx.in_shape != shape:
+        raise p.error(f"its input gives {list(ctx.in_shape)}, but `number of vector entries` is {n}: Cedar's VectorToScalars needs an input of {n} entries")
+    entries = {f"scalar {i}": {"kind": "matrix_slice", "lower": [i], "upper": [i + 1], "squeeze": True} if n > 1 else {"kind": "sum"} for i in range(n)}
+    return Built({"kind": "sum", "shape": list(shape)}, "each output `scalar i` is an element of its own: a one-cell matrix_slice of this one", entries)
+
+
 LIBRARY: dict[str, Class] = {}
+for _name in _aliases("VectorToScalars"):
+    LIBRARY[_name] = Class("sum", {"input vector": "input"}, tuple(f"scalar {i}" for i in range(255)), _vector_to_scalars, out_shape=lambda p, s: (),
+                           per_output=True, input_shape=lambda p: (_v2s_size(p),) if _v2s_size(p) > 1 else ())
 for _name in _aliases("ScalarsToVector"):
     LIBRARY[_name] = Class("scalars_to_vector", {f"scalar {i}": f"scalar_{i}" for i in range(255)}, ("vector",), _scalars_to_vector,
                            lambda p: (_vector_size(p),) if _vector_size(p) > 1 else ())
@@ -370,7 +394,6 @@ def port_role(cls: str) -> str:
 
 _PENDING = {
     ("ScalarDivision",): ("elementwise.scalar_division", "cedar/processing/steps/ScalarDivision.cpp"),
-    ("VectorToScalars",): ("slicing.vector_to_scalars", "cedar/processing/steps/VectorToScalars.cpp"),
 }
 _PENDING_SOURCES: dict[str, tuple[str, str]] = {}
 _PENDING_DYNAMICS = {

@@ -22,7 +22,7 @@ from dfc.io.cedar import CedarImportError, import_cedar
 from dfc.semantics.cedar.convolution_input import convolve_with_kernel
 from dfc.semantics.cedar.elementwise import component_multiply, flip, normalization, remove_mean, threshold, transfer_function
 from dfc.semantics.cedar.rate_code import ramp, space_to_rate_step
-from dfc.semantics.cedar.slicing import matrix_slice, scalars_to_vector
+from dfc.semantics.cedar.slicing import matrix_slice, scalars_to_vector, vector_to_scalars
 from dfc.semantics.cedar.resize import resize
 from dfc.semantics.cedar.sources import box_input, const_matrix, const_vector, spatial_template
 from test_cedar import conn, encode, gauss_input, gauss_kernel, neural_field, sig, transfer
@@ -308,6 +308,30 @@ def test_scalars_to_vector_runs_with_cedars_numbers(tmp_path):
     source.write_text(encode(_steps_file([steps[2]], [conn("g.Gauss input", "sv.scalar 1")])))
     with pytest.raises(CedarImportError, match="must be 0-D"):
         import_cedar(source, tmp_path / "out2")
+
+
+def test_vector_to_scalars_runs_with_cedars_numbers(tmp_path):
+    """Each connected output `scalar i` becomes a one-cell matrix_slice (0-D) of the step's input; an input nothing
+    sizes (a robot component's port) takes `number of vector entries`."""
+    steps = [
+        ("cedar.processing.sources.GaussInput", [("name", "v"), ("dimensionality", "1"), ("sizes", ["4"]), ("amplitude", "2"), ("centers", ["1"]), ("sigma", ["1"]), ("cyclic", "false")]),
+        ("cedar.processing.VectorToScalars", [("name", "vs"), ("number of vector entries", "4")]),
+        ("cedar.processing.StaticGain", [("name", "a"), ("gain factor", "1")]),
+        ("cedar.processing.StaticGain", [("name", "b"), ("gain factor", "-1")]),
+        ("cedar.processing.steps.Component", [("name", "arm"), ("component", "joints")]),
+        ("cedar.processing.VectorToScalars", [("name", "joints"), ("number of vector entries", "5")]),
+        ("cedar.processing.StaticGain", [("name", "c"), ("gain factor", "2")]),
+    ]
+    connections = [conn("v.Gauss input", "vs.input vector"), conn("vs.scalar 0", "a.input"), conn("vs.scalar 3", "b.input"),
+                   conn("arm.angles", "joints.input vector"), conn("joints.scalar 4", "c.input")]
+    report, compiled = _imported(tmp_path, steps, connections)
+    assert next(r for r in report.rows if r.cedar == "vs").names == ["vs", "vs_scalar_0", "vs_scalar_3"]
+    v = vector_to_scalars(gauss_input((4,), [1], [1], 2.0, False))
+    assert compiled.read("a").shape == (1,) and abs(compiled.read("a")[0] - v[0]) <= 1e-15 and abs(compiled.read("b")[0] + v[3]) <= 1e-15
+    assert compiled.read("arm").shape == (1, 5)
+    compiled.set_input("arm", np.arange(5.0))
+    compiled.step()
+    assert compiled.read("c")[0] == 8.0
 
 
 def test_a_convolution_by_a_computed_kernel_of_cells_is_an_error_naming_its_semantics(tmp_path):

@@ -221,8 +221,8 @@ def _const_vector(p: Params, ctx: Context) -> Built:
     return Built({"kind": "const_vector", "values": [number(v) for v in values]})
 
 
-def _vector_size(p: Params) -> int:
-    n = p.count("number of vector entries", 1)
+def _vector_size(p: Params, default: int = 1) -> int:
+    n = p.count("number of vector entries", default)
     if not 1 <= n <= 255:
         raise p.error(f"`number of vector entries` {n}: Cedar takes 1 to 255")
     return n
@@ -293,10 +293,7 @@ def _scalars_to_vector(p: Params, ctx: Context) -> Built:
 
 
 def _v2s_size(p: Params) -> int:
-    n = p.count("number of vector entries", 3)
-    if not 1 <= n <= 255:
-        raise p.error(f"`number of vector entries` {n}: Cedar takes 1 to 255")
-    return n
+    return _vector_size(p, 3)  # VectorToScalars' default
 
 
 def _vector_to_scalars(p: Params, ctx: Context) -> Built:

@@ -261,6 +261,7 @@ VARIANTS = [  # (name, LC, overrides, object scale)
 
 WEAK = 'lc.tonic_nf.lateral={"kind": "gauss", "sigma": 3, "amplitude": %s}'
 FIXES = [  # candidate changes of dfc's LC (proposals; architectures/curiosity/ is unchanged)
+    ("dfc, tonic kernel amplitude 0.7", "dfc", (WEAK % 0.7,), 1.0),
     ("dfc, tonic kernel amplitude 0.5", "dfc", (WEAK % 0.5,), 1.0),
     ("dfc, tonic kernel amplitude 0.3", "dfc", (WEAK % 0.3,), 1.0),
     ("dfc, tonic kernel amplitude 0.1", "dfc", (WEAK % 0.1,), 1.0),

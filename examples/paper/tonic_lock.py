@@ -4,8 +4,14 @@
     python examples/paper/tonic_lock.py record [SEED] [SECONDS] [OVERRIDE...]   # the closed loop of
         # experiments/persistence.yaml (baseline, cube): the LC's inputs and state -> out/tonic_lock/seedSEED.h5
         # (with overrides: seedSEED-changed.h5)
-    python examples/paper/tonic_lock.py replay [SEED]             # both LCs driven by the recorded inputs
-    python examples/paper/tonic_lock.py threshold                 # the boost at which a tonic peak holds itself
+    python examples/paper/tonic_lock.py replay SEED [SECONDS] [N]      # the recording through both LCs, noise seeds 1..N
+    python examples/paper/tonic_lock.py excerpt SEED                   # keep the seconds around the collapse (npz)
+    python examples/paper/tonic_lock.py grid SEED [N] [FILTER]         # the excerpt through VARIANTS, noise seeds 1..N
+    python examples/paper/tonic_lock.py fixes SEED [N] [FILTER]        # the same for FIXES (changes of dfc's LC)
+    python examples/paper/tonic_lock.py threshold [dfc|mid] [OVERRIDE...]   # the boost at which a tonic peak holds itself
+    python examples/paper/tonic_lock.py race dfc|mid E1,E2,... [OVERRIDE...]  # lc_race.py's race for either LC
+
+examples/paper/README.md ("tonic_lock.py") has the numbers and their reading.
 """
 
 from __future__ import annotations

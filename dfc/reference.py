@@ -22,7 +22,7 @@ from dfc.graph.state import initial_value
 from dfc.lang.kinds import KINDS, default_output, output_shape
 from dfc.lang.model import Step
 from dfc.semantics.cedar.elementwise import flip, normalization, remove_mean, threshold, transfer_function
-from dfc.semantics.cedar.rate_code import ramp as cedar_ramp, space_to_rate_step
+from dfc.semantics.cedar.rate_code import ramp as cedar_ramp, rate_matrix_to_space_code, space_to_rate_step
 from dfc.semantics.cedar.slicing import matrix_slice
 from dfc.semantics.cedar.sources import box_input, spatial_template
 from dfc.semantics.convolution import reference_convolve
@@ -200,6 +200,15 @@ class ReferenceInterpreter:
             return
         if kind == "const_vector":  # Cedar's ConstVector
             self.values[(node.id, "output")] = self._zeros(node.shape) + np.asarray(node.spec.values)
+            return
+        if kind == "rate_to_space_code":  # Cedar's RateMatrixToSpaceCode, instance by instance
+            spec, x, values = node.spec, self._slot(node, "input"), self._slot(node, "values", node.shape[:-1])
+            if x is None:
+                self.values[(node.id, "output")] = self._zeros(node.shape)
+                return
+            self.values[(node.id, "output")] = np.stack(
+                [rate_matrix_to_space_code(x[b], spec.lower, spec.upper, spec.bins, None if values is None else values[b]) for b in range(self.batch)]
+            ).astype(self.dtype)
             return
         if kind == "scalars_to_vector":  # Cedar's ScalarsToVector
             value = self._zeros(node.shape)

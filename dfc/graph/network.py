@@ -155,6 +155,9 @@ def _infer_shapes(nodes: dict[str, Node], order: list[str], diag: Diagnostics) -
             declared = getattr(node.spec, "shape", None) if node.element is not None else None
             node.shape = tuple(declared) if declared is not None else ()
             continue
+        if node.kind == "rate_to_space_code":
+            node.shape = _space_code_shape(node, nodes, diag)
+            continue
         incoming = _common_shape(node, nodes, diag)
         if incoming is None:
             node.shape = ()
@@ -211,6 +214,26 @@ def _check_flip(node: Node, diag: Diagnostics) -> None:
             hint="give one value, or one per dimension of a 1-D to 3-D input (a 0-D input has nothing to flip)",
             code="shape",
         )
+
+
+def _space_code_shape(node: Node, nodes: dict[str, Node], diag: Diagnostics) -> Shape:
+    """A rate-to-space code adds a dimension of `bins` cells to its one 1-D or 2-D `input` (its `values` are checked
+    against the input by the slot rule)."""
+    sigs = node.inputs["input"]
+    given = _signal_shape(sigs[0], nodes) if len(sigs) == 1 else None
+    if given is None or not 1 <= len(given) <= 2:
+        diag.error(
+            f"`{node.label}` needs one 1-D or 2-D `input` coupling (the bin map); it has {len(sigs)}" + (f", of {_shape_text(given)}" if given is not None else ""),
+            node.location,
+            hint="couple one 1-D or 2-D element into `input` (sum several first)",
+            code="shape",
+        )
+        return ()
+    shape = tuple(given) + (node.spec.bins,)
+    declared = node.spec.shape
+    if declared is not None and tuple(declared) != shape:
+        diag.error(f"`{node.label}` is declared with shape {list(declared)} but its input and bins give {list(shape)}", node.location, code="shape")
+    return shape
 
 
 def _check_entries(node: Node, diag: Diagnostics) -> None:

@@ -5,7 +5,7 @@
   ``product``, Resize LINEAR of a 1-D or 2-D input -> ``resize`` (linear), MatrixTypeConverter -> ``sum`` of
   its one input (a cast, the identity in float), TransferFunction (formerly Sigmoid) -> ``transfer_function``,
   Flip -> ``flip``, BoxInput -> ``box_input``, and the kinds made for Cedar's library (MatrixSlice, Threshold,
-  Normalization, RemoveMean, ConstVector, ScalarsToVector, SpatialTemplate, SpaceToRateCode); ConstMatrix ->
+  Normalization, RemoveMean, ConstVector, ScalarsToVector, SpatialTemplate, SpaceToRateCode, RateMatrixToSpaceCode); ConstMatrix ->
   ``boost``; VectorToScalars -> a ``sum`` and one ``matrix_slice`` per connected output (``Class.per_output``).
 * ``PORT_CLASSES``: steps that have no meaning off the robot (images, cameras, network, robot components):
   each becomes ports named after it, like the paper's plugins (``dfc.io.cedar_steps.PLUGINS``). Any class
@@ -308,7 +308,30 @@ def _vector_to_scalars(p: Params, ctx: Context) -> Built:
     return Built({"kind": "sum", "shape": list(shape)}, "each output `scalar i` is an element of its own: a one-cell matrix_slice of this one", entries)
 
 
+def _rate_to_space_code(p: Params, ctx: Context) -> Built:
+    """RateMatrixToSpaceCode.cpp: ``lower limit`` (0), ``upper limit`` (1; reset to lower + 0.1 when equal, as Cedar
+    does), ``number of bins`` (10); the ``bin map`` 1-D or 2-D, ``values`` of its size."""
+    if not 1 <= len(ctx.in_shape) <= 2:
+        raise p.error(f"a bin map of {list(ctx.in_shape)}: Cedar's RateMatrixToSpaceCode takes a 1-D or 2-D bin map")
+    values = ctx.slots.get("values", [])
+    if values and values[0] != ctx.in_shape:
+        raise p.error(f"`values` of {list(values[0])} for a bin map of {list(ctx.in_shape)}: Cedar needs the same size (its input check)")
+    lower, upper, note = p.num("lower limit", 0), p.num("upper limit", 1), ""
+    if lower == upper:
+        upper, note = lower + 0.1, f"`upper limit` equal to `lower limit`: reset to {lower + 0.1:g}, as Cedar does"
+    return Built({"kind": "rate_to_space_code", "bins": _bins(p), "lower": number(lower), "upper": number(upper)}, note)
+
+
+def _bins(p: Params) -> int:
+    bins = p.count("number of bins", 10)
+    if bins < 1:
+        raise p.error("`number of bins` must be >= 1")
+    return bins
+
+
 LIBRARY: dict[str, Class] = {}
+LIBRARY["cedar.dynamics.RateMatrixToSpaceCode"] = Class("rate_to_space_code", {"bin map": "input", "values": "values"}, ("output",), _rate_to_space_code,
+                                                        out_shape=lambda p, s: tuple(s) + (_bins(p),))
 for _name in _aliases("VectorToScalars"):
     LIBRARY[_name] = Class("sum", {"input vector": "input"}, tuple(f"scalar {i}" for i in range(255)), _vector_to_scalars, out_shape=lambda p, s: (),
                            per_output=True, input_shape=lambda p: (_v2s_size(p),) if _v2s_size(p) > 1 else ())
@@ -393,9 +416,7 @@ _PENDING = {
     ("ScalarDivision",): ("elementwise.scalar_division", "cedar/processing/steps/ScalarDivision.cpp"),
 }
 _PENDING_SOURCES: dict[str, tuple[str, str]] = {}
-_PENDING_DYNAMICS = {
-    "RateMatrixToSpaceCode": ("rate_code.rate_matrix_to_space_code", "cedar/dynamics/steps/RateMatrixToSpaceCode.cpp"),
-}
+_PENDING_DYNAMICS: dict[str, tuple[str, str]] = {}
 PENDING: dict[str, tuple[str, str]] = {}
 for _names, _value in _PENDING.items():
     for _name in _names:

@@ -373,6 +373,24 @@ class ConstVectorElement(ElementBase):
 
 
 
+class RateToSpaceCodeElement(_Processing):
+    """Rate code to space code (Cedar RateMatrixToSpaceCode): one more dimension of ``bins`` cells; for each cell
+    of the 1-D or 2-D ``input`` (the bin map) with t = (in - lower) / (upper - lower) in [0, 1], the cell
+    k = floor(t (bins - 1) + 1/2) of the new dimension holds the ``values`` input there (1 when unconnected),
+    every other cell 0 (dfc.semantics.cedar.rate_code.rate_matrix_to_space_code)."""
+
+    kind: Literal["rate_to_space_code"] = Field(description="place each input cell's value as a 1 (or its `values` entry) in one of `bins` cells of a new last dimension")
+    bins: Annotated[int, Field(ge=1, le=MAX_CELLS)] = Field(10, description="cells of the new last dimension")
+    lower: float = Field(0.0, description="the rate that maps to the first bin")
+    upper: float = Field(1.0, description="the rate that maps to the last bin")
+
+    @model_validator(mode="after")
+    def _an_interval(self) -> "RateToSpaceCodeElement":
+        if self.lower == self.upper:
+            raise ValueError(f"`lower` and `upper` are both {self.lower:g}; the rates need an interval")
+        return self
+
+
 MAX_SCALARS = 255
 """Slots of a scalars_to_vector (Cedar's ScalarsToVector takes at most 255 entries)."""
 
@@ -431,6 +449,7 @@ ElementSpec = Annotated[
         ConstVectorElement,
         SpatialTemplateElement,
         ScalarsToVectorElement,
+        RateToSpaceCodeElement,
     ],
     Field(discriminator="kind"),
 ]

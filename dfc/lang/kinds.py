@@ -27,10 +27,11 @@ from typing import Any, Callable, Literal, Optional
 
 Shape = tuple[int, ...]
 Role = Literal["dynamic", "source", "processing"]
-SlotRule = Literal["own", "scalar", "gate", "pre", "post", "cells", "free"]
+SlotRule = Literal["own", "scalar", "gate", "pre", "post", "cells", "bins", "free"]
 """The shape a slot expects: ``own`` the element's shape, ``scalar`` 0-D, ``gate`` 0-D or the element's shape,
 ``pre``/``post`` the Hebbian population shapes, ``cells`` 1-D of the element's ``size`` (a space-to-rate code's
-input), ``free`` whatever comes (a processing step infers its shape)."""
+input), ``bins`` the element's shape less its last dimension (a rate-to-space code's inputs), ``free`` whatever
+comes (a processing step infers its shape)."""
 
 
 def _initial_or(default: Callable[[Any], float]) -> Callable[[Any], float]:
@@ -111,6 +112,7 @@ KINDS: dict[str, Kind] = {
         *(Kind(name, name, "processing", ("input",), ("output",)) for name in _PROCESSING),
         Kind("transfer_function", "transfer function", "processing", ("input",), ("output",)),
         *(Kind(name, name.replace("_", " "), "processing", ("input",), ("output",)) for name in ("matrix_slice", "threshold", "normalization", "remove_mean")),
+        Kind("rate_to_space_code", "rate to space code", "processing", ("input", "values"), ("output",), slot_rules=("bins", "bins")),
         Kind("scalars_to_vector", "scalars to vector", "processing", SCALAR_SLOTS, ("output",), slot_rules=("scalar",) * len(SCALAR_SLOTS)),
     )
 }
@@ -140,6 +142,8 @@ def slot_shape(kind: str, spec: Any, shape: Shape, slot: str) -> Optional[Shape]
         return tuple(getattr(spec, f"{rule}_shape"))
     if rule == "cells":
         return (int(spec.size),)
+    if rule == "bins":
+        return tuple(shape[:-1])
     return None
 
 

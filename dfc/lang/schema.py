@@ -70,6 +70,7 @@ from dfc.lang.elements import (  # noqa: F401 - the element kinds, importable fr
     ConstVectorElement,
     SpatialTemplateElement,
     ScalarsToVectorElement,
+    RateToSpaceCodeElement,
     ElementSpec,
     DYNAMIC_KINDS,
     SOURCE_KINDS,
@@ -271,7 +272,7 @@ __all__ = [  # the format, with the value types and functions it is built from (
     "MatrixSliceElement", "MemoryTraceElement", "ModuleBody", "ModuleInstance", "NAME_PATTERN", "Name", "NoiseSpec", "NonNegativeFloat", "NormalizationElement",
     "OUTPUTS", "OutputPortElement", "PATH_PATTERN", "PROCESSING_KINDS", "ParameterValue", "PerDimBool",
     "PerDimCount", "PerDimFloat", "PerDimPositive", "PipelineStep", "PositiveDuration", "PositiveFloat",
-    "Probability", "ProductElement", "ProjectionElement", "ProjectionOp", "REFERENCE_SCHEMA", "Rate", "Reference",
+    "Probability", "ProductElement", "ProjectionElement", "ProjectionOp", "REFERENCE_SCHEMA", "Rate", "RateToSpaceCodeElement", "Reference",
     "ReluSigmoid", "RemoveMeanElement", "ResizeElement", "SLOTS", "ScalarsToVectorElement", "SOURCE_KINDS", "Shape", "Sigmoid", "SlowBoostElement", "SpaceToRateCodeElement", "SpatialTemplateElement", "Strict",
     "SumElement", "ThresholdElement", "TransferFunctionElement", "default_field_sigmoid", "default_trace_sigmoid", "json_schema",
 ]

@@ -3,7 +3,7 @@ TransferFunction), ``flip`` (out[i] = x[n - 1 - i] along the flipped axes, Cedar
 (amplitude on a box, reference elsewhere, Cedar's BoxInput), ``matrix_slice`` (a sub-block, Cedar's MatrixSlice
 with both anchors), ``threshold``, ``normalization``, ``remove_mean`` and ``const_vector`` (Cedar's Threshold,
 Normalization, RemoveMean, ConstVector) ``spatial_template`` (Cedar's SpatialTemplate) and ``space_to_rate_code`` (Cedar's SpaceToRateCode: its
-sub-steps, the jump to the fixed point, no peak) and ``scalars_to_vector`` (Cedar's ScalarsToVector), each on a case
+sub-steps, the jump to the fixed point, no peak) ``scalars_to_vector`` (Cedar's ScalarsToVector) and ``rate_to_space_code`` (Cedar's RateMatrixToSpaceCode), each on a case
 computed by hand, the compiled NumPy step and the reference interpreter equal (1e-12, float64), the C step
 bit-identical to the NumPy step, and both held to dfc.semantics.cedar."""
 
@@ -20,7 +20,7 @@ from dfc.lang.diagnostics import DiagnosticError
 from dfc.reference import ReferenceInterpreter
 from dfc.semantics.cedar.elementwise import flip, normalization, remove_mean, threshold, transfer_function
 from dfc.semantics.cedar.rate_code import ramp as cedar_ramp
-from dfc.semantics.cedar.rate_code import space_to_rate_step
+from dfc.semantics.cedar.rate_code import rate_matrix_to_space_code, space_to_rate_step
 from dfc.semantics.cedar.slicing import matrix_slice, scalars_to_vector
 from dfc.semantics.cedar.sources import box_input, spatial_template
 
@@ -253,6 +253,23 @@ def test_scalars_to_vector_by_hand(tmp_path):
         _network(tmp_path, {"sv": {"kind": "scalars_to_vector", "size": 4}, "b": {"kind": "boost", "amplitude": 1.0}}, [{"from": "b", "to": "sv", "slot": "scalar_4"}])
 
 
+def test_rate_to_space_code_by_hand(tmp_path):
+    # t = (x + 1) / 2 over 5 bins: x = -1 -> bin 0, 0 -> 2, 0.49 -> floor(0.745 * 4 + 0.5) = 3, 1 -> 4, 1.5 and -1.1 -> none
+    x = np.array([[-1.0, 0.0, 0.49], [1.0, 1.5, -1.1]])
+    steps = {"r": {"kind": "rate_to_space_code", "bins": 5, "lower": -1, "upper": 1}, "rv": {"kind": "rate_to_space_code", "bins": 5, "lower": -1, "upper": 1},
+             "b": {"kind": "boost", "amplitude": 2.0}}
+    net = _network(tmp_path, steps, [{"from": "port", "to": "r"}, {"from": "port", "to": "rv"}, {"from": "b", "to": "rv", "slot": "values"}])
+    compiled, reference = _both(net, x)
+    want = np.zeros((2, 3, 5))
+    for (i, j), k in {(0, 0): 0, (0, 1): 2, (0, 2): 3, (1, 0): 4}.items():
+        want[i, j, k] = 1.0
+    for s in (compiled, reference):
+        assert np.array_equal(s.read("r")[0], want) and np.array_equal(s.read("rv")[0], 2 * want)
+    assert np.array_equal(rate_matrix_to_space_code(x, -1.0, 1.0, 5), want)
+    with pytest.raises(DiagnosticError, match="both 1"):
+        _network(tmp_path, {"r": {"kind": "rate_to_space_code", "lower": 1, "upper": 1}}, [{"from": "port", "to": "r"}])
+
+
 CHAIN = {  # the kinds between a port and two fields, summed into their inputs and added straight into them
     "tf": {"kind": "transfer_function", "sigmoid": SIGMOIDS[1]},
     "fl": {"kind": "flip", "flipped": [True, True]},
@@ -272,6 +289,7 @@ CHAIN = {  # the kinds between a port and two fields, summed into their inputs a
     "rj": {"kind": "space_to_rate_code", "size": 3, "tau": "50 ms", "jump": True},
     "sv": {"kind": "scalars_to_vector", "size": 3},
     "pt": {"kind": "matrix_slice", "lower": [1, 2], "upper": [2, 3], "squeeze": True},
+    "rs": {"kind": "rate_to_space_code", "bins": 4, "lower": 0.0, "upper": 1.0},
 }
 CHAIN_COUPLINGS = [
     {"from": "bx", "to": "u"}, {"from": "bx", "to": "tf"}, {"from": "port", "to": "tf"}, {"from": "port", "to": "fl"}, {"from": "tf", "to": "fl2"},
@@ -283,6 +301,8 @@ CHAIN_COUPLINGS = [
     {"from": "th", "to": "rj", "projection": {"mapping": ["drop", 0]}}, {"from": "rj", "to": "v", "gain": 0.2},
     {"from": "rc", "to": "sv"}, {"from": "rj", "to": "sv", "slot": "scalar_2", "gain": -0.1}, {"from": "sv", "to": "u", "projection": {"mapping": [1]}, "gain": 0.05},
     {"from": "fl", "to": "pt"}, {"from": "pt", "to": "sv", "slot": "scalar_1"},
+    {"from": "u", "to": "rs"}, {"from": "v", "to": "rs", "slot": "values", "projection": {"mapping": ["drop", "drop"]}},
+    {"from": "rs", "to": "u", "projection": {"mapping": [0, 1, "drop"]}, "gain": 0.3},
 ]
 
 

@@ -213,6 +213,13 @@ def architectures(draw):
         for i in sorted(set(draw(st.lists(st.integers(0, size - 1), min_size=1, max_size=size)))):
             couplings.append({"from": draw(st.sampled_from(zero_d)), "to": "vec", "slot": f"scalar_{i}", "gain": draw(st.floats(-2, 2))})
         names.append("vec")
+    small = [n for n in names if 1 <= len(_shape(elements[n])) <= 2 and not n.startswith("rate")]
+    if small and draw(st.booleans()):  # Cedar's RateMatrixToSpaceCode of a 1-D or 2-D element, read back by a projection
+        src = draw(st.sampled_from(small))
+        elements["bins"] = {"kind": "rate_to_space_code", "bins": draw(st.integers(1, 6)), "lower": draw(st.floats(-1, 0)), "upper": draw(st.floats(0.5, 2))}
+        couplings.append({"from": src, "to": "bins"})
+        names.append("bins")
+        elements["bins"]["shape"] = _shape(elements[src]) + [elements["bins"]["bins"]]
     elements["port"] = {"kind": "input_port", "shape": shapes[0]}
     couplings.append({"from": "port", "to": "f0", "gain": 0.5})
     for _ in range(draw(st.integers(1, 6))):

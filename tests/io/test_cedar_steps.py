@@ -21,7 +21,7 @@ import pytest
 from dfc.io.cedar import CedarImportError, import_cedar
 from dfc.semantics.cedar.convolution_input import convolve_with_kernel
 from dfc.semantics.cedar.elementwise import component_multiply, flip, normalization, remove_mean, threshold, transfer_function
-from dfc.semantics.cedar.rate_code import ramp, space_to_rate_step
+from dfc.semantics.cedar.rate_code import ramp, rate_matrix_to_space_code, space_to_rate_step
 from dfc.semantics.cedar.slicing import matrix_slice, scalars_to_vector, vector_to_scalars
 from dfc.semantics.cedar.resize import resize
 from dfc.semantics.cedar.sources import box_input, const_matrix, const_vector, spatial_template
@@ -334,6 +334,19 @@ def test_vector_to_scalars_runs_with_cedars_numbers(tmp_path):
     assert compiled.read("c")[0] == 8.0
 
 
+def test_rate_matrix_to_space_code_runs_with_cedars_numbers(tmp_path):
+    steps = [
+        ("cedar.dynamics.RateMatrixToSpaceCode", [("name", "rs"), ("lower limit", "0"), ("upper limit", "2"), ("number of bins", "6")]),
+        ("cedar.dynamics.RateMatrixToSpaceCode", [("name", "same"), ("lower limit", "0.5"), ("upper limit", "0.5")]),
+    ]
+    connections = [conn("g.Gauss input", "rs.bin map"), conn("g.Gauss input", "rs.values"), conn("g.Gauss input", "same.bin map")]
+    report, compiled = _imported(tmp_path, steps, connections)
+    assert {r.cedar: r.kind for r in report.rows}["rs"] == "rate_to_space_code"
+    assert compiled.read("rs").shape == (1, 4, 5, 6) and np.array_equal(compiled.read("rs")[0], rate_matrix_to_space_code(G, 0.0, 2.0, 6, G))
+    assert np.array_equal(compiled.read("same")[0], rate_matrix_to_space_code(G, 0.5, 0.5, 10))  # the upper limit reset to 0.6
+    assert "reset to 0.6" in next(r.note for r in report.rows if r.cedar == "same")
+
+
 def test_a_convolution_by_a_computed_kernel_of_cells_is_an_error_naming_its_semantics(tmp_path):
     steps = [("cedar.processing.steps.Convolution", [("name", "c"), ("kernels", "")])]
     source = tmp_path / "k.json"
@@ -399,7 +412,7 @@ def test_unknown_cedar_classes_stay_errors_and_pending_ones_say_why(tmp_path):
     for cls, message in (
         ("cedar.processing.steps.Foo", "unknown step type `cedar.processing.steps.Foo`"),
         ("cedar.processing.ScalarDivision", "its semantics are written (dfc.semantics.cedar.elementwise.scalar_division, read from Cedar's cedar/processing/steps/ScalarDivision.cpp)"),
-        ("cedar.dynamics.RateMatrixToSpaceCode", "dfc.semantics.cedar.rate_code.rate_matrix_to_space_code"),
+        ("cedar.processing.ScalarDivision", "read from Cedar's cedar/processing/steps/ScalarDivision.cpp"),
     ):
         data = _ports_file()
         data[1] = ("steps", [*data[1][1], (cls, [("name", "x")])])

@@ -6,6 +6,8 @@ each with existing IR operations:
 * normalization: x / ||x||, the norm a reduction over all cells or over one axis, a zero norm counted as 1;
 * remove_mean: x - mean(x) over all cells;
 * scalars_to_vector: each connected slot's 0-D value copied into its cell (0 elsewhere);
+* rate_to_space_code: the bin of each cell by comparisons and a floor, one-hot along a new last axis (an equality
+  with the bins' indices), times the valid mask and the values;
 * const_vector, spatial_template: a constant buffer holding the values (dfc.semantics.cedar.sources);
 * space_to_rate_code (phase 3): Cedar's closed-form sub-steps of tau dx/dt = -s x + o, on (B,) scalars, written so
   that no operation divides by zero (the simulator raises on it): a zero s or 1 - v is replaced by 1 where the
@@ -139,6 +141,34 @@ def lower_scalars_to_vector(ctx: Lowering, node: Node) -> None:
     for slot, value in connected.items():
         ctx.phase2.append(Copy(out[f":, {slot.rsplit('_', 1)[1]}"] if node.shape else out, value))
     ctx.flags[(node.id, "output")] = None if connected else FALSE
+
+
+@register("rate_to_space_code")
+def lower_rate_to_space_code(ctx: Lowering, node: Node) -> None:
+    """out[..., k] = [k = floor(t (bins - 1) + 1/2)] [0 <= t <= 1] (values or 1), t = (x - lower) / (upper - lower)."""
+    spec = node.spec
+    ident = ctx.ident(node)
+    out = ctx.buffer(ctx.reads[(node.id, "output")], node.shape, Role.OUTPUT, f"rate to space code {node.id}")
+    items = ctx.phase2
+    items.append(Comment(f"rate to space code `{node.id}`: {spec.bins} bins over [{spec.lower:g}, {spec.upper:g}]"))
+    if not node.inputs["input"]:
+        items.append(Fill(out, 0.0))
+        ctx.flags[(node.id, "output")] = FALSE
+        return
+    x, _ = ctx.input_expr(node)
+    shape = node.shape[:-1]
+    new = "[:, " + ", ".join([":"] * len(shape)) + ", None]"  # a trailing axis for the bins
+    t, ok, k = ctx.tmp(shape, "rt"), ctx.tmp(shape, "rok"), ctx.tmp(shape, "rk")
+    U = Ufunc
+    items.append(Line([U("subtract", (x, float(spec.lower)), t), U("divide", (t, float(spec.upper - spec.lower)), t)]))
+    items.append(Line([U("greater_equal", (t, 0.0), ok), U("less_equal", (t, 1.0), k), U("multiply", (ok, k), ok)]))  # 0 <= t <= 1
+    items.append(Line([U("multiply", (t, float(spec.bins - 1)), k), U("add", (k, 0.5), k), U("floor", (k,), k)]))
+    bins = ctx.const(f"bins_{ident}", np.arange(spec.bins, dtype=float))
+    items.append(Line([U("equal", (k[new[1:-1]], bins), out), U("multiply", (out, ok[new[1:-1]]), out)]))
+    values = ctx.slot_value(node, "values")
+    if values is not None:  # the slot holds the input's shape (a 0-D coupling is broadcast into its buffer)
+        items.append(U("multiply", (out, values[new[1:-1]]), out))
+    ctx.flags[(node.id, "output")] = None
 
 
 @register("spatial_template")

@@ -18,7 +18,7 @@ def test_every_kind_has_its_lowering():
     for kind in OUTPUTS:
         assert kind in FLOW or kind in PROCESSING or kind == "field" or kind in UPDATE, kind
     assert {"gain", "kernel", "projection"} <= set(PROCESSING)  # the ops of a coupling's steps
-    assert set(UPDATE) == {"memory_trace", "slow_boost", "iterative_boost", "hebbian"}
+    assert set(UPDATE) == {"memory_trace", "slow_boost", "iterative_boost", "hebbian", "space_to_rate_code"}
 
 
 def _network(tmp_path, elements: str, couplings: str):

@@ -1,5 +1,5 @@
 name: every_kind
-description: one element of every kind, 0-D, 1-D and 2-D fields, inhibitory couplings by gain and by kernel
+description: one element of every kind (Cedar's step library's too), 0-D, 1-D and 2-D fields, inhibitory couplings by gain and by kernel
 dt: 10 ms
 seed: 3
 kernels:
@@ -26,6 +26,18 @@ elements:
   gated: {kind: product}
   coarse: {kind: resize, shape: [5]}
   action: {kind: output_port, shape: [60]}
+  squash: {kind: transfer_function, sigmoid: {kind: exp, beta: 2}}
+  mirror: {kind: flip, flipped: true}
+  bar: {kind: box_input, shape: [60], widths: 10, left_bounds: 25, amplitude: 0.5}
+  window: {kind: matrix_slice, lower: [10], upper: [30]}
+  above: {kind: threshold, lower: 0.5}
+  unit: {kind: normalization}
+  centred: {kind: remove_mean}
+  entries: {kind: const_vector, values: [0.2, 0.4, 0.6, 0.8, 1.0]}
+  template: {kind: spatial_template, shape: [60, 40], mu_theta: 0.5, sigma_theta: 0.5, mu_r: 2, sigma_r: 2}
+  where: {kind: space_to_rate_code, size: 60, tau: 50 ms, lower: 0, upper: 59}
+  pair: {kind: scalars_to_vector, size: 2}
+  bins: {kind: rate_to_space_code, bins: 4, lower: 0, upper: 1}
 couplings:
   - {from: stimulus, to: perception}
   - {from: perception, to: memory}
@@ -57,3 +69,19 @@ couplings:
   - {from: perception, to: weights, slot: post}
   - {from: cos, to: weights, slot: gate}
   - {from: weights, to: perception, output: to_post, gain: 0.5}
+  - {from: perception, to: squash}
+  - {from: squash, to: mirror}
+  - {from: mirror, to: perception, gain: 0.1}
+  - {from: bar, to: perception}
+  - {from: perception, to: window}
+  - {from: window, to: above}
+  - {from: above, to: unit}
+  - {from: unit, to: centred}
+  - {from: centred, to: cos, projection: {mapping: [drop], compression: max}}
+  - {from: entries, to: pre}
+  - {from: template, to: space, gain: 0.5}
+  - {from: perception, to: where}
+  - {from: where, to: pair}
+  - {from: intention, to: pair, slot: scalar_1}
+  - {from: pair, to: bins}
+  - {from: bins, to: cos, projection: {mapping: [drop, drop], compression: max}, gain: 0.1}

@@ -20,6 +20,7 @@ import numpy as np
 
 from dfc.compiler.backend import NUMPY, C
 from dfc.compiler.numpy_backend import render
+from dfc.compiler.sigmoid import exp_sigmoid
 from dfc.graph.network import Network
 from dfc.ir.convolution import Strided
 from dfc.ir.lower import lower
@@ -70,11 +71,14 @@ class Generated:
         return self.plan.row_bounds
 
 
-def generate(network: Network, batch: int = 1, dtype: Any = np.float64, convolution: Optional[str] = None, native: bool = False) -> Generated:
-    """The plan of a network, prepared for the NumPy backend or (``native``) the C backend, and its NumPy source."""
+def generate(network: Network, batch: int = 1, dtype: Any = np.float64, convolution: Optional[str] = None, native: bool = False, sigmoid: str = "tanh") -> Generated:
+    """The plan of a network, prepared for the NumPy backend or (``native``) the C backend, and its NumPy source.
+    ``sigmoid="exp"``: the opt-in exp form of the logistic (dfc/compiler/sigmoid.py; it rounds differently)."""
     backend = C if native else NUMPY
     options = replace(backend.options, convolution=convolution)
     plan = backend.prepare(lower(network, batch, np.dtype(dtype), options))
+    if sigmoid == "exp":
+        plan = exp_sigmoid(plan)
     return Generated(plan, render(plan))
 
 

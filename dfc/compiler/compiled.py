@@ -20,6 +20,7 @@ from dfc.compiler.cbuild import BackgroundBuild, NativeUnavailable, build_in_bac
 from dfc.compiler.codegen import ConvChoice, Generated, generate
 from dfc.compiler.convolution import Strided
 from dfc.compiler.native import NativePlan, NativeStep, noise_bindings, translate_plan
+from dfc.compiler.sigmoid import sigmoid_form
 from dfc.graph.network import Network
 from dfc.graph.state import initial_value
 from dfc.ir.views import numpy_view
@@ -275,16 +276,19 @@ def native_wanted(native: Optional[bool]) -> bool:
     return bool(native) or (native is None and os.environ.get("DFC_NATIVE", "1") != "0")
 
 
-def compile_network(network: Network, dtype: Any = None, batch: int = 1, seed: Optional[int] = None, seeds: Optional[Sequence[int]] = None, noise: str = NOISE_DEFAULT, convolution: Optional[str] = None, native: Optional[bool] = None) -> CompiledArchitecture:
+def compile_network(network: Network, dtype: Any = None, batch: int = 1, seed: Optional[int] = None, seeds: Optional[Sequence[int]] = None, noise: str = NOISE_DEFAULT, convolution: Optional[str] = None, native: Optional[bool] = None, sigmoid: Optional[str] = None) -> CompiledArchitecture:
+    """``sigmoid``: "tanh" (the default) or the opt-in "exp" form of the logistic, which rounds differently
+    (dfc/compiler/sigmoid.py); None: ``$DFC_SIGMOID`` or the default."""
     start = time.perf_counter()
+    form = sigmoid_form(sigmoid)
     dtype_ = np.dtype(dtype or network.architecture.dtype)
     # a step that will run native kernels may use the `taps` convolution (slow as NumPy, fast as C)
     taps = native_wanted(native) and compiler() is not None
-    generated = generate(network, batch=batch, dtype=dtype_, convolution=convolution, native=taps)
+    generated = generate(network, batch=batch, dtype=dtype_, convolution=convolution, native=taps, sigmoid=form)
     run_seeds = seeds_for(network.architecture.seed if seed is None else seed, batch, seeds)
     compiled = CompiledArchitecture(network, generated, batch, dtype_, noise, run_seeds, 0.0, native)
     if taps and compiled.native is None and not compiled.native_building:  # no working compiler (warned): plan again for NumPy alone
-        generated = generate(network, batch=batch, dtype=dtype_, convolution=convolution, native=False)
+        generated = generate(network, batch=batch, dtype=dtype_, convolution=convolution, native=False, sigmoid=form)
         compiled = CompiledArchitecture(network, generated, batch, dtype_, noise, run_seeds, 0.0, False)
     compiled.compile_seconds = time.perf_counter() - start
     return compiled

@@ -230,3 +230,24 @@ def test_a_cyclic_fft_is_scipy_s_fft_bit_for_bit(dtype, shape):
     got = conv.apply(x)
     assert got.dtype == dtype and np.array_equal(got, expected)
     assert np.abs(got - reference_convolve(x.astype(float), terms, "cyclic")).max() <= (1e-4 if dtype == np.float32 else 1e-12)
+
+
+def test_the_exp_sigmoid_is_opt_in_bit_identical_in_c_and_close_to_tanh(cosivina_like, monkeypatch):
+    """The opt-in exp form of the logistic (dfc/compiler/sigmoid.py): off by default; when on, the C step equals
+    its plan's NumPy step bit for bit and the default (tanh) form's trajectory to 1e-12 in float64."""
+    from dfc.compiler.compiled import compile_network
+
+    default = compile_network(cosivina_like, native=True, noise="philox", seed=3)
+    assert "np.exp(" not in default.generated.source and "np.tanh(" in default.generated.source
+    monkeypatch.setenv("DFC_SIGMOID", "exp")
+    native, plain = _drive_both(cosivina_like, steps=30, dtype="float64", noise="philox", seeds=[3])
+    _assert_identical(native, plain)
+    assert "np.tanh(" not in native.generated.source and "np.exp(" in native.generated.source
+    monkeypatch.delenv("DFC_SIGMOID")
+    exp_form = compile_network(cosivina_like, native=True, noise="philox", seed=3, sigmoid="exp")
+    for stepper in (default, exp_form):
+        stepper.run(30)
+    for name in default.state_names():
+        assert np.abs(default.ns[name] - exp_form.ns[name]).max() <= 1e-12, name
+    with pytest.raises(ValueError, match="sigmoid form `fast`"):
+        compile_network(cosivina_like, sigmoid="fast")

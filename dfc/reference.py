@@ -21,7 +21,7 @@ from dfc.graph.network import Network, Node
 from dfc.graph.state import initial_value
 from dfc.lang.kinds import KINDS, default_output, output_shape
 from dfc.lang.model import Step
-from dfc.semantics.cedar.elementwise import flip, normalization, remove_mean, threshold, transfer_function
+from dfc.semantics.cedar.elementwise import flip, normalization, remove_mean, scalar_division, threshold, transfer_function
 from dfc.semantics.cedar.rate_code import ramp as cedar_ramp, rate_matrix_to_space_code, space_to_rate_step
 from dfc.semantics.cedar.slicing import matrix_slice
 from dfc.semantics.cedar.sources import box_input, spatial_template
@@ -268,6 +268,9 @@ class ReferenceInterpreter:
             elif op == "flip":  # Cedar's Flip, instance by instance
                 flags = list(spec.flipped) * (len(node.shape) if len(spec.flipped) == 1 else 1)
                 value = np.stack([flip(x[b], flags) for b in range(x.shape[0])]).astype(self.dtype)
+            elif op == "scalar_division":  # Cedar's ScalarDivision
+                d = self._slot(node, "divisor")
+                value = np.stack([scalar_division(x[b], 0.0 if d is None else float(d[b]), spec.treat_zero, spec.replacement) for b in range(x.shape[0])]).astype(self.dtype)
             elif op in CEDAR_STEPS:  # Cedar's MatrixSlice, Threshold, Normalization, RemoveMean
                 value = np.stack([CEDAR_STEPS[op](x[b], spec) for b in range(x.shape[0])]).astype(self.dtype)
             else:  # pragma: no cover

@@ -5,7 +5,7 @@
   ``product``, Resize LINEAR of a 1-D or 2-D input -> ``resize`` (linear), MatrixTypeConverter -> ``sum`` of
   its one input (a cast, the identity in float), TransferFunction (formerly Sigmoid) -> ``transfer_function``,
   Flip -> ``flip``, BoxInput -> ``box_input``, and the kinds made for Cedar's library (MatrixSlice, Threshold,
-  Normalization, RemoveMean, ConstVector, ScalarsToVector, SpatialTemplate, SpaceToRateCode, RateMatrixToSpaceCode); ConstMatrix ->
+  Normalization, RemoveMean, ConstVector, ScalarsToVector, SpatialTemplate, SpaceToRateCode, RateMatrixToSpaceCode, ScalarDivision); ConstMatrix ->
   ``boost``; VectorToScalars -> a ``sum`` and one ``matrix_slice`` per connected output (``Class.per_output``).
 * ``PORT_CLASSES``: steps that have no meaning off the robot (images, cameras, network, robot components):
   each becomes ports named after it, like the paper's plugins (``dfc.io.cedar_steps.PLUGINS``). Any class
@@ -329,7 +329,19 @@ def _bins(p: Params) -> int:
     return bins
 
 
+def _scalar_division(p: Params, ctx: Context) -> Built:
+    """ScalarDivision.cpp: ``treat division by zero`` (true), ``zero divisor replacement`` (1e-6)."""
+    spec: dict = {"kind": "scalar_division", "replacement": number(p.num("zero divisor replacement", 1e-6))}
+    if not p.flag("treat division by zero", True):
+        spec["treat_zero"] = False
+    elif spec["replacement"] == 0:
+        raise p.error("`zero divisor replacement` 0 divides by zero")
+    return Built(spec)
+
+
 LIBRARY: dict[str, Class] = {}
+for _name in _aliases("ScalarDivision"):
+    LIBRARY[_name] = Class("scalar_division", {"matrix": "input", "divisor": "divisor"}, ("result",), _scalar_division)
 LIBRARY["cedar.dynamics.RateMatrixToSpaceCode"] = Class("rate_to_space_code", {"bin map": "input", "values": "values"}, ("output",), _rate_to_space_code,
                                                         out_shape=lambda p, s: tuple(s) + (_bins(p),))
 for _name in _aliases("VectorToScalars"):
@@ -412,9 +424,7 @@ def port_role(cls: str) -> str:
 # ----------------------------------------------------------------------------------------------
 # Semantics written, dfc kind pending (the step-IR refactor)
 
-_PENDING = {
-    ("ScalarDivision",): ("elementwise.scalar_division", "cedar/processing/steps/ScalarDivision.cpp"),
-}
+_PENDING: dict[tuple[str, ...], tuple[str, str]] = {}
 _PENDING_SOURCES: dict[str, tuple[str, str]] = {}
 _PENDING_DYNAMICS: dict[str, tuple[str, str]] = {}
 PENDING: dict[str, tuple[str, str]] = {}

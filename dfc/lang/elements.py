@@ -391,6 +391,21 @@ class RateToSpaceCodeElement(_Processing):
         return self
 
 
+class ScalarDivisionElement(_Processing):
+    """out = in / d, d the 0-D `divisor` input (Cedar ScalarDivision); with ``treat_zero`` a divisor |d| <= FLT_EPSILON
+    (float32's, 1.19e-7; also an unconnected divisor, 0) is replaced by ``replacement``."""
+
+    kind: Literal["scalar_division"] = Field(description="divide the input by a 0-D divisor")
+    treat_zero: bool = Field(True, description="replace a divisor within FLT_EPSILON of 0 (Cedar's `treat division by zero`)")
+    replacement: float = Field(1e-6, description="the divisor used instead (Cedar's `zero divisor replacement`)")
+
+    @model_validator(mode="after")
+    def _a_divisor(self) -> "ScalarDivisionElement":
+        if self.treat_zero and self.replacement == 0.0:
+            raise ValueError("`replacement` 0 would divide by zero; give a number other than 0")
+        return self
+
+
 MAX_SCALARS = 255
 """Slots of a scalars_to_vector (Cedar's ScalarsToVector takes at most 255 entries)."""
 
@@ -450,6 +465,7 @@ ElementSpec = Annotated[
         SpatialTemplateElement,
         ScalarsToVectorElement,
         RateToSpaceCodeElement,
+        ScalarDivisionElement,
     ],
     Field(discriminator="kind"),
 ]

@@ -113,6 +113,7 @@ KINDS: dict[str, Kind] = {
         Kind("transfer_function", "transfer function", "processing", ("input",), ("output",)),
         *(Kind(name, name.replace("_", " "), "processing", ("input",), ("output",)) for name in ("matrix_slice", "threshold", "normalization", "remove_mean")),
         Kind("rate_to_space_code", "rate to space code", "processing", ("input", "values"), ("output",), slot_rules=("bins", "bins")),
+        Kind("scalar_division", "scalar division", "processing", ("input", "divisor"), ("output",), slot_rules=("own", "scalar")),
         Kind("scalars_to_vector", "scalars to vector", "processing", SCALAR_SLOTS, ("output",), slot_rules=("scalar",) * len(SCALAR_SLOTS)),
     )
 }

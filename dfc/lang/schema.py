@@ -71,6 +71,7 @@ from dfc.lang.elements import (  # noqa: F401 - the element kinds, importable fr
     SpatialTemplateElement,
     ScalarsToVectorElement,
     RateToSpaceCodeElement,
+    ScalarDivisionElement,
     ElementSpec,
     DYNAMIC_KINDS,
     SOURCE_KINDS,
@@ -273,6 +274,6 @@ __all__ = [  # the format, with the value types and functions it is built from (
     "OUTPUTS", "OutputPortElement", "PATH_PATTERN", "PROCESSING_KINDS", "ParameterValue", "PerDimBool",
     "PerDimCount", "PerDimFloat", "PerDimPositive", "PipelineStep", "PositiveDuration", "PositiveFloat",
     "Probability", "ProductElement", "ProjectionElement", "ProjectionOp", "REFERENCE_SCHEMA", "Rate", "RateToSpaceCodeElement", "Reference",
-    "ReluSigmoid", "RemoveMeanElement", "ResizeElement", "SLOTS", "ScalarsToVectorElement", "SOURCE_KINDS", "Shape", "Sigmoid", "SlowBoostElement", "SpaceToRateCodeElement", "SpatialTemplateElement", "Strict",
+    "ReluSigmoid", "RemoveMeanElement", "ResizeElement", "SLOTS", "ScalarDivisionElement", "ScalarsToVectorElement", "SOURCE_KINDS", "Shape", "Sigmoid", "SlowBoostElement", "SpaceToRateCodeElement", "SpatialTemplateElement", "Strict",
     "SumElement", "ThresholdElement", "TransferFunctionElement", "default_field_sigmoid", "default_trace_sigmoid", "json_schema",
 ]

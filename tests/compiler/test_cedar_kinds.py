@@ -3,7 +3,7 @@ TransferFunction), ``flip`` (out[i] = x[n - 1 - i] along the flipped axes, Cedar
 (amplitude on a box, reference elsewhere, Cedar's BoxInput), ``matrix_slice`` (a sub-block, Cedar's MatrixSlice
 with both anchors), ``threshold``, ``normalization``, ``remove_mean`` and ``const_vector`` (Cedar's Threshold,
 Normalization, RemoveMean, ConstVector) ``spatial_template`` (Cedar's SpatialTemplate) and ``space_to_rate_code`` (Cedar's SpaceToRateCode: its
-sub-steps, the jump to the fixed point, no peak) ``scalars_to_vector`` (Cedar's ScalarsToVector) and ``rate_to_space_code`` (Cedar's RateMatrixToSpaceCode), each on a case
+sub-steps, the jump to the fixed point, no peak) ``scalars_to_vector`` (Cedar's ScalarsToVector) ``rate_to_space_code`` (Cedar's RateMatrixToSpaceCode) and ``scalar_division`` (Cedar's ScalarDivision), each on a case
 computed by hand, the compiled NumPy step and the reference interpreter equal (1e-12, float64), the C step
 bit-identical to the NumPy step, and both held to dfc.semantics.cedar."""
 
@@ -270,6 +270,17 @@ def test_rate_to_space_code_by_hand(tmp_path):
         _network(tmp_path, {"r": {"kind": "rate_to_space_code", "lower": 1, "upper": 1}}, [{"from": "port", "to": "r"}])
 
 
+def test_scalar_division_by_hand(tmp_path):
+    steps = {"q": {"kind": "scalar_division"}, "q0": {"kind": "scalar_division", "replacement": 0.25}, "qn": {"kind": "scalar_division"},
+             "d": {"kind": "boost", "amplitude": -2.0}, "tiny": {"kind": "boost", "amplitude": 1e-8}}
+    couplings = [{"from": "port", "to": "q"}, {"from": "d", "to": "q", "slot": "divisor"}, {"from": "port", "to": "q0"}, {"from": "tiny", "to": "q0", "slot": "divisor"},
+                 {"from": "port", "to": "qn"}]  # no divisor: 0, replaced by 1e-6
+    compiled, reference = _both(_network(tmp_path, steps, couplings), X)
+    for s in (compiled, reference):
+        assert np.abs(s.read("q")[0] + X / 2).max() <= 1e-15 and np.abs(s.read("q0")[0] - 4 * X).max() <= 1e-15
+        assert np.abs(s.read("qn")[0] - X / 1e-6).max() <= 1e-6
+
+
 CHAIN = {  # the kinds between a port and two fields, summed into their inputs and added straight into them
     "tf": {"kind": "transfer_function", "sigmoid": SIGMOIDS[1]},
     "fl": {"kind": "flip", "flipped": [True, True]},
@@ -290,6 +301,7 @@ CHAIN = {  # the kinds between a port and two fields, summed into their inputs a
     "sv": {"kind": "scalars_to_vector", "size": 3},
     "pt": {"kind": "matrix_slice", "lower": [1, 2], "upper": [2, 3], "squeeze": True},
     "rs": {"kind": "rate_to_space_code", "bins": 4, "lower": 0.0, "upper": 1.0},
+    "qd": {"kind": "scalar_division"},
 }
 CHAIN_COUPLINGS = [
     {"from": "bx", "to": "u"}, {"from": "bx", "to": "tf"}, {"from": "port", "to": "tf"}, {"from": "port", "to": "fl"}, {"from": "tf", "to": "fl2"},
@@ -303,6 +315,8 @@ CHAIN_COUPLINGS = [
     {"from": "fl", "to": "pt"}, {"from": "pt", "to": "sv", "slot": "scalar_1"},
     {"from": "u", "to": "rs"}, {"from": "v", "to": "rs", "slot": "values", "projection": {"mapping": ["drop", "drop"]}},
     {"from": "rs", "to": "u", "projection": {"mapping": [0, 1, "drop"]}, "gain": 0.3},
+    {"from": "tf", "to": "qd"}, {"from": "rc", "to": "qd", "slot": "divisor", "gain": 0.01},
+    {"from": "cv", "to": "qd", "slot": "divisor", "projection": {"mapping": ["drop"], "compression": "max"}}, {"from": "qd", "to": "v", "projection": {"mapping": [0, "drop"], "compression": "max"}, "gain": 0.01},
 ]
 
 

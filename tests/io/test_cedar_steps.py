@@ -20,7 +20,7 @@ import pytest
 
 from dfc.io.cedar import CedarImportError, import_cedar
 from dfc.semantics.cedar.convolution_input import convolve_with_kernel
-from dfc.semantics.cedar.elementwise import component_multiply, flip, normalization, remove_mean, threshold, transfer_function
+from dfc.semantics.cedar.elementwise import component_multiply, flip, normalization, remove_mean, scalar_division, threshold, transfer_function
 from dfc.semantics.cedar.rate_code import ramp, rate_matrix_to_space_code, space_to_rate_step
 from dfc.semantics.cedar.slicing import matrix_slice, scalars_to_vector, vector_to_scalars
 from dfc.semantics.cedar.resize import resize
@@ -347,6 +347,20 @@ def test_rate_matrix_to_space_code_runs_with_cedars_numbers(tmp_path):
     assert "reset to 0.6" in next(r.note for r in report.rows if r.cedar == "same")
 
 
+def test_scalar_division_runs_with_cedars_numbers(tmp_path):
+    steps = [
+        ("cedar.processing.sources.Boost", [("name", "d"), ("strength", "4"), ("active", "true")]),
+        ("cedar.processing.sources.Boost", [("name", "z"), ("strength", "0"), ("active", "true")]),
+        ("cedar.processing.ScalarDivision", [("name", "q")]),
+        ("cedar.processing.ScalarDivision", [("name", "q0"), ("zero divisor replacement", "0.5")]),
+    ]
+    connections = [conn("g.Gauss input", "q.matrix"), conn("d.boost", "q.divisor"), conn("g.Gauss input", "q0.matrix"), conn("z.boost", "q0.divisor")]
+    report, compiled = _imported(tmp_path, steps, connections)
+    assert {r.cedar: r.kind for r in report.rows}["q"] == "scalar_division"
+    assert np.abs(compiled.read("q")[0] - scalar_division(G, 4.0)).max() <= 1e-15
+    assert np.abs(compiled.read("q0")[0] - scalar_division(G, 0.0, True, 0.5)).max() <= 1e-15 and np.abs(compiled.read("q0")[0] - 2 * G).max() <= 1e-15
+
+
 def test_a_convolution_by_a_computed_kernel_of_cells_is_an_error_naming_its_semantics(tmp_path):
     steps = [("cedar.processing.steps.Convolution", [("name", "c"), ("kernels", "")])]
     source = tmp_path / "k.json"
@@ -408,11 +422,9 @@ def test_off_robot_steps_and_dotted_plugins_become_ports(tmp_path):
     assert any("nominal step size" in n for n in report.notes) and arch.dt_ms == 20.0
 
 
-def test_unknown_cedar_classes_stay_errors_and_pending_ones_say_why(tmp_path):
+def test_unknown_cedar_classes_stay_errors(tmp_path):  # (no class of the corpus or the favourites is pending any more)
     for cls, message in (
         ("cedar.processing.steps.Foo", "unknown step type `cedar.processing.steps.Foo`"),
-        ("cedar.processing.ScalarDivision", "its semantics are written (dfc.semantics.cedar.elementwise.scalar_division, read from Cedar's cedar/processing/steps/ScalarDivision.cpp)"),
-        ("cedar.processing.ScalarDivision", "read from Cedar's cedar/processing/steps/ScalarDivision.cpp"),
     ):
         data = _ports_file()
         data[1] = ("steps", [*data[1][1], (cls, [("name", "x")])])

@@ -5,6 +5,7 @@ each with existing IR operations:
 * threshold: [x > lower] * [x <= upper] with NumPy's comparisons (0/1 in the float buffer);
 * normalization: x / ||x||, the norm a reduction over all cells or over one axis, a zero norm counted as 1;
 * remove_mean: x - mean(x) over all cells;
+* scalar_division: x / d, a near-zero divisor replaced first (a masked copy);
 * scalars_to_vector: each connected slot's 0-D value copied into its cell (0 elsewhere);
 * rate_to_space_code: the bin of each cell by comparisons and a floor, one-hot along a new last axis (an equality
   with the bins' indices), times the valid mask and the values;
@@ -27,6 +28,7 @@ from dfc.graph.network import Node
 from dfc.ir.lower.context import Lowering
 from dfc.ir.lower.registry import register
 from dfc.ir.ops import FALSE, Add, Comment, Cond, Copy, Fill, Line, Operand, Reduce, Role, Ufunc, View, bcast
+from dfc.semantics.cedar.elementwise import FLT_EPSILON
 from dfc.semantics.cedar.rate_code import ramp
 from dfc.semantics.cedar.slicing import slice_range
 from dfc.semantics.cedar.sources import spatial_template
@@ -109,6 +111,22 @@ def lower_normalization(ctx: Lowering, node: Node, src: Operand, flag: Optional[
         body, n = _norm(ctx, node, src, (along + 1,), tuple(s for d, s in enumerate(node.shape) if d != along))
         denominator = n[":, " + ", ".join("None" if d == along else ":" for d in range(nd))]
     return body + ctx.write(lambda out: Ufunc("divide", (src, denominator), out), dst, mode, node.shape), flag
+
+
+@register("scalar_division", "processing")
+def lower_scalar_division(ctx: Lowering, node: Node, src: Operand, flag: Optional[Cond], dst: View, mode: str):
+    """out = x / d, a divisor within FLT_EPSILON of 0 replaced (``treat_zero``); zeros stay zeros: the flag stays."""
+    spec = node.spec
+    ident = ctx.ident(node)
+    d = ctx.slot_value(node, "divisor")
+    div = ctx.buffer(f"div_{ident}", (), Role.SCRATCH, f"the divisor of {node.label}", zeroed=False)
+    body: list = [Copy(div, 0.0 if d is None else d)]
+    if spec.treat_zero:
+        near = ctx.buffer(f"dz_{ident}", (), Role.SCRATCH, zeroed=False, boolean=True)
+        a = ctx.tmp((), "dabs")
+        body.append(Line([Ufunc("abs", (div,), a), Ufunc("less_equal", (a, FLT_EPSILON), near), Copy(div, float(spec.replacement), near)]))
+    nd = len(node.shape)
+    return body + ctx.write(lambda out: Ufunc("divide", (src, div.suffix(bcast(nd))), out), dst, mode, node.shape), flag
 
 
 @register("remove_mean", "processing")

@@ -38,6 +38,7 @@ elements:
   where: {kind: space_to_rate_code, size: 60, tau: 50 ms, lower: 0, upper: 59}
   pair: {kind: scalars_to_vector, size: 2}
   bins: {kind: rate_to_space_code, bins: 4, lower: 0, upper: 1}
+  ratio: {kind: scalar_division}
 couplings:
   - {from: stimulus, to: perception}
   - {from: perception, to: memory}
@@ -85,3 +86,6 @@ couplings:
   - {from: intention, to: pair, slot: scalar_1}
   - {from: pair, to: bins}
   - {from: bins, to: cos, projection: {mapping: [drop, drop], compression: max}, gain: 0.1}
+  - {from: perception, to: ratio}
+  - {from: boost, to: ratio, slot: divisor}
+  - {from: ratio, to: action}

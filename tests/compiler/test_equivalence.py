@@ -220,6 +220,12 @@ def architectures(draw):
         couplings.append({"from": src, "to": "bins"})
         names.append("bins")
         elements["bins"]["shape"] = _shape(elements[src]) + [elements["bins"]["bins"]]
+    if draw(st.booleans()):  # Cedar's ScalarDivision by a divisor away from 0 (a boost)
+        src = draw(st.sampled_from([n for n in names if not n.startswith(("bins", "vec"))]))
+        elements["dvs"] = {"kind": "boost", "amplitude": draw(st.sampled_from([-2.0, 0.5, 1.5]))}
+        elements["quot"] = {"kind": "scalar_division", "shape": _shape(elements[src])}
+        couplings += [{"from": src, "to": "quot"}, {"from": "dvs", "to": "quot", "slot": "divisor"}]
+        names.append("quot")
     elements["port"] = {"kind": "input_port", "shape": shapes[0]}
     couplings.append({"from": "port", "to": "f0", "gain": 0.5})
     for _ in range(draw(st.integers(1, 6))):

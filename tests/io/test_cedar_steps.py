@@ -164,11 +164,8 @@ def test_box_input_runs_with_cedars_numbers(tmp_path, cls):
         ("triggers", [("cedar.processing.LoopedTrigger", [("name", "t"), ("step size", "0.01 s"), ("loop mode", "fake deltaT"), ("fake Euler step size", "0.01 s"), ("listeners", ["u"])])]),
         ("connections", [conn("box.box input", "u.input")]),
     ]
-    source = tmp_path / "box.json"
-    source.write_text(encode(data))
-    report = import_cedar(source, tmp_path / "out")
+    report, compiled = _import_data(tmp_path, data, "box.json")
     assert {r.cedar: r.kind for r in report.rows}["box"] == "box_input"
-    compiled = dfc.compile(dfc.load(tmp_path / "out" / "main.yaml"))
     compiled.step()
     want = box_input([4, 5], 1.5, -0.25, [2, 9], [1, 3])
     assert np.array_equal(compiled.read("box")[0], want) and want[1, 3] == 1.5 and want[0, 0] == -0.25
@@ -189,11 +186,16 @@ def _steps_file(steps: list, connections: list) -> list:
     ]
 
 
-def _imported(tmp_path, steps: list, connections: list):
-    source = tmp_path / "steps.json"
-    source.write_text(encode(_steps_file(steps, connections)))
+def _import_data(tmp_path, data: list, name: str = "steps.json"):
+    """The Cedar file ``data`` written, imported into tmp_path/out and compiled (not stepped)."""
+    source = tmp_path / name
+    source.write_text(encode(data))
     report = import_cedar(source, tmp_path / "out")
-    compiled = dfc.compile(dfc.load(tmp_path / "out" / "main.yaml"))
+    return report, dfc.compile(dfc.load(tmp_path / "out" / "main.yaml"))
+
+
+def _imported(tmp_path, steps: list, connections: list):
+    report, compiled = _import_data(tmp_path, _steps_file(steps, connections))
     compiled.step()
     return report, compiled
 
@@ -282,11 +284,8 @@ def test_space_to_rate_code_runs_with_cedars_numbers(tmp_path, jump):
         ("triggers", [("cedar.processing.LoopedTrigger", [("name", "t"), ("step size", "0.01 s"), ("loop mode", "fake deltaT"), ("fake Euler step size", "0.01 s"), ("listeners", ["r"])])]),
         ("connections", [conn("g.Gauss input", "r.input")]),
     ]
-    source = tmp_path / "r.json"
-    source.write_text(encode(data))
-    report = import_cedar(source, tmp_path / "out")
+    report, compiled = _import_data(tmp_path, data, "r.json")
     assert {r.cedar: r.kind for r in report.rows}["r"] == "space_to_rate_code"
-    compiled = dfc.compile(dfc.load(tmp_path / "out" / "main.yaml"))
     a, positions, x = gauss_input((30,), [20], [2], 3.0, False), ramp(30, -1.0, 2.0), 0.0
     for _ in range(5):  # s = 3 sqrt(2 pi) 2 = 15: dt s / tau = 3 >= 2, so Cedar's sub-steps of tau / s
         compiled.step()

@@ -1,7 +1,8 @@
 """``dfc import-cedar`` on public Cedar architecture files (tests/io/cedar_corpus/, origins in SOURCES.md), as
 a new user would run it: no --dt, no edit. Each file either imports, validates and runs a few steps with every
-value finite, or stops with the error this test expects — which names what the file still needs (docs/import-cedar.md).
-When a pending class gets its kind, its file moves from STOPS to RUNS here.
+value finite (RUNS), or stops today with an error that names what the file still needs (FAILS; docs/cedar-corpus.md).
+Each FAILS file also has a strict xfail run: when what it needs lands, that test passes, pytest reports the XPASS
+as a failure, and the file moves from FAILS to RUNS here.
 """
 
 from __future__ import annotations
@@ -22,43 +23,70 @@ RUNS = {  # file -> (dt in ms, Cedar classes that became ports)
     "cedar_example_epuck_braitenberg.json": (1.0, {"cedar.processing.steps.Component"}),
     "cedar_plugins_object_recognition_backward_path.json": (20.0, {"cedar.proc.steps.CrossCorrelation"}),  # no trigger: 20 ms, said in the report
     "cedar_tutorial_first_architecture_step_2.json": (1.0, set()),
+    "cedar_unittest_neural_field_network.json": (1.0, set()),  # a 3-D field, no lateral kernel; "step size": "1", loop mode Fixed: 1 ms
+    "cedar_unittest_step_parameter_linking.json": (20.0, set()),  # no trigger; its `parameter links` are noted, not imported
+    "cedar_unittest_processing_steps.json": (20.0, set()),  # sources only: Boost, GaussInput 1-D, 2-D, 3-D
+    "cedar_template_field_templates.json": (20.0, set()),  # Cedar's field templates: 1-D, 3-D (FFTW, cyclic), two groups of 2-D fields
 }
-STOPS: dict[str, list[str]] = {}  # file -> the classes it still needs, each named in the error (none today)
+FAILS = {  # file -> what it needs, each named in today's error (the text the test looks for)
+    "cedar_example_attractor_dynamics_test_kuka.json": [
+        "unknown step type `cedar.processing.steps.ForwardKinematics`",
+        "unknown step type `cedar.processing.steps.PseudoInverseKinematics`",
+        "unknown step type `cedar.processing.steps.RotationOnPlane`",
+        "unknown step type `cedar.processing.steps.LinearDynamics`",
+        "unknown step type `cedar.processing.steps.SinusDynamics`",
+        "unknown step type `cedar.processing.Norm`",
+        "unknown step type `cedar.processing.steps.Switch`",
+    ],
+    "cedar_plugins_steering_filter_processing.json": ["kernel type `cedar.aux.kernel.SteerableKernel` is not supported"],
+    "cedar_unittest_connecting_projection.json": ["given as an input matrix (the `kernel` slot) is not importable yet"],  # Convolution by a computed kernel
+    "cedar_perf_projection_base.json": ["`dimension mapping` has 0 entries but the input has 1 dimension(s)"],  # saved before its input was connected
+}
 
 
 def test_every_fixture_is_listed_with_its_origin():
     files = sorted(p.name for p in CORPUS.glob("*.json"))
-    assert files == sorted([*RUNS, *STOPS])
+    assert files == sorted([*RUNS, *FAILS])
     sources = (CORPUS / "SOURCES.md").read_text()
     assert all(f"`{name}`" in sources for name in files)
 
 
-@pytest.mark.parametrize("name", sorted(RUNS))
-def test_imports_validates_and_runs(tmp_path, name):
-    dt_ms, ports = RUNS[name]
-    report = import_cedar(CORPUS / name, tmp_path / "out")  # validated by dfc's own loader and graph checks
-    assert {r.cls for r in report.rows if "port" in r.kind} == ports
-    if ports:
-        assert "became ports" in report.table()
-    arch = dfc.load(tmp_path / "out" / "main.yaml")
-    assert arch.dt_ms == dt_ms
+def _import_and_run(name: str, out: Path):
+    """Import (dfc's own loader and graph checks validate what it writes), compile, run 20 steps; every field finite."""
+    report = import_cedar(CORPUS / name, out)
+    arch = dfc.load(out / "main.yaml")
     compiled = dfc.compile(arch)
     compiled.run(20)
     for row in report.rows:
         if row.kind in ("field", "memory_trace", "space_to_rate_code"):
             path = row.file[: -len(".yaml")].replace("/", ".") + "." + row.names[0] if row.file != "main.yaml" else row.names[0]
             assert np.isfinite(compiled.read(path, "activation")).all(), row.cedar
+    return report, arch
 
 
-@pytest.mark.skipif(not STOPS, reason="every corpus file imports today")
-@pytest.mark.parametrize("name", sorted(STOPS) or ["-"])
-def test_stops_naming_what_it_needs(tmp_path, name):
+@pytest.mark.parametrize("name", sorted(RUNS))
+def test_imports_validates_and_runs(tmp_path, name):
+    dt_ms, ports = RUNS[name]
+    report, arch = _import_and_run(name, tmp_path / "out")
+    assert {r.cls for r in report.rows if "port" in r.kind} == ports
+    if ports:
+        assert "became ports" in report.table()
+    assert arch.dt_ms == dt_ms
+
+
+@pytest.mark.parametrize("name", sorted(FAILS))
+def test_fails_today_naming_what_it_needs(tmp_path, name):
     with pytest.raises(CedarImportError) as error:
         import_cedar(CORPUS / name, tmp_path / "out")
-    for cls in STOPS[name]:
-        assert f"`{cls}` is not importable yet: its semantics are written" in str(error.value)
-    assert "unknown step type" not in str(error.value) and "CrossCorrelation" not in str(error.value)  # a dotted plugin: a port
+    for needed in FAILS[name]:
+        assert needed in str(error.value)
+    assert "internal error" not in str(error.value)
     assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.xfail(strict=True, raises=CedarImportError, reason="needs: " + "; ".join(FAILS[n]))) for n in sorted(FAILS)])
+def test_imports_and_runs_once_what_it_needs_lands(tmp_path, name):
+    _import_and_run(name, tmp_path / "out")
 
 
 def test_the_epuck_braitenberg_vehicle_drives_its_wheels_from_its_ir_sensors(tmp_path):

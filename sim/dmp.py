@@ -111,20 +111,31 @@ class DMP:
         phase = np.exp(-cfg.phase_decay * h * np.arange(max_steps + 1) / tau)
         # Everything that does not depend on the state, per step: K (g - (g - x0) s + f(s)).
         drive = cfg.stiffness * (goal - np.outer(phase, goal - start) + self.forcing(phase))
-        x, v = start.copy(), np.zeros_like(start)
-        positions, times = [x.copy()], [0.0]
-        step, tau_steps = 0, int(np.ceil(tau / h))
-        while step < max_steps:
-            v = v + h * (drive[step] - cfg.stiffness * x - cfg.damping * v) / tau
-            x = x + h * v / tau
-            step += 1
-            done = step >= tau_steps and float(np.linalg.norm(x - goal)) < cfg.goal_tolerance
+        # The integration in Python floats, one dimension at a time: the same IEEE operations in the same order as
+        # NumPy's on the (dims,) vectors (bit for bit; tests/sim/test_sim_dmp.py), without a NumPy call per step.
+        stiffness, damping, tolerance = cfg.stiffness, cfg.damping, cfg.goal_tolerance
+        x, v, g = start.tolist(), [0.0] * self.dims, goal.tolist()
+        positions, times = [list(x)], [0.0]
+        tau_steps = int(np.ceil(tau / h))
+        for step, row in enumerate(drive[:max_steps].tolist(), start=1):
+            v = [vi + h * (di - stiffness * xi - damping * vi) / tau for vi, di, xi in zip(v, row, x)]
+            x = [xi + h * vi / tau for xi, vi in zip(x, v)]
+            done = step >= tau_steps and _within(x, g, goal, tolerance)
             if step % every == 0 or done:
-                positions.append(x.copy())
+                positions.append(x)
                 times.append(step * h)
             if done:
                 break
         return Rollout(times=np.asarray(times), positions=np.asarray(positions))
+
+
+def _within(x: list[float], g: list[float], goal: np.ndarray, tolerance: float) -> bool:
+    """``|x - g| < tolerance`` decided as ``np.linalg.norm`` decides it: in Python floats when the squared distance is
+    clearly on one side (a relative margin of 1e-9, far above the rounding of either sum), else by NumPy itself."""
+    squared, bound = sum((xi - gi) * (xi - gi) for xi, gi in zip(x, g)), tolerance * tolerance
+    if abs(squared - bound) > 1e-9 * bound:
+        return squared < bound
+    return float(np.linalg.norm(np.asarray(x) - goal)) < tolerance
 
 
 def _normalised_basis(phase: np.ndarray, config: DMPConfig) -> np.ndarray:

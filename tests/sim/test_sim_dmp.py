@@ -86,3 +86,41 @@ def test_the_paper_constants():
 def test_rejects_a_too_short_demonstration():
     with pytest.raises(ValueError, match="at least 3 samples"):
         DMP.learn(np.zeros((2, 3)), 0.05)
+
+
+def numpy_rollout(dmp: DMP, start: np.ndarray, goal: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """The rollout as it was written before it moved to Python floats: NumPy on the (dims,) vectors each step."""
+    cfg = dmp.config
+    tau = cfg.tau_factor * dmp.tau_demo
+    h = cfg.integration_dt
+    every = max(1, round(dt / h))
+    max_steps = int(np.ceil(cfg.max_duration_factor * tau / h))
+    phase = np.exp(-cfg.phase_decay * h * np.arange(max_steps + 1) / tau)
+    drive = cfg.stiffness * (goal - np.outer(phase, goal - start) + dmp.forcing(phase))
+    x, v = start.copy(), np.zeros_like(start)
+    positions, times = [x.copy()], [0.0]
+    step, tau_steps = 0, int(np.ceil(tau / h))
+    while step < max_steps:
+        v = v + h * (drive[step] - cfg.stiffness * x - cfg.damping * v) / tau
+        x = x + h * v / tau
+        step += 1
+        done = step >= tau_steps and float(np.linalg.norm(x - goal)) < cfg.goal_tolerance
+        if step % every == 0 or done:
+            positions.append(x.copy())
+            times.append(step * h)
+        if done:
+            break
+    return np.asarray(times), np.asarray(positions)
+
+
+@pytest.mark.parametrize("config", [*FORCINGS, DMPConfig(goal_tolerance=0.02, max_duration_factor=1.2)], ids=["rbf", "linear", "loose"])
+def test_rollout_is_bit_identical_to_the_numpy_integration(config):
+    """The world's exploitations replay these rollouts: a rounding moved here would move every committed result."""
+    rng = np.random.default_rng(7)
+    for _ in range(6):
+        demo = PUSH_DEMO + rng.normal(0.0, 0.01, PUSH_DEMO.shape)
+        dmp = DMP.learn(demo, 1.0 / DEMO_HZ, config)
+        start, goal = demo[0] + rng.normal(0.0, 0.05, 3), demo[-1] + rng.normal(0.0, 0.05, 3)
+        rollout = dmp.rollout(start, goal, dt=1.0 / 60.0)
+        times, positions = numpy_rollout(dmp, start, goal, 1.0 / 60.0)
+        assert np.array_equal(rollout.times, times) and np.array_equal(rollout.positions, positions)

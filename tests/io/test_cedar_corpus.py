@@ -41,6 +41,10 @@ FAILS = {  # file -> what it needs, each named in today's error (the text the te
     "cedar_plugins_steering_filter_processing.json": ["kernel type `cedar.aux.kernel.SteerableKernel` is not supported"],
     "cedar_unittest_connecting_projection.json": ["given as an input matrix (the `kernel` slot) is not importable yet"],  # Convolution by a computed kernel
     "cedar_perf_projection_base.json": ["`dimension mapping` has 0 entries but the input has 1 dimension(s)"],  # saved before its input was connected
+    "cedar_plugins_object_recognition_forward_path.json": [  # the first that stop it; docs/cedar-corpus.md lists what comes next
+        "unknown step type `cedar.processing.MatrixPadding`",
+        "unknown step type `cedar.processing.steps.Switch`",
+    ],
 }
 
 

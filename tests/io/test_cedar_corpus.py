@@ -27,6 +27,8 @@ RUNS = {  # file -> (dt in ms, Cedar classes that became ports)
     "cedar_unittest_step_parameter_linking.json": (20.0, set()),  # no trigger; its `parameter links` are noted, not imported
     "cedar_unittest_processing_steps.json": (20.0, set()),  # sources only: Boost, GaussInput 1-D, 2-D, 3-D
     "cedar_template_field_templates.json": (20.0, set()),  # Cedar's field templates: 1-D, 3-D (FFTW, cyclic), two groups of 2-D fields
+    "cedar_unittest_double_trigger.json": (1.0, set()),  # two triggers of the same step (1 ms each); a 1-D Gauss projected to 3-D
+    "cedar_perf_component_multiply_base.json": (20.0, set()),  # ComponentMultiply of two 2-D and of two 3-D (50^3) Gauss inputs
 }
 FAILS = {  # file -> what it needs, each named in today's error (the text the test looks for)
     "cedar_example_attractor_dynamics_test_kuka.json": [
@@ -41,6 +43,9 @@ FAILS = {  # file -> what it needs, each named in today's error (the text the te
     "cedar_plugins_steering_filter_processing.json": ["kernel type `cedar.aux.kernel.SteerableKernel` is not supported"],
     "cedar_unittest_connecting_projection.json": ["given as an input matrix (the `kernel` slot) is not importable yet"],  # Convolution by a computed kernel
     "cedar_perf_projection_base.json": ["`dimension mapping` has 0 entries but the input has 1 dimension(s)"],  # saved before its input was connected
+    "cedar_unittest_architecture_loading.json": [  # a Cedar file from before the parameter renaming (`LoopTime`, `restingLevel`, `tau`)
+        "no trigger gives a step size with a time unit (trigger `trigger` (no loop mode)",
+    ],
     "cedar_plugins_object_recognition_forward_path.json": [  # the first that stop it; docs/cedar-corpus.md lists what comes next
         "unknown step type `cedar.processing.MatrixPadding`",
         "unknown step type `cedar.processing.steps.Switch`",

@@ -217,16 +217,18 @@ class BackgroundBuild:
         return self._path
 
 
-def philox_probe_library():  # pragma: no cover - needs a C compiler; tests skip without one
-    """The probe library built (and cached) by the native kernels' builder, with its functions typed."""
+def philox_probe_library(vector: bool = True):  # pragma: no cover - needs a C compiler; tests skip without one
+    """The probe library built (and cached) by the native kernels' builder, with its functions typed
+    (``vector=False``: the scalar path, even on an AVX2 CPU)."""
     import ctypes
 
     from dfc.semantics.philox import probe_source
 
-    lib = ctypes.CDLL(str(library_path(probe_source())))
+    lib = ctypes.CDLL(str(library_path(probe_source(vector))))
     p, n = ctypes.c_void_p, ctypes.c_long
-    for name, args in (("dfc_philox_block", [p, p, p]), ("dfc_box_muller_n", [p, p, p, p, n]),
+    for name, args in (("dfc_philox_block", [p, p, p]), ("dfc_box_muller_n", [p, p, p, p, n]), ("dfc_box_muller8_n", [p, p, p, p, n]),
                        ("dfc_noise_f_n", [p, p, n, ctypes.c_float]), ("dfc_noise_d_n", [p, p, n, ctypes.c_double])):
         getattr(lib, name).argtypes = args
         getattr(lib, name).restype = None
+    lib.dfc_vector.restype = ctypes.c_int
     return lib

@@ -154,6 +154,142 @@ def _c_rounds() -> str:
     return "\n".join(lines)
 
 
+def _c_set(value: float) -> str:
+    return f"_mm256_set1_ps({_c_float(value)})"
+
+
+def _c_horner8(name: str, coefficients: tuple, x: str) -> str:
+    lines = [f"    __m256 {name}[K]; DFC_EACH(k) {name}[k] = {_c_set(coefficients[0])};"]
+    lines += [f"    DFC_EACH(k) {name}[k] = _mm256_add_ps(_mm256_mul_ps({name}[k], {x}[k]), {_c_set(c)});" for c in coefficients[1:]]
+    return "\n".join(lines)
+
+
+def _c_interleaved() -> str:
+    """The logarithm's polynomial with the sine's and cosine's (and their last steps) between its steps."""
+    log = _c_horner8("p", LOG_POLY, "f").split("\n")
+    trig = _c_horner8("ps", SIN_POLY, "zx").split("\n") + _c_horner8("pc", COS_POLY, "zx").split("\n")
+    trig += ["    DFC_EACH(k) s[k] = _mm256_add_ps(_mm256_mul_ps(_mm256_mul_ps(ps[k], zx[k]), x[k]), x[k]);",
+             "    DFC_EACH(k) c[k] = _mm256_add_ps(_mm256_sub_ps(_mm256_mul_ps(_mm256_mul_ps(pc[k], zx[k]), zx[k]), _mm256_mul_ps(zx[k], half)), one);"]
+    lines = []
+    for i, line in enumerate(log):
+        lines += [line] + trig[i : i + 1]
+    return "\n".join(lines + trig[len(log) :])
+
+
+def _c_vector() -> str:
+    """The AVX2 pipeline, eight lanes: Philox of eight blocks (the same integer operations), ``dfc_log``
+    and ``dfc_box_muller`` operation for operation (separate products and sums, the same conversions, the
+    quadrant's swap and signs by the same bits), fused with the scale and the add into the destination.
+    Each statement runs over DFC_G groups of eight blocks (K independent vectors) before the next, so the
+    polynomials' dependency chains interleave instead of waiting on each other's latency."""
+    return f"""\
+#define DFC_G 3  /* groups of eight blocks a step of the loop */
+#define DFC_EACH(k) _Pragma("GCC unroll 16") for (int k = 0; k < K; k++)
+static inline void dfc_mulhilo8(__m256i a, __m256i m, __m256i *hi, __m256i *lo) {{
+    __m256i pe = _mm256_mul_epu32(a, m), po = _mm256_mul_epu32(_mm256_srli_epi64(a, 32), m);
+    *lo = _mm256_blend_epi32(pe, _mm256_slli_epi64(po, 32), 0xAA);
+    *hi = _mm256_blend_epi32(_mm256_srli_epi64(pe, 32), po, 0xAA);
+}}
+/* the four words of blocks j .. j + 8 DFC_G - 1 of step (t0, t1): w[q][g] lane l = word q of block j + 8 g + l
+   (the key is xored into the other word while the product runs: the same xors, regrouped) */
+static inline void dfc_philox8(uint32_t k0, uint32_t k1, uint32_t t0, uint32_t t1, long j, __m256i w[4][DFC_G]) {{
+    enum {{ K = DFC_G }};
+    const __m256i m0 = _mm256_set1_epi32((int){M0:#x}u), m1 = _mm256_set1_epi32((int){M1:#x}u);
+    __m256i c0[K], c1[K], c2[K], c3[K];
+    DFC_EACH(k) {{
+        c0[k] = _mm256_add_epi32(_mm256_set1_epi32((int)(j + 8 * k)), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+        c1[k] = _mm256_set1_epi32((int)t0); c2[k] = _mm256_set1_epi32((int)t1); c3[k] = _mm256_setzero_si256();
+    }}
+    uint32_t a = k0, b = k1;
+    _Pragma("GCC unroll {ROUNDS}") for (int r = 0; r < {ROUNDS}; r++) {{
+        const __m256i ka = _mm256_set1_epi32((int)a), kb = _mm256_set1_epi32((int)b);
+        DFC_EACH(k) {{
+            __m256i h0, l0, h1, l1;
+            dfc_mulhilo8(c0[k], m0, &h0, &l0); dfc_mulhilo8(c2[k], m1, &h1, &l1);
+            c0[k] = _mm256_xor_si256(h1, _mm256_xor_si256(c1[k], ka)); c1[k] = l1;
+            c2[k] = _mm256_xor_si256(h0, _mm256_xor_si256(c3[k], kb)); c3[k] = l0;
+        }}
+        a += {W0:#x}u; b += {W1:#x}u;
+    }}
+    DFC_EACH(k) {{ w[0][k] = c0[k]; w[1][k] = c1[k]; w[2][k] = c2[k]; w[3][k] = c3[k]; }}
+}}
+/* dfc_box_muller on K vectors of eight pairs each: xa[k], xb[k] from ra[k], rb[k]. The angle's polynomials
+   run between the steps of the logarithm's (independent chains, interleaved in the program's order) */
+#define K (2 * DFC_G)
+static inline void dfc_box_muller8(const __m256i *ra, const __m256i *rb, __m256 *xa, __m256 *xb) {{
+    const __m256 half = _mm256_set1_ps(0.5f), one = _mm256_set1_ps(1.0f);
+    __m256 f[K], z[K], fe[K], y[K], x[K], zx[K], s[K], c[K];
+    DFC_EACH(k) {{  /* u and dfc_log(u): the exponent and mantissa by bits */
+        /* u = (ra >> 1 + 0.5) 2^-31: the product by 2^-31 is exact, an exponent - 31 (u is normal) */
+        __m256 v = _mm256_add_ps(_mm256_cvtepi32_ps(_mm256_srli_epi32(ra[k], 1)), half);
+        __m256i bits = _mm256_sub_epi32(_mm256_castps_si256(v), _mm256_set1_epi32(31 << 23));
+        __m256i mb = _mm256_or_si256(_mm256_and_si256(bits, _mm256_set1_epi32(0x7fffff)), _mm256_set1_epi32(0x3f800000));
+        __m256i big = _mm256_cmpgt_epi32(mb, _mm256_set1_epi32({_SQRT2_BITS:#x}));  /* all ones where m > sqrt 2 */
+        mb = _mm256_sub_epi32(mb, _mm256_and_si256(big, _mm256_set1_epi32(1 << 23)));
+        fe[k] = _mm256_cvtepi32_ps(_mm256_srai_epi32(_mm256_sub_epi32(bits, mb), 23));  /* e = (bits - mb) >> 23 */
+        f[k] = _mm256_sub_ps(_mm256_castsi256_ps(mb), one);
+        __m256 g = _mm256_cvtepi32_ps(_mm256_and_si256(rb[k], _mm256_set1_epi32(0x3fffffff)));
+        x[k] = _mm256_mul_ps(_mm256_sub_ps(_mm256_mul_ps(g, _mm256_set1_ps(0x1p-30f)), half), {_c_set(HALF_PI)});
+    }}
+    DFC_EACH(k) {{ z[k] = _mm256_mul_ps(f[k], f[k]); zx[k] = _mm256_mul_ps(x[k], x[k]); }}
+{_c_interleaved()}
+    DFC_EACH(k) y[k] = _mm256_mul_ps(_mm256_mul_ps(f[k], z[k]), p[k]);
+    DFC_EACH(k) y[k] = _mm256_add_ps(y[k], _mm256_mul_ps(fe[k], {_c_set(LN2_LO)}));
+    DFC_EACH(k) y[k] = _mm256_add_ps(y[k], _mm256_mul_ps(z[k], _mm256_set1_ps(-0.5f)));
+    DFC_EACH(k) y[k] = _mm256_add_ps(_mm256_add_ps(f[k], y[k]), _mm256_mul_ps(fe[k], {_c_set(LN2_HI)}));
+    DFC_EACH(k) {{
+        __m256 rho = _mm256_sqrt_ps(_mm256_mul_ps(y[k], _mm256_set1_ps(-2.0f)));
+        /* q = rb >> 30: quadrants 1, 3 (bit 30) swap; a's sign flips by bit 31 ^ bit 30, b's by bit 31 */
+        __m256 swap = _mm256_castsi256_ps(_mm256_slli_epi32(rb[k], 1)), sign = _mm256_castsi256_ps(_mm256_set1_epi32((int)0x80000000u));
+        __m256 a = _mm256_blendv_ps(c[k], s[k], swap), b = _mm256_blendv_ps(s[k], c[k], swap);
+        a = _mm256_xor_ps(a, _mm256_and_ps(_mm256_xor_ps(_mm256_castsi256_ps(rb[k]), swap), sign));
+        b = _mm256_xor_ps(b, _mm256_and_ps(_mm256_castsi256_ps(rb[k]), sign));
+        xa[k] = _mm256_mul_ps(a, rho); xb[k] = _mm256_mul_ps(b, rho);
+    }}
+}}
+#undef K
+/* the numbers of blocks j .. j + 8 DFC_G - 1: z[q][g] lane l = the number of cell q m + j + 8 g + l */
+static inline void dfc_normals8(const uint32_t *c, long j, __m256 z[4][DFC_G]) {{
+    __m256i w[4][DFC_G], ra[2 * DFC_G], rb[2 * DFC_G];
+    __m256 za[2 * DFC_G], zb[2 * DFC_G];
+    dfc_philox8(c[0], c[1], c[2], c[3], j, w);
+    for (int g = 0; g < DFC_G; g++) {{ ra[g] = w[0][g]; rb[g] = w[1][g]; ra[DFC_G + g] = w[2][g]; rb[DFC_G + g] = w[3][g]; }}
+    dfc_box_muller8(ra, rb, za, zb);
+    for (int g = 0; g < DFC_G; g++) {{ z[0][g] = za[g]; z[1][g] = zb[g]; z[2][g] = za[DFC_G + g]; z[3][g] = zb[DFC_G + g]; }}
+}}
+static inline void dfc_add8_float(float *d, __m256 z, float scale) {{
+    _mm256_storeu_ps(d, _mm256_add_ps(_mm256_loadu_ps(d), _mm256_mul_ps(z, _mm256_set1_ps(scale))));
+}}
+static inline void dfc_add8_double(double *d, __m256 z, double scale) {{
+    const __m256d s = _mm256_set1_pd(scale);
+    _mm256_storeu_pd(d, _mm256_add_pd(_mm256_loadu_pd(d), _mm256_mul_pd(_mm256_cvtps_pd(_mm256_castps256_ps128(z)), s)));
+    _mm256_storeu_pd(d + 4, _mm256_add_pd(_mm256_loadu_pd(d + 4), _mm256_mul_pd(_mm256_cvtps_pd(_mm256_extractf128_ps(z, 1)), s)));
+}}
+/* dst[i] = dst[i] + (T)xi_i * scale for the n cells of one stream's step (NumPy: tmp = xi * scale; dst += tmp),
+   8 DFC_G blocks (32 DFC_G cells, 8 DFC_G in each quarter) at a time; the last blocks through a buffer,
+   keeping the lanes that are cells; then the stream's step count (c[2], c[3]) + 1 */
+#define DFC_NOISE(NAME, T) \\
+static __attribute__((noinline)) void NAME(uint32_t *restrict c, T *restrict dst, long n, T scale) {{ \\
+    const long m = (n + 3) / 4, b = 8 * DFC_G; \\
+    long j = 0; \\
+    __m256 z[4][DFC_G]; \\
+    for (; j + b <= m && 3 * m + j + b <= n; j += b) {{ \\
+        dfc_normals8(c, j, z); \\
+        for (int q = 0; q < 4; q++) \\
+            for (int g = 0; g < DFC_G; g++) dfc_add8_##T(dst + q * m + j + 8 * g, z[q][g], scale); \\
+    }} \\
+    for (; j < m; j += b) {{ \\
+        float r[4][8 * DFC_G]; \\
+        dfc_normals8(c, j, z); \\
+        for (int q = 0; q < 4; q++) {{ \\
+            for (int g = 0; g < DFC_G; g++) _mm256_storeu_ps(r[q] + 8 * g, z[q][g]); \\
+            for (long l = 0; l < b && j + l < m && q * m + j + l < n; l++) dst[q * m + j + l] = dst[q * m + j + l] + (T)r[q][l] * scale; \\
+        }} \\
+    }} \\
+    c[2] += 1u; c[3] += c[2] == 0u; \\
+}}"""
+
+
 def c_source() -> str:
     """``dfc_philox`` and ``dfc_normal`` for the native kernels: the operations of the NumPy functions above,
     in the same order (the kernels compile with -ffp-contract=off, so no product fuses into an add)."""
@@ -198,36 +334,15 @@ static inline void dfc_box_muller(uint32_t ra, uint32_t rb, float *xa, float *xb
     memcpy(xa, &a, 4); memcpy(xb, &b, 4);
     *xa = *xa * rho; *xb = *xb * rho;
 }}
+#if defined(__AVX2__) && !defined(DFC_SCALAR)
+#define DFC_AVX2 1
+#include <immintrin.h>
+{_c_vector()}
+#else
 #define DFC_CHUNK 256
 /* the words of blocks [s, e) of one step, into w[q * DFC_CHUNK + j - s] (word q of block j) */
-#ifdef __AVX2__
-#include <immintrin.h>
-static inline void dfc_mulhilo8(__m256i a, __m256i m, __m256i *hi, __m256i *lo) {{
-    __m256i pe = _mm256_mul_epu32(a, m), po = _mm256_mul_epu32(_mm256_srli_epi64(a, 32), m);
-    *lo = _mm256_blend_epi32(pe, _mm256_slli_epi64(po, 32), 0xAA);
-    *hi = _mm256_blend_epi32(_mm256_srli_epi64(pe, 32), po, 0xAA);
-}}
-#endif
 static void dfc_philox_words(uint32_t k0, uint32_t k1, uint32_t t0, uint32_t t1, long s, long e, uint32_t *restrict w) {{
-    long j = s;
-#ifdef __AVX2__  /* eight blocks at a time: the same integer operations, so the same words */
-    const __m256i m0 = _mm256_set1_epi32((int){M0:#x}u), m1 = _mm256_set1_epi32((int){M1:#x}u);
-    for (; j + 8 <= e; j += 8) {{
-        __m256i c0 = _mm256_add_epi32(_mm256_set1_epi32((int)j), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
-        __m256i c1 = _mm256_set1_epi32((int)t0), c2 = _mm256_set1_epi32((int)t1), c3 = _mm256_setzero_si256();
-        uint32_t a = k0, b = k1;
-        for (int r = 0; r < {ROUNDS}; r++) {{
-            __m256i h0, l0, h1, l1;
-            dfc_mulhilo8(c0, m0, &h0, &l0); dfc_mulhilo8(c2, m1, &h1, &l1);
-            c0 = _mm256_xor_si256(_mm256_xor_si256(h1, c1), _mm256_set1_epi32((int)a)); c1 = l1;
-            c2 = _mm256_xor_si256(_mm256_xor_si256(h0, c3), _mm256_set1_epi32((int)b)); c3 = l0;
-            a += {W0:#x}u; b += {W1:#x}u;
-        }}
-        _mm256_storeu_si256((__m256i *)(w + j - s), c0); _mm256_storeu_si256((__m256i *)(w + DFC_CHUNK + j - s), c1);
-        _mm256_storeu_si256((__m256i *)(w + 2 * DFC_CHUNK + j - s), c2); _mm256_storeu_si256((__m256i *)(w + 3 * DFC_CHUNK + j - s), c3);
-    }}
-#endif
-    for (; j < e; j++) {{
+    for (long j = s; j < e; j++) {{
         uint32_t r[4];
         dfc_philox(k0, k1, (uint32_t)j, t0, t1, 0u, r);
         for (int q = 0; q < 4; q++) w[q * DFC_CHUNK + j - s] = r[q];
@@ -255,18 +370,43 @@ static __attribute__((noinline)) void NAME(uint32_t *restrict c, T *restrict dst
     }} \
     c[2] = t0 + 1u; c[3] = t1 + (t0 == 0xffffffffu); \
 }}
+#endif
 DFC_NOISE(dfc_noise_f, float)
 DFC_NOISE(dfc_noise_d, double)
 """
 
 
-def probe_source() -> str:
+def probe_source(vector: bool = True) -> str:
     """``c_source`` with exported entry points, for tests and benchmarks that call the C generator directly
-    (ctypes): the words of one block, Box-Muller over arrays, and the noise add of one stream's step."""
-    return c_source() + """
+    (ctypes): the words of one block, Box-Muller over arrays (scalar, and eight lanes at a time where AVX2 is
+    compiled in), the noise add of one stream's step, and ``dfc_vector`` (1 if the AVX2 path is compiled in).
+    ``vector=False`` compiles the scalar path even on an AVX2 CPU (``DFC_SCALAR``)."""
+    return ("" if vector else "#define DFC_SCALAR 1\n") + c_source() + """
 void dfc_philox_block(const uint32_t *c, const uint32_t *k, uint32_t *r) { dfc_philox(k[0], k[1], c[0], c[1], c[2], c[3], r); }
 void dfc_box_muller_n(const uint32_t *ra, const uint32_t *rb, float *za, float *zb, long n) {
     for (long i = 0; i < n; i++) dfc_box_muller(ra[i], rb[i], za + i, zb + i);
+}
+void dfc_box_muller8_n(const uint32_t *ra, const uint32_t *rb, float *za, float *zb, long n) {
+    long i = 0;
+#ifdef DFC_AVX2
+    for (; i + 16 * DFC_G <= n; i += 16 * DFC_G) {
+        __m256i a[2 * DFC_G], b[2 * DFC_G];
+        __m256 xa[2 * DFC_G], xb[2 * DFC_G];
+        for (int k = 0; k < 2 * DFC_G; k++) {
+            a[k] = _mm256_loadu_si256((const __m256i *)(ra + i + 8 * k)); b[k] = _mm256_loadu_si256((const __m256i *)(rb + i + 8 * k));
+        }
+        dfc_box_muller8(a, b, xa, xb);
+        for (int k = 0; k < 2 * DFC_G; k++) { _mm256_storeu_ps(za + i + 8 * k, xa[k]); _mm256_storeu_ps(zb + i + 8 * k, xb[k]); }
+    }
+#endif
+    for (; i < n; i++) dfc_box_muller(ra[i], rb[i], za + i, zb + i);
+}
+int dfc_vector(void) {
+#ifdef DFC_AVX2
+    return 1;
+#else
+    return 0;
+#endif
 }
 void dfc_noise_f_n(uint32_t *c, float *dst, long n, float scale) { dfc_noise_f(c, dst, n, scale); }
 void dfc_noise_d_n(uint32_t *c, double *dst, long n, double scale) { dfc_noise_d(c, dst, n, scale); }

@@ -22,9 +22,23 @@ from dfc.semantics import philox
 pytestmark = pytest.mark.skipif(compiler() is None, reason="no C compiler")
 
 
-@pytest.fixture(scope="module")
-def lib():
-    return philox_probe_library()
+def _cpu_has_avx2() -> bool:
+    try:
+        with open("/proc/cpuinfo") as handle:
+            return any(line.startswith("flags") and " avx2" in line for line in handle)
+    except OSError:
+        return False
+
+
+@pytest.fixture(scope="module", params=[True, False], ids=["vector", "scalar"])
+def lib(request):
+    """The probe library twice: as the kernels compile it (AVX2 on a CPU that has it) and scalar-only."""
+    return philox_probe_library(vector=request.param)
+
+
+def test_the_vector_path_is_compiled_where_the_cpu_has_avx2():
+    assert philox_probe_library(vector=True).dfc_vector() == int(_cpu_has_avx2())
+    assert philox_probe_library(vector=False).dfc_vector() == 0
 
 
 def test_the_c_philox_gives_the_numpy_words(lib):
@@ -45,15 +59,16 @@ def test_the_c_box_muller_gives_the_numpy_bits(lib):
     edges = np.array([0, 1, 2, 0x3FFFFFFF, 0x40000000, 0x7FFFFFFF, 0x80000000, 0xBFFFFFFF, 0xC0000000, 0xFFFFFFFE, 0xFFFFFFFF], np.uint32)
     ra = np.concatenate([np.repeat(edges, len(edges)), rng.integers(0, 2**32, 10**6, dtype=np.uint64).astype(np.uint32)])
     rb = np.concatenate([np.tile(edges, len(edges)), rng.integers(0, 2**32, 10**6, dtype=np.uint64).astype(np.uint32)])
-    za, zb = np.empty(ra.size, np.float32), np.empty(ra.size, np.float32)
-    lib.dfc_box_muller_n(ra.ctypes.data, rb.ctypes.data, za.ctypes.data, zb.ctypes.data, ra.size)
     na, nb = philox.box_muller(ra, rb)
-    assert np.array_equal(za.view(np.uint32), na.view(np.uint32))
-    assert np.array_equal(zb.view(np.uint32), nb.view(np.uint32))
-    assert np.all(np.isfinite(za)) and np.all(np.isfinite(zb))
+    for fn in (lib.dfc_box_muller_n, lib.dfc_box_muller8_n):  # scalar; eight lanes (K vectors) and its rest
+        za, zb = np.empty(ra.size, np.float32), np.empty(ra.size, np.float32)
+        fn(ra.ctypes.data, rb.ctypes.data, za.ctypes.data, zb.ctypes.data, ra.size)
+        assert np.array_equal(za.view(np.uint32), na.view(np.uint32)), fn
+        assert np.array_equal(zb.view(np.uint32), nb.view(np.uint32)), fn
+        assert np.all(np.isfinite(za)) and np.all(np.isfinite(zb))
 
 
-@pytest.mark.parametrize("cells", [1, 2, 3, 5, 8, 9, 100, 1027, 2051, 10000])
+@pytest.mark.parametrize("cells", [1, 2, 3, 5, 8, 9, 31, 32, 33, 95, 96, 97, 100, 191, 383, 1027, 2051, 10000])
 @pytest.mark.parametrize("dtype", [np.float32, np.float64])
 def test_the_c_noise_add_is_the_numpy_adders(lib, cells, dtype):
     """dst + xi * scale for every cell count (the four quarters of the cells, chunks of 256 blocks, AVX2 groups
@@ -67,6 +82,19 @@ def test_the_c_noise_add_is_the_numpy_adders(lib, cells, dtype):
         fn(ctr.ctypes.data, dst.ctypes.data, cells, 0.3)
         assert np.array_equal(dst, expected), step
     assert list(ctr[2:]) == [1, 8]
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_a_million_counters_of_one_step_give_the_numpy_bits(lib, dtype):
+    """One step of a stream of 4,000,037 cells: 1,000,010 Philox blocks (counters), their 4 x 10^6 numbers
+    scaled and added bit for bit as the NumPy step does (the last quarter ends 3 cells short of a block)."""
+    cells = 4 * 10**6 + 37
+    ctr = np.array([0xDEADBEEF, 0x01234567, 41, 3], np.uint32)
+    dst = np.random.default_rng(7).standard_normal(cells).astype(dtype)
+    expected = dst + philox.field_normals(philox.round_keys(ctr[0], ctr[1]), 41 | 3 << 32, cells).astype(dtype) * dtype(0.7)
+    (lib.dfc_noise_f_n if dtype == np.float32 else lib.dfc_noise_d_n)(ctr.ctypes.data, dst.ctypes.data, cells, 0.7)
+    assert np.array_equal(dst.view(np.uint32 if dtype == np.float32 else np.uint64), expected.view(np.uint32 if dtype == np.float32 else np.uint64))
+    assert list(ctr[2:]) == [42, 3]
 
 
 @pytest.mark.parametrize("path", ["examples/field_2d.yaml", "examples/working_memory.yaml", "examples/habituation.yaml", "architectures/curiosity/curiosity.yaml"])

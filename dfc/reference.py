@@ -23,6 +23,7 @@ from dfc.lang.kinds import KINDS, default_output, output_shape
 from dfc.lang.model import Step
 from dfc.semantics.cedar.elementwise import flip, normalization, remove_mean, scalar_division, threshold, transfer_function
 from dfc.semantics.cedar.rate_code import ramp as cedar_ramp, rate_matrix_to_space_code, space_to_rate_step
+from dfc.semantics.cedar.resize import OPENCV_METHODS, nd_linear as cedar_nd_linear, resize as cedar_resize
 from dfc.semantics.cedar.slicing import matrix_slice
 from dfc.semantics.cedar.sources import box_input, spatial_template
 from dfc.semantics.convolution import reference_convolve
@@ -56,7 +57,12 @@ def project(x: np.ndarray, mapping: Sequence[Any], compression: str, out_shape: 
 
 
 def resize(x: np.ndarray, shape: tuple[int, ...], method: str) -> np.ndarray:
-    """Resample each axis with cell centres aligned (linear interpolation or nearest cell)."""
+    """Resample each axis with cell centres aligned (linear interpolation or nearest cell); cv::resize's other
+    interpolations and Cedar's N-D linear mapping as dfc.semantics.cedar.resize computes them, instance by instance."""
+    if method in OPENCV_METHODS:
+        return np.stack([cedar_resize(v, shape, OPENCV_METHODS[method]) for v in x]).astype(x.dtype)
+    if method == "cedar_nd_linear":
+        return np.stack([cedar_nd_linear(v, shape) for v in x]).astype(x.dtype)
     y = x
     for axis, n_out in enumerate(shape):
         n_in = y.shape[axis + 1]

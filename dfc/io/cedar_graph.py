@@ -249,7 +249,7 @@ class Graph:
             return self._projection_needs(step, seen)
         if cls.kind == "resize":
             sizes = [int(s) for s in Params(step).vector("output size", [])]
-            return tuple(sizes) if 1 <= len(sizes) <= 2 and all(s >= 1 for s in sizes) else None
+            return tuple(sizes) if 1 <= len(sizes) <= 3 and all(s >= 1 for s in sizes) else None
         return None
 
     def _projection_needs(self, step: Step, seen: set[Node]) -> Optional[Shape]:

@@ -2,7 +2,7 @@
 
 * ``LIBRARY``: classes whose Cedar semantics equal an existing dfc kind exactly (checked in
   tests/semantics and tests/io/test_cedar_steps.py against dfc.semantics.cedar): ComponentMultiply ->
-  ``product``, Resize LINEAR of a 1-D or 2-D input -> ``resize`` (linear), MatrixTypeConverter -> ``sum`` of
+  ``product``, Resize -> ``resize`` (LINEAR: linear, the other interpolations: opencv_*, 3-D: cedar_nd_linear), MatrixTypeConverter -> ``sum`` of
   its one input (a cast, the identity in float), TransferFunction (formerly Sigmoid) -> ``transfer_function``,
   Flip -> ``flip``, BoxInput -> ``box_input``, and the kinds made for Cedar's library (MatrixSlice, Threshold,
   Normalization, RemoveMean, ConstVector, ScalarsToVector, SpatialTemplate, SpaceToRateCode, RateMatrixToSpaceCode, ScalarDivision); ConstMatrix ->
@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from dfc.io.cedar_classes import Built, Class, Context, Shape
 from dfc.io.cedar_params import FIELD_SIGMOID, Params, number, sigmoid
+from dfc.semantics.cedar.resize import OPENCV_METHODS
 from dfc.semantics.cedar.slicing import ANCHORS, slice_range
 from dfc.semantics.cedar.sources import const_vector
 from dfc.units import UnitError, format_duration, parse_duration_ms
@@ -47,18 +48,26 @@ def resize_size(p: Params, in_shape: Shape) -> Shape:
     return tuple((sizes + [1] * ndim)[:ndim])
 
 
+RESIZE_METHODS = {"LINEAR": "linear", **{cv: method for method, cv in OPENCV_METHODS.items()}}
+"""Resize.cpp's ``interpolation`` (cv::resize's flags) -> dfc ``resize`` methods, for 1-D and 2-D inputs; dfc's
+``linear`` is INTER_LINEAR, its ``nearest`` (centre-aligned) is not INTER_NEAREST, hence ``opencv_nearest``."""
+
+
 def _resize(p: Params, ctx: Context) -> Built:
     interpolation = p.text("interpolation", "LINEAR")
     shape = resize_size(p, ctx.in_shape)
-    if interpolation != "LINEAR" or len(shape) > 2:
-        what = f"{len(shape)}-D" if len(shape) > 2 else interpolation
-        raise p.error(
-            f"Resize {what}: its semantics are written (dfc/semantics/cedar/resize.py) but dfc's `resize` kind equals Cedar's only for LINEAR"
-            " of a 1-D or 2-D input (dfc's nearest is centre-aligned, cv::resize's INTER_NEAREST is not); the kind comes with the step-IR refactor"
-        )
+    if interpolation not in RESIZE_METHODS:
+        raise p.error(f"`interpolation` {interpolation!r}: Cedar's Resize offers {', '.join(RESIZE_METHODS)}")
+    if len(shape) > 3:
+        raise p.error(f"a {len(shape)}-D input: dfc elements have at most 3 dimensions")
+    if len(shape) == 3 and interpolation != "LINEAR":
+        raise p.error(f"Resize {interpolation} of a 3-D input: Cedar resizes matrices of 3 or more dimensions with LINEAR only (Resize.cpp asserts so)")
     saved = [int(s) for s in p.vector("output size", [])]
-    note = "" if saved == list(shape) else f"`output size` {saved} fitted to the input's {len(shape)} dimension(s) as Cedar does"
-    return Built({"kind": "resize", "shape": list(shape), "method": "linear"}, note)
+    notes = [] if saved == list(shape) else [f"`output size` {saved} fitted to the input's {len(shape)} dimension(s) as Cedar does"]
+    if len(shape) == 3:
+        notes.append("3-D: Cedar's own linear mapping (s = t·n_in/n_out, the two samples' weights swapped), not cv::resize")
+    method = "cedar_nd_linear" if len(shape) == 3 else RESIZE_METHODS[interpolation]
+    return Built({"kind": "resize", "shape": list(shape), "method": method}, "; ".join(notes))
 
 
 def _product(p: Params, ctx: Context) -> Built:

@@ -284,18 +284,26 @@ class ProductElement(_Processing):
 
 
 class ResizeElement(_Processing):
-    """Resample the input to ``shape`` (linear or nearest interpolation, cell centres aligned)."""
+    """Resample the input to ``shape``, one linear map per axis: ``linear`` or ``nearest`` with cell centres
+    aligned (1-D, 2-D); cv::resize's INTER_NEAREST, INTER_AREA, INTER_CUBIC, INTER_LANCZOS4 (``opencv_*``, 1-D, 2-D;
+    a 1-D input resized as Cedar does, as an N x 1 column); Cedar's own N-D linear mapping (``cedar_nd_linear``,
+    1-D to 3-D). The maps are dfc.semantics.cedar.resize's."""
 
     kind: Literal["resize"] = Field(description="resample the input to another number of cells")
     shape: Shape  # type: ignore[assignment]
-    method: Literal["linear", "nearest"] = Field("linear", description="interpolation")
+    method: Literal["linear", "nearest", "opencv_nearest", "opencv_area", "opencv_cubic", "opencv_lanczos4", "cedar_nd_linear"] = Field(
+        "linear", description="interpolation: linear, nearest (cell centres aligned), opencv_nearest/area/cubic/lanczos4 (cv::resize), cedar_nd_linear (Cedar's N-D mapping)"
+    )
 
-    @field_validator("shape")
-    @classmethod
-    def _one_or_two_dimensions(cls, shape: list[int]) -> list[int]:
-        if not 1 <= len(shape) <= 2:
-            raise ValueError(f"a resize resamples 1 or 2 dimensions, not {len(shape)}; give 1 or 2 sizes")
-        return shape
+    @model_validator(mode="after")
+    def _dimensions_of_the_method(self) -> "ResizeElement":
+        most = 3 if self.method == "cedar_nd_linear" else 2
+        if not 1 <= len(self.shape) <= most:
+            raise ValueError(
+                f"a `{self.method}` resize resamples {'1 to 3' if most == 3 else '1 or 2'} dimensions, not {len(self.shape)}; give {'1 to 3' if most == 3 else '1 or 2'} sizes"
+                + ("" if most == 3 else " (3-D: method cedar_nd_linear, Cedar's own mapping)")
+            )
+        return self
 
 
 class TransferFunctionElement(_Processing):

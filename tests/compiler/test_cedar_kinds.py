@@ -3,7 +3,7 @@ TransferFunction), ``flip`` (out[i] = x[n - 1 - i] along the flipped axes, Cedar
 (amplitude on a box, reference elsewhere, Cedar's BoxInput), ``matrix_slice`` (a sub-block, Cedar's MatrixSlice
 with both anchors), ``threshold``, ``normalization``, ``remove_mean`` and ``const_vector`` (Cedar's Threshold,
 Normalization, RemoveMean, ConstVector) ``spatial_template`` (Cedar's SpatialTemplate) and ``space_to_rate_code`` (Cedar's SpaceToRateCode: its
-sub-steps, the jump to the fixed point, no peak) ``scalars_to_vector`` (Cedar's ScalarsToVector) ``rate_to_space_code`` (Cedar's RateMatrixToSpaceCode) and ``scalar_division`` (Cedar's ScalarDivision), each on a case
+sub-steps, the jump to the fixed point, no peak) ``scalars_to_vector`` (Cedar's ScalarsToVector) ``rate_to_space_code`` (Cedar's RateMatrixToSpaceCode) and ``scalar_division`` (Cedar's ScalarDivision), ``resize``'s cv::resize methods (held to cv2.resize itself) and Cedar's N-D linear mapping, each on a case
 computed by hand, the compiled NumPy step and the reference interpreter equal (1e-12, float64), the C step
 bit-identical to the NumPy step, and both held to dfc.semantics.cedar."""
 
@@ -21,6 +21,7 @@ from dfc.reference import ReferenceInterpreter
 from dfc.semantics.cedar.elementwise import flip, normalization, remove_mean, threshold, transfer_function
 from dfc.semantics.cedar.rate_code import ramp as cedar_ramp
 from dfc.semantics.cedar.rate_code import rate_matrix_to_space_code, space_to_rate_step
+from dfc.semantics.cedar.resize import nd_linear as cedar_nd_linear
 from dfc.semantics.cedar.slicing import matrix_slice, scalars_to_vector
 from dfc.semantics.cedar.sources import box_input, spatial_template
 
@@ -281,6 +282,59 @@ def test_scalar_division_by_hand(tmp_path):
         assert np.abs(s.read("qn")[0] - X / 1e-6).max() <= 1e-6
 
 
+RESIZE_CASES = [((10,), (7,)), ((9,), (23,)), ((12,), (6,)), ((3,), (8,)), ((7, 9), (3, 4)), ((6, 8), (13, 11)), ((12, 12), (6, 6)), ((5, 8), (11, 3)), ((9, 1), (4, 1))]
+CV_FLAGS = {"linear": "INTER_LINEAR", "opencv_nearest": "INTER_NEAREST", "opencv_area": "INTER_AREA", "opencv_cubic": "INTER_CUBIC", "opencv_lanczos4": "INTER_LANCZOS4"}
+CV_TOLERANCE = {"linear": 1e-6, "opencv_nearest": 0.0, "opencv_area": 1e-6, "opencv_cubic": 1e-5, "opencv_lanczos4": 1e-5}  # OpenCV's float32 weights
+
+
+def _resize_network(tmp_path, in_shape, out_shape, method):
+    data = {"name": "t", "dt": "10 ms", "elements": {"port": {"kind": "input_port", "shape": list(in_shape)}, "rz": {"kind": "resize", "shape": list(out_shape), "method": method}},
+            "couplings": [{"from": "port", "to": "rz"}]}
+    (tmp_path / "rz.yaml").write_text(yaml.safe_dump(data))
+    return build_network(dfc.load(tmp_path / "rz.yaml"))
+
+
+@pytest.mark.parametrize("method", list(CV_FLAGS))
+@pytest.mark.parametrize(("in_shape", "out_shape"), RESIZE_CASES, ids=[f"{a}->{b}" for a, b in RESIZE_CASES])
+def test_the_compiled_resize_is_opencvs(tmp_path, method, in_shape, out_shape):
+    """The generated step of every cv::resize interpolation against OpenCV's own cv2.resize (1-D as Cedar's N x 1
+    column), the reference interpreter against the step to 1e-12."""
+    cv2 = pytest.importorskip("cv2")
+    x = np.random.default_rng(sum(in_shape) + 10 * out_shape[0]).standard_normal(in_shape)
+    compiled, reference = _both(_resize_network(tmp_path, in_shape, out_shape, method), x)
+    flag = getattr(cv2, CV_FLAGS[method])
+    if len(in_shape) == 1:
+        want = cv2.resize(x.reshape(-1, 1), (1, out_shape[0]), interpolation=flag).reshape(out_shape)
+    else:
+        want = cv2.resize(x, (out_shape[1], out_shape[0]), interpolation=flag)
+    got = compiled.read("rz")[0]
+    assert got.shape == tuple(out_shape)
+    assert np.abs(got - want).max() <= CV_TOLERANCE[method]
+    assert np.abs(reference.read("rz")[0] - got).max() <= 1e-12
+
+
+@pytest.mark.parametrize(("in_shape", "out_shape"), [((4, 5, 6), (7, 3, 6)), ((3, 3, 3), (2, 5, 4)), ((10,), (4,)), ((6, 4), (3, 9))])
+def test_the_compiled_cedar_nd_linear_is_cedars(tmp_path, in_shape, out_shape):
+    x = np.random.default_rng(3).standard_normal(in_shape)
+    compiled, reference = _both(_resize_network(tmp_path, in_shape, out_shape, "cedar_nd_linear"), x)
+    want = cedar_nd_linear(x, out_shape)
+    assert np.abs(compiled.read("rz")[0] - want).max() <= 1e-12 and np.abs(reference.read("rz")[0] - want).max() <= 1e-12
+
+
+def test_cedar_nd_linear_by_hand(tmp_path):
+    # 3 -> 2 cells: s = t·3/2 = 0, 1.5; lo = 0, 1; hi = 0, 2; d = 0, 0.5: lo weighted d, hi 1 - d
+    x = np.array([1.0, 2.0, 4.0])
+    compiled, reference = _both(_resize_network(tmp_path, (3,), (2,), "cedar_nd_linear"), x)
+    for s in (compiled, reference):
+        assert np.abs(s.read("rz")[0] - [1.0, 0.5 * 2.0 + 0.5 * 4.0]).max() <= 1e-15
+
+
+def test_resize_methods_and_their_dimensions(tmp_path):
+    with pytest.raises(DiagnosticError, match="`opencv_area` resize resamples 1 or 2 dimensions, not 3"):
+        _resize_network(tmp_path, (2, 3, 4), (2, 3, 5), "opencv_area")
+    assert _resize_network(tmp_path, (2, 3, 4), (2, 3, 5), "cedar_nd_linear").nodes["rz"].shape == (2, 3, 5)
+
+
 CHAIN = {  # the kinds between a port and two fields, summed into their inputs and added straight into them
     "tf": {"kind": "transfer_function", "sigmoid": SIGMOIDS[1]},
     "fl": {"kind": "flip", "flipped": [True, True]},
@@ -302,6 +356,11 @@ CHAIN = {  # the kinds between a port and two fields, summed into their inputs a
     "pt": {"kind": "matrix_slice", "lower": [1, 2], "upper": [2, 3], "squeeze": True},
     "rs": {"kind": "rate_to_space_code", "bins": 4, "lower": 0.0, "upper": 1.0},
     "qd": {"kind": "scalar_division"},
+    "rza": {"kind": "resize", "shape": [5, 2], "method": "opencv_area"},
+    "rzc": {"kind": "resize", "shape": [2, 3], "method": "opencv_cubic"},
+    "rzl": {"kind": "resize", "shape": [2, 2], "method": "opencv_lanczos4"},
+    "rzn": {"kind": "resize", "shape": [2, 3], "method": "opencv_nearest"},
+    "rz3": {"kind": "resize", "shape": [2, 3, 3], "method": "cedar_nd_linear"},
 }
 CHAIN_COUPLINGS = [
     {"from": "bx", "to": "u"}, {"from": "bx", "to": "tf"}, {"from": "port", "to": "tf"}, {"from": "port", "to": "fl"}, {"from": "tf", "to": "fl2"},
@@ -317,6 +376,9 @@ CHAIN_COUPLINGS = [
     {"from": "rs", "to": "u", "projection": {"mapping": [0, 1, "drop"]}, "gain": 0.3},
     {"from": "tf", "to": "qd"}, {"from": "rc", "to": "qd", "slot": "divisor", "gain": 0.01},
     {"from": "cv", "to": "qd", "slot": "divisor", "projection": {"mapping": ["drop"], "compression": "max"}}, {"from": "qd", "to": "v", "projection": {"mapping": [0, "drop"], "compression": "max"}, "gain": 0.01},
+    {"from": "tf", "to": "rza"}, {"from": "rza", "to": "rzc"}, {"from": "rzc", "to": "u", "gain": 0.2}, {"from": "u", "to": "rzl"}, {"from": "rzl", "to": "v", "gain": 0.3},
+    {"from": "port", "to": "rzn"}, {"from": "rzn", "to": "u", "gain": -0.1},
+    {"from": "rs", "to": "rz3"}, {"from": "rz3", "to": "u", "projection": {"mapping": [0, 1, "drop"]}, "gain": 0.1},
 ]
 
 

@@ -188,6 +188,15 @@ def architectures(draw):
         names.append(f"rv{j}")
         if kind == "remove_mean" or cancels:
             mean_free.add(f"rv{j}")
+    resizable = [n for n in names if 1 <= len(_shape(elements[n])) <= 2]
+    if resizable and draw(st.booleans()):  # Cedar's Resize: every interpolation, to a field's shape of that dimensionality where one exists
+        src = draw(st.sampled_from(resizable))
+        ndim = len(_shape(elements[src]))
+        to = draw(st.sampled_from([s for s in shapes if len(s) == ndim] or [[3, 5][:ndim]]))
+        method = draw(st.sampled_from(["linear", "nearest", "opencv_nearest", "opencv_area", "opencv_cubic", "opencv_lanczos4", "cedar_nd_linear"]))
+        elements["rsz"] = {"kind": "resize", "shape": to, "method": method}
+        couplings.append({"from": src, "to": "rsz"})
+        names.append("rsz")
     if shapes[-1] and draw(st.booleans()):  # Cedar's BoxInput
         n = len(shapes[-1])
         elements["box"] = {"kind": "box_input", "shape": shapes[-1], "widths": draw(st.lists(st.integers(0, 9), min_size=n, max_size=n)),

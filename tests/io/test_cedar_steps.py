@@ -3,7 +3,7 @@
 * A NeuralField saved with ``"activation as output": "true"`` offers its activation u: a coupling from
   it reads u (not f(u)), held to a NumPy integration of the two fields.
 * Resize LINEAR, ComponentMultiply and MatrixTypeConverter import as dfc's resize, product and sum and give
-  Cedar's numbers (dfc.semantics.cedar, itself held to cv2.resize); other interpolations are a clear error.
+  Cedar's numbers (dfc.semantics.cedar, itself held to cv2.resize), every interpolation and 3-D (Cedar's own mapping).
 * TransferFunction (and its old id Sigmoid) and Flip import as dfc's transfer_function and flip, with Cedar's
   numbers (dfc.semantics.cedar.elementwise), the legacy Flip parameters and its fitting of the flags included;
   BoxInput as ``box_input`` (dfc.semantics.cedar.sources.box_input).
@@ -103,13 +103,45 @@ def test_resize_component_multiply_and_cast_run_with_cedars_numbers(tmp_path):
     assert np.abs(compiled.read("u", "activation")[0] - u).max() < 1e-12
 
 
-@pytest.mark.parametrize("interpolation", ["NEAREST", "AREA", "CUBIC", "LANCZOS4"])
-def test_resize_other_interpolations_wait_for_their_kind(tmp_path, interpolation):
+@pytest.mark.parametrize("interpolation", ["LINEAR", "NEAREST", "AREA", "CUBIC", "LANCZOS4"])
+def test_resize_every_interpolation_imports_with_cedars_numbers(tmp_path, interpolation):
     source = tmp_path / "lib.json"
     source.write_text(encode(_library_file(interpolation, "cedar.processing.steps.Resize")))
-    with pytest.raises(CedarImportError, match=f"Resize {interpolation}: its semantics are written .*step-IR refactor"):
-        import_cedar(source, tmp_path / "out")
-    assert not (tmp_path / "out").exists()
+    import_cedar(source, tmp_path / "out")
+    method = {"LINEAR": "linear"}.get(interpolation, f"opencv_{interpolation.lower()}")
+    assert f"method: {method}" in (tmp_path / "out" / "main.yaml").read_text()
+    compiled = dfc.compile(dfc.load(tmp_path / "out" / "main.yaml"))
+    compiled.step()
+    g = gauss_input((N_IN,), [6], [3], 2.0, False)
+    assert np.abs(compiled.read("rs")[0] - resize(g, [N_OUT], interpolation)).max() < 1e-12
+
+
+def _resize_3d_file(interpolation: str) -> list:
+    return [
+        ("meta", [("format", "1")]),
+        ("steps", [
+            ("cedar.processing.sources.GaussInput", [("name", "g"), ("dimensionality", "3"), ("sizes", ["4", "5", "6"]), ("amplitude", "2"), ("centers", ["1", "3", "2"]), ("sigma", ["1", "2", "1.5"]), ("cyclic", "false")]),
+            ("cedar.processing.Resize", [("name", "rs"), ("output size", ["7", "3", "6"]), ("interpolation", interpolation)]),
+        ]),
+        ("connections", [conn("g.Gauss input", "rs.input")]),
+    ]
+
+
+def test_resize_3d_is_cedars_own_linear_mapping(tmp_path):
+    source = tmp_path / "r3.json"
+    source.write_text(encode(_resize_3d_file("LINEAR")))
+    report = import_cedar(source, tmp_path / "out")
+    assert "Cedar's own linear mapping" in {r.cedar: r.note for r in report.rows}["rs"]
+    compiled = dfc.compile(dfc.load(tmp_path / "out" / "main.yaml"))
+    compiled.step()
+    g = gauss_input((4, 5, 6), [1, 3, 2], [1, 2, 1.5], 2.0, False)
+    assert np.abs(compiled.read("rs")[0] - resize(g, [7, 3, 6], "LINEAR")).max() < 1e-12
+    source.write_text(encode(_resize_3d_file("CUBIC")))
+    with pytest.raises(CedarImportError, match="3-D input: Cedar resizes .* LINEAR only"):
+        import_cedar(source, tmp_path / "out2")
+    source.write_text(encode(_resize_3d_file("BILINEAR")))
+    with pytest.raises(CedarImportError, match="`interpolation` 'BILINEAR'"):
+        import_cedar(source, tmp_path / "out3")
 
 
 def _flip_file(flip_params: list, tf_id: str, tf_params: list) -> list:

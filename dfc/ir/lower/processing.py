@@ -20,8 +20,9 @@ from dfc.ir.lower.context import Lowering
 from dfc.ir.lower.convolve import convolve
 from dfc.ir.lower.fields import sigmoid
 from dfc.ir.lower.registry import register
-from dfc.ir.ops import Add, BoolOp, Cond, Copy, MatMul, Operand, Reduce, Role, Ufunc, View, bcast, text
+from dfc.ir.ops import Add, BoolOp, Cond, Copy, Einsum, MatMul, Operand, Reduce, Role, Ufunc, View, bcast, text
 from dfc.lang.model import Step, kernel_label
+from dfc.semantics.cedar.resize import OPENCV_METHODS, axis_matrices as cedar_axis_matrices
 from dfc.semantics.kernels import centre_value, kernel_terms
 
 
@@ -98,13 +99,30 @@ def lower_product(ctx: Lowering, node: Node, src: Operand, flag: Optional[Cond],
 
 @register("resize", "processing")
 def lower_resize(ctx: Lowering, node: Node, src: Operand, flag: Optional[Cond], dst: View, mode: str):
+    """One matrix per axis (a resize of zeros is zero: the flag stays): MatMuls, an einsum for the first of three axes."""
     sig = node.inputs["input"][0]
     in_shape = ctx.shape_of(sig)
-    mats = [ctx.const(f"rz_{ctx.ident(node)}_{a}", resize_matrix(in_shape[a], node.shape[a], node.spec.method)) for a in range(len(node.shape))]
+    weights = axis_matrices(in_shape, node.shape, node.spec.method)
+    mats = [ctx.const(f"rz_{ctx.ident(node)}_{a}", w) for a, w in enumerate(weights)]
     if len(node.shape) == 1:
         return ctx.write(lambda out: MatMul(src[":, None, :"], mats[0].suffix(".T"), out[":, None, :"]), dst, mode, node.shape), flag
-    mid = ctx.tmp((node.shape[0], in_shape[1]), "rz")
-    return [MatMul(mats[0], src, mid)] + ctx.write(lambda out: MatMul(mid, mats[1].suffix(".T"), out), dst, mode, node.shape), flag
+    if len(node.shape) == 2:
+        mid = ctx.tmp((node.shape[0], in_shape[1]), "rz")
+        return [MatMul(mats[0], src, mid)] + ctx.write(lambda out: MatMul(mid, mats[1].suffix(".T"), out), dst, mode, node.shape), flag
+    first = ctx.tmp((node.shape[0],) + tuple(in_shape[1:]), "rz")
+    second = ctx.tmp(tuple(node.shape[:2]) + (in_shape[2],), "rz")
+    body = [Einsum("ia,zabc->zibc", (mats[0], src), first), MatMul(mats[1], first, second)]
+    return body + ctx.write(lambda out: MatMul(second, mats[2].suffix(".T"), out), dst, mode, node.shape), flag
+
+
+_CEDAR_INTERPOLATION = {**OPENCV_METHODS, "cedar_nd_linear": "ND_LINEAR"}
+
+
+def axis_matrices(in_shape: tuple, out_shape: tuple, method: str) -> list[np.ndarray]:
+    """dfc's own centre-aligned maps (linear, nearest), else Cedar's (dfc.semantics.cedar.resize)."""
+    if method in _CEDAR_INTERPOLATION:
+        return cedar_axis_matrices(in_shape, out_shape, _CEDAR_INTERPOLATION[method])
+    return [resize_matrix(n, m, method) for n, m in zip(in_shape, out_shape)]
 
 
 @register("transfer_function", "processing")

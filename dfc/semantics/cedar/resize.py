@@ -37,6 +37,9 @@ from typing import Sequence
 import numpy as np
 
 INTERPOLATIONS = ("LINEAR", "NEAREST", "AREA", "CUBIC", "LANCZOS4")
+OPENCV_METHODS = {"opencv_nearest": "NEAREST", "opencv_area": "AREA", "opencv_cubic": "CUBIC", "opencv_lanczos4": "LANCZOS4"}
+"""dfc ``resize`` methods that are cv::resize interpolations (dfc's ``linear`` is INTER_LINEAR; its ``nearest``,
+centre-aligned, is not INTER_NEAREST)."""
 
 
 def _clamp(index: np.ndarray, n: int) -> np.ndarray:
@@ -155,20 +158,36 @@ def cv_resize(x: np.ndarray, rows: int, cols: int, interpolation: str) -> np.nda
     return wr @ x @ wc.T
 
 
-def _nd_linear(x: np.ndarray, out_shape: Sequence[int]) -> np.ndarray:
+def nd_linear_weights(n_in: int, n_out: int) -> np.ndarray:
+    """(n_out, n_in) matrix of Cedar's own N-D linear mapping along one axis: s = t·n_in/n_out, lo weighted by d,
+    hi by 1 − d (the swap of linearInterpolationND)."""
+    w = np.zeros((n_out, n_in))
+    for t in range(n_out):
+        s = t * n_in / n_out
+        lo, hi = math.floor(s), min(math.ceil(s), n_in - 1)
+        d = s - lo
+        w[t, lo] += d
+        w[t, hi] += 1.0 - d
+    return w
+
+
+def nd_linear(x: np.ndarray, out_shape: Sequence[int]) -> np.ndarray:
     """Cedar's own N-D linear mapping (>= 3-D): lo weighted by d, hi by 1 − d on every dimension."""
     y = np.asarray(x, dtype=np.float64)
     for axis, m in enumerate(out_shape):
-        n = y.shape[axis]
-        w = np.zeros((m, n))
-        for t in range(m):
-            s = t * n / m
-            lo, hi = math.floor(s), min(math.ceil(s), n - 1)
-            d = s - lo
-            w[t, lo] += d
-            w[t, hi] += 1.0 - d
+        w = nd_linear_weights(y.shape[axis], m)
         y = np.moveaxis(np.tensordot(w, np.moveaxis(y, axis, 0), axes=(1, 0)), 0, axis)
     return y
+
+
+def axis_matrices(in_shape: Sequence[int], out_shape: Sequence[int], interpolation: str) -> list[np.ndarray]:
+    """The (out_d, in_d) matrix per dimension whose successive application is Cedar's Resize of ``in_shape``
+    to ``out_shape`` (every cv::resize interpolation of a float image is separable): 1-D as Cedar's N x 1
+    column (the single column kept), 2-D by cv::resize, >= 3-D by Cedar's own linear mapping."""
+    if interpolation == "ND_LINEAR" or len(in_shape) > 2:
+        return [nd_linear_weights(n, m) for n, m in zip(in_shape, out_shape)]
+    enlarged = any(m > n for n, m in zip(in_shape, out_shape))
+    return [axis_weights(n, m, interpolation, enlarged) for n, m in zip(in_shape, out_shape)]
 
 
 def resize(x: np.ndarray, output_size: Sequence[int], interpolation: str = "LINEAR") -> np.ndarray:
@@ -185,4 +204,4 @@ def resize(x: np.ndarray, output_size: Sequence[int], interpolation: str = "LINE
         return cv_resize(x, size[0], size[1], interpolation)
     if interpolation != "LINEAR":
         raise ValueError(f"Cedar resizes {x.ndim}-D matrices with LINEAR only (it asserts so), not {interpolation}")
-    return _nd_linear(x, size)
+    return nd_linear(x, size)

@@ -133,3 +133,18 @@ def test_the_tutorials_peak_readout_reads_the_peak_position(tmp_path):
         compiled.step()
         x = space_to_rate_step(x, a, positions, 1.0, 100.0)
         assert abs(compiled.read("peak_readout")[0] - x) <= 1e-9 * max(1.0, abs(x))
+
+
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason="the importer ignores a parameter name it does not know and imports Cedar's default (docs/cedar-corpus.md)")
+def test_a_parameter_name_the_importer_does_not_know_is_not_silently_replaced_by_the_default(tmp_path):
+    """Cedar's names from before the renaming (`restingLevel`, `tau`, in cedar_unittest_architecture_loading.json),
+    or a typo: the import either stops naming the key, or says in the report that the key was not read."""
+    source = (CORPUS / "cedar_unittest_neural_field_network.json").read_text()
+    assert '"resting level": "-5"' in source
+    (tmp_path / "typo.json").write_text(source.replace('"resting level": "-5"', '"resting levl": "-3"'))
+    try:
+        report = import_cedar(tmp_path / "typo.json", tmp_path / "out")
+    except CedarImportError as error:
+        assert "resting levl" in str(error)
+    else:
+        assert "resting levl" in report.table()

@@ -58,6 +58,8 @@ def test_every_fixture_is_listed_with_its_origin():
     assert files == sorted([*RUNS, *FAILS])
     sources = (CORPUS / "SOURCES.md").read_text()
     assert all(f"`{name}`" in sources for name in files)
+    table = (Path(__file__).parents[2] / "docs" / "cedar-corpus.md").read_text()  # the table of every file found
+    assert [name for name in files if f"`{name}`" not in table] == []
 
 
 def _import_and_run(name: str, out: Path):

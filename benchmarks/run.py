@@ -272,9 +272,12 @@ def section_noise(bench: Bench) -> None:
         add = NoiseSource([1], np.float32, method).adder("u", (100, 100), 0.1)
         rows.append([method, "NumPy step", _ns_per_number(lambda: add(dst), calls, cells, bench.repeats)])
     try:
-        lib = philox_probe_library()
-        ctr, flat = np.array([1, 2, 0, 0], np.uint32), dst.reshape(-1)
-        rows.append(["philox", "C kernels", _ns_per_number(lambda: lib.dfc_noise_f_n(ctr.ctypes.data, flat.ctypes.data, cells, 0.1), calls * 5, cells, bench.repeats)])
+        ctr = np.array([1, 2, 0, 0], np.uint32)
+        pointers = (ctr.ctypes.data, dst.reshape(-1).ctypes.data)  # once: a .ctypes lookup per call costs ~0.1 ns a number
+        for vector, where in ((True, "C kernels"), (False, "C kernels, scalar path")):
+            lib = philox_probe_library(vector)
+            where += " (AVX2)" if lib.dfc_vector() else ""
+            rows.append(["philox", where, _ns_per_number(lambda: lib.dfc_noise_f_n(*pointers, cells, 0.1), calls * 5, cells, bench.repeats)])
     except Exception as exc:  # noqa: BLE001 - no compiler: the NumPy rows stand alone
         rows.append(["philox", f"C kernels unavailable: {exc}", ""])
     for row in rows:

@@ -47,10 +47,12 @@ def gauss2d(
 
 def peak_cell(field: np.ndarray, threshold: float) -> tuple[int, ...] | None:
     """Index of the largest value above ``threshold`` (the first one in row-major order on ties), or None."""
-    flat = int(np.argmax(field))
+    flat = int(field.argmax())
     value = field.flat[flat]
     if not value > threshold:
         return None
+    if field.ndim == 2:  # the motor and goal fields, every tick: np.unravel_index's answer without its cost
+        return divmod(flat, field.shape[1])
     return tuple(int(i) for i in np.unravel_index(flat, field.shape))
 
 
@@ -101,10 +103,11 @@ class MotorCommandDecoder:
 
 def selection_midpoint(object_decision: np.ndarray) -> float:
     """Midpoint of the object-decision cells above 0.9, or the middle of the field (50) when there are none."""
-    above = np.flatnonzero(object_decision > OBJECT_DECISION_THRESHOLD)
-    if above.size == 0:
+    above = (object_decision > OBJECT_DECISION_THRESHOLD).ravel()
+    if not above.any():
         return object_decision.size / 2.0
-    return (float(above[0]) + float(above[-1])) / 2.0
+    first, last = int(above.argmax()), above.size - 1 - int(above[::-1].argmax())
+    return (float(first) + float(last)) / 2.0
 
 
 def workspace_cell(mapping: WorkspaceMapping, x: float, y: float) -> tuple[int, int] | None:

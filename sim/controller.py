@@ -25,6 +25,7 @@ signal end-of-action).
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from typing import Literal, Sequence, Union
 
@@ -42,8 +43,8 @@ class CartesianLine:
     end: np.ndarray
     speed: float
 
-    @property
-    def duration(self) -> float:
+    @functools.cached_property
+    def duration(self) -> float:  # computed once: the controller asks at every control update
         return float(np.linalg.norm(self.end - self.start)) / self.speed
 
     def target(self, elapsed: float) -> np.ndarray:
@@ -60,7 +61,7 @@ class TimedPath:
     times: np.ndarray
     points: np.ndarray
 
-    @property
+    @functools.cached_property
     def duration(self) -> float:
         return float(self.times[-1])
 

@@ -218,10 +218,9 @@ class PandaWorld:
         if self._perception.per_tick and not self._asleep:  # asleep, nothing moves: the percepts stand
             with self._physics("sense"):
                 self._refresh_percepts()
-        visible = [(p.colour_code, p.x, p.y) for p in self._percepts.values() if p.visible]
         return {
-            "visible_objects": self._visible_objects(),
-            "object_position": object_position_field(self.config.workspace, self._commands["object_decision"], visible),
+            "visible_objects": self._visible_field,
+            "object_position": object_position_field(self.config.workspace, self._commands["object_decision"], self._visible),
             "goal_perceived": self._goal_pulse.read(now),
             "ee_moving": _MOVING[self._action is not None],
             "end_of_action": self._end_of_action.read(now),
@@ -233,6 +232,8 @@ class PandaWorld:
     def actuate(self, commands: Mapping[str, np.ndarray]) -> None:
         self._check_ready()
         for name, value in commands.items():
+            if value is self._commands.get(name):
+                continue  # the binding's view of the same buffer as last tick: checked then
             if name not in self.actuators:
                 raise ValueError(f"unknown actuator {name!r}; the Panda world's actuators are {sorted(self.actuators)}")
             array = np.asarray(value)  # read before the next architecture step (the binding's contract)
@@ -355,6 +356,9 @@ class PandaWorld:
         for percept in self._percepts.values():
             if percept.visible:
                 self._seen[percept.name] = percept.colour_code
+        # what sense() reports of them, made here once rather than at every tick
+        self._visible = [(p.colour_code, p.x, p.y) for p in self._percepts.values() if p.visible]
+        self._visible_field = self._visible_objects()
         return self._percepts
 
     def _visible_objects(self) -> np.ndarray:

@@ -53,7 +53,11 @@ class PhysicsClient:
             raise RuntimeError("could not start a PyBullet physics server")
 
     def __getattr__(self, name: str) -> Callable[..., Any]:
-        return functools.partial(getattr(pybullet, name), physicsClientId=self.id)
+        # made once per function and kept on the instance (the next lookup does not come here): the world calls a
+        # few of them every physics step and control update
+        bound = functools.partial(getattr(pybullet, name), physicsClientId=self.id)
+        setattr(self, name, bound)
+        return bound
 
     def connected(self) -> bool:
         return bool(pybullet.isConnected(physicsClientId=self.id))
@@ -217,13 +221,17 @@ class PandaScene:
         self.command_joints(self._ik(target, rest=self.home_joints))
 
     def command_joints(self, angles: np.ndarray) -> None:
-        motion = self.config.motion
+        joints, forces, gains = self._servo
         self.client.setJointMotorControlArray(
-            self.robot, [*ARM_JOINTS, *FINGER_JOINTS], pybullet.POSITION_CONTROL,
-            targetPositions=[*angles, 0.0, 0.0],
-            forces=[*motion.arm_forces, motion.finger_force, motion.finger_force],
-            positionGains=[motion.position_gain] * (len(ARM_JOINTS) + len(FINGER_JOINTS)),
+            self.robot, joints, pybullet.POSITION_CONTROL, targetPositions=[*angles, 0.0, 0.0], forces=forces, positionGains=gains,
         )
+
+    @functools.cached_property
+    def _servo(self) -> tuple[list[int], list[float], list[float]]:
+        """The servo's joints, efforts and gains (the same every command)."""
+        motion = self.config.motion
+        forces = [*motion.arm_forces, motion.finger_force, motion.finger_force]
+        return [*ARM_JOINTS, *FINGER_JOINTS], forces, [motion.position_gain] * (len(ARM_JOINTS) + len(FINGER_JOINTS))
 
     # ----------------------------------------------------------------------------------------------- engine
     def step(self) -> None:

@@ -270,6 +270,7 @@ class AttachedWorld:
         self.world_time_ms = 0.0
         self._outputs: Any = None  # (stepper, actuator -> its live output array)
         self._finite: dict[str, np.ndarray] = {}  # sensor -> the last value found finite
+        self._shapes: dict[str, tuple[int, ...]] = {}  # sensor -> that value's (declared) shape
         world.reset(seed)
 
     def _call(self, method: str, *args: Any) -> Any:
@@ -298,8 +299,10 @@ class AttachedWorld:
     def before_step(self, sim: Any) -> None:
         try:
             observation = self._call("sense")
+            stepper = sim.stepper
+            step = stepper.step_index + 1
             for sensor, port in self.bindings.sensors.items():
-                sim.stepper.set_input(port, self._sensor_value(observation, sensor, port, sim.stepper.step_index + 1))
+                stepper.set_input(port, self._sensor_value(observation, sensor, port, step))
         except WorldError as exc:
             self._failed(exc)
             raise
@@ -310,17 +313,18 @@ class AttachedWorld:
         if sensor not in observation:
             raise WorldError(f"the `{self.bindings.world}` world's sense() at t = {self.world_time_ms / 1000:g} s gave no value for sensor `{sensor}` (it gave: {', '.join(sorted(observation)) or 'nothing'})")
         value = np.asarray(observation[sensor])
+        if value is self._finite.get(sensor) and not value.flags.writeable and value.shape == self._shapes[sensor]:
+            return value  # the same read-only array as last step: checked then
         spec = self.world.sensors[sensor]
         if value.shape != tuple(spec.shape) or value.dtype.kind not in "biuf":
             raise WorldError(f"the `{self.bindings.world}` world's sensor `{sensor}` gave a {value.dtype.name} array of shape {list(value.shape)} at t = {self.world_time_ms / 1000:g} s; it declares shape {list(spec.shape)} of real numbers")
-        if value is self._finite.get(sensor) and not value.flags.writeable:
-            return value  # the same read-only array as last step: checked then
         bad = non_finite_at(value)
         if bad is not None:
             if self.recorder is not None:
                 self.recorder.note_non_finite(step, self.world_time_ms, f"input port `{port}` (sensor `{sensor}`)")
             raise WorldError(f"the `{self.bindings.world}` world's sensor `{sensor}` gave {bad} for input port `{port}` at t = {self.world_time_ms / 1000:g} s (step {step}); the step was not taken")
         self._finite[sensor] = value
+        self._shapes[sensor] = value.shape
         return value
 
     def after_step(self, sim: Any) -> None:

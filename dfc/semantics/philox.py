@@ -1,4 +1,4 @@
-"""Counter-based normals: Philox4x32-10 and an inverse-CDF transform, the same arithmetic in NumPy and C.
+"""Counter-based normals: Philox4x32-10 and a Box-Muller transform, the same arithmetic in NumPy and C.
 
 The number at (stream, step t, cell i) of a stream with n cells is a pure function of the stream's key
 (k0, k1) and its counter:
@@ -291,13 +291,15 @@ static __attribute__((noinline)) void NAME(uint32_t *restrict c, T *restrict dst
 
 
 def c_source() -> str:
-    """``dfc_philox`` and ``dfc_normal`` for the native kernels: the operations of the NumPy functions above,
-    in the same order (the kernels compile with -ffp-contract=off, so no product fuses into an add)."""
+    """``dfc_noise_f`` and ``dfc_noise_d`` (one stream's step: dst += scale * xi) for the native kernels, on
+    ``dfc_philox`` and ``dfc_box_muller``: the operations of the NumPy functions above, in the same order (the
+    kernels compile with -ffp-contract=off, so no product fuses into an add). With AVX2 (and without
+    ``DFC_SCALAR``) the whole pipeline runs eight lanes wide (``_c_vector``); otherwise the scalar path."""
     return f"""\
 #include <math.h>
 #include <stdint.h>
 #include <string.h>
-/* Philox4x32-10 (Salmon et al., SC '11) and the inverse-CDF normal of dfc/semantics/philox.py: the same
+/* Philox4x32-10 (Salmon et al., SC '11) and the Box-Muller normals of dfc/semantics/philox.py: the same
    float32 operations in the same order as its NumPy version, so both give the same bits */
 static inline void dfc_philox(uint32_t k0, uint32_t k1, uint32_t c0, uint32_t c1, uint32_t c2, uint32_t c3, uint32_t *r) {{
     uint64_t p0, p1;

@@ -185,9 +185,11 @@ def _c_vector() -> str:
     return f"""\
 #define DFC_G 3  /* groups of eight blocks a step of the loop */
 #define DFC_EACH(k) _Pragma("GCC unroll 16") for (int k = 0; k < K; k++)
+/* the high and low words of eight 32 x 32 -> 64-bit products: the high ones from the even and odd lanes'
+   full products, the low ones in one instruction (a shift and a blend fewer) */
 static inline void dfc_mulhilo8(__m256i a, __m256i m, __m256i *hi, __m256i *lo) {{
     __m256i pe = _mm256_mul_epu32(a, m), po = _mm256_mul_epu32(_mm256_srli_epi64(a, 32), m);
-    *lo = _mm256_blend_epi32(pe, _mm256_slli_epi64(po, 32), 0xAA);
+    *lo = _mm256_mullo_epi32(a, m);
     *hi = _mm256_blend_epi32(_mm256_srli_epi64(pe, 32), po, 0xAA);
 }}
 /* the four words of blocks j .. j + 8 DFC_G - 1 of step (t0, t1): w[q][g] lane l = word q of block j + 8 g + l

@@ -222,9 +222,8 @@ static inline void dfc_box_muller8(const __m256i *ra, const __m256i *rb, __m256 
     const __m256 half = _mm256_set1_ps(0.5f), one = _mm256_set1_ps(1.0f);
     __m256 f[K], z[K], fe[K], y[K], x[K], zx[K], s[K], c[K];
     DFC_EACH(k) {{  /* u and dfc_log(u): the exponent and mantissa by bits */
-        /* u = (ra >> 1 + 0.5) 2^-31: the product by 2^-31 is exact, an exponent - 31 (u is normal) */
-        __m256 v = _mm256_add_ps(_mm256_cvtepi32_ps(_mm256_srli_epi32(ra[k], 1)), half);
-        __m256i bits = _mm256_sub_epi32(_mm256_castps_si256(v), _mm256_set1_epi32(31 << 23));
+        __m256 u = _mm256_mul_ps(_mm256_add_ps(_mm256_cvtepi32_ps(_mm256_srli_epi32(ra[k], 1)), half), _mm256_set1_ps(0x1p-31f));
+        __m256i bits = _mm256_castps_si256(u);
         __m256i mb = _mm256_or_si256(_mm256_and_si256(bits, _mm256_set1_epi32(0x7fffff)), _mm256_set1_epi32(0x3f800000));
         __m256i big = _mm256_cmpgt_epi32(mb, _mm256_set1_epi32({_SQRT2_BITS:#x}));  /* all ones where m > sqrt 2 */
         mb = _mm256_sub_epi32(mb, _mm256_and_si256(big, _mm256_set1_epi32(1 << 23)));

@@ -104,9 +104,10 @@ class MotorCommandDecoder:
 def selection_midpoint(object_decision: np.ndarray) -> float:
     """Midpoint of the object-decision cells above 0.9, or the middle of the field (50) when there are none."""
     above = (object_decision > OBJECT_DECISION_THRESHOLD).ravel()
-    if not above.any():
+    first = int(above.argmax())
+    if not above[first]:
         return object_decision.size / 2.0
-    first, last = int(above.argmax()), above.size - 1 - int(above[::-1].argmax())
+    last = above.size - 1 - int(above[::-1].argmax())
     return (float(first) + float(last)) / 2.0
 
 

@@ -117,7 +117,8 @@ class DMP:
         x, v, g = start.tolist(), [0.0] * self.dims, goal.tolist()
         positions, times = [list(x)], [0.0]
         tau_steps = int(np.ceil(tau / h))
-        for step, row in enumerate(drive[:max_steps].tolist(), start=1):
+        # (rows made one at a time from the columns: a list per row would wake the garbage collector)
+        for step, row in enumerate(zip(*drive[:max_steps].T.tolist()), start=1):
             v = [vi + h * (di - stiffness * xi - damping * vi) / tau for vi, di, xi in zip(v, row, x)]
             x = [xi + h * vi / tau for xi, vi in zip(x, v)]
             done = step >= tau_steps and _within(x, g, goal, tolerance)

@@ -97,3 +97,18 @@ def test_world_config_accepts_plain_overrides_and_names_bad_ones():
         world_config(introductions=[(10, "ghost")])
     with pytest.raises(ValueError, match="multiple of control_hz"):
         world_config(physics_hz=250)
+
+
+def test_peak_cell_and_midpoint_agree_with_their_numpy_definitions_on_random_fields():
+    """The fast forms (no unravel_index, no flatnonzero) give the definitions' answers, ints included."""
+    rng = np.random.default_rng(3)
+    for dtype in (np.float32, np.float64):
+        for _ in range(500):
+            field = (rng.random((100, 100)) * rng.uniform(0.5, 1.2)).astype(dtype)
+            flat = int(np.argmax(field))
+            expected = tuple(int(i) for i in np.unravel_index(flat, field.shape)) if field.flat[flat] > 0.8 else None
+            found = peak_cell(field, 0.8)
+            assert found == expected and (found is None or all(type(i) is int for i in found))
+            decision = (rng.random(100) * rng.uniform(0.5, 1.3)).astype(dtype)
+            above = np.flatnonzero(decision > 0.9)
+            assert selection_midpoint(decision) == (50.0 if above.size == 0 else (float(above[0]) + float(above[-1])) / 2.0)

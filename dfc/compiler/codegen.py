@@ -13,7 +13,7 @@ closed gates, ports at zero) is skipped with a runtime check, which changes the 
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Any, Optional
 
 import numpy as np
@@ -75,8 +75,7 @@ def generate(network: Network, batch: int = 1, dtype: Any = np.float64, convolut
     """The plan of a network, prepared for the NumPy backend or (``native``) the C backend, and its NumPy source.
     ``sigmoid="exp"``: the opt-in exp form of the logistic (dfc/compiler/sigmoid.py; it rounds differently)."""
     backend = C if native else NUMPY
-    options = replace(backend.options, convolution=convolution)
-    plan = backend.prepare(lower(network, batch, np.dtype(dtype), options))
+    plan = backend.prepare(lower(network, batch, np.dtype(dtype)), convolution)
     if sigmoid == "exp":
         plan = exp_sigmoid(plan)
     return Generated(plan, render(plan))

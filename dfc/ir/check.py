@@ -3,13 +3,14 @@
 ``problems(plan)`` lists, in step order, every operand or condition naming something the plan does not bind (no
 buffer, layout view, bind view, constant, alias, noise adder, nor a local a ``Statement`` writes), every zero
 flag a guard reads before a ``SetFlag`` sets it, every ``Noise`` drawing from an adder the plan does not request,
-and, for a plan a backend renders (``prepared``), every ``Starts`` left for a pass to pick. The tests hold the
+and, for a plan a backend renders (``prepared``), every ``Starts`` left for a pass to pick and every ``Convolve``
+left unexpanded. The tests hold the
 lowering and every pass to it (tests/ir/test_check.py); a new pass is checked by adding it there.
 """
 
 from __future__ import annotations
 
-from dfc.ir.ops import AnyOf, BoolOp, FlagRef, Guard, Line, Noise, Op, SetFlag, Starts, Statement, View, walk
+from dfc.ir.ops import AnyOf, BoolOp, Convolve, FlagRef, Guard, Line, Noise, Op, SetFlag, Starts, Statement, View, walk
 from dfc.ir.plan import PHASES, Plan
 
 _STEP = tuple(p for p in PHASES if p != "outputs")
@@ -48,6 +49,8 @@ class _Checker:
             self.found.append(f"{where}: Noise draws from `{op.adder}`, which no NoiseRequest of the plan names (plan.noise)")
         if isinstance(op, SetFlag):
             self.flags.add(op.flag)
+        if isinstance(op, Convolve) and self.prepared:
+            self.found.append(f"{where}: a Convolve (`{op.name}`) is left in a prepared plan: the backend's passes must expand it (expand_convolutions)")
 
     def items(self, where: str, items: list) -> None:
         for i, it in enumerate(items):

@@ -38,6 +38,7 @@ class Buffer:
     description: str = ""
     zeroed: bool = True
     boolean: bool = False
+    internal: bool = False  # a coupling step's output: only its consumers read it (a pass may forward it)
 
 
 @dataclass(frozen=True)
@@ -256,6 +257,45 @@ class Noise(Op):
         return True
 
 
+@dataclass(eq=False)
+class Convolve(Op):
+    """out (+)= k * src, k the sum of ``terms`` (dfc.semantics.kernels.Term) over ``shape`` with ``border``: the
+    lowering's form of a convolution, before a method is chosen. The passes fold a following gain into its
+    terms, fuse it into its consumer's sum and share a term between uses of one source (``shareable``: a whole
+    output that phase 2 does not change); ``expand_convolutions`` replaces it by its method's operations
+    (dfc/ir/convolution.py), whose constants and scratch buffers take ``name`` as prefix. ``where``, ``label``:
+    the element and kernels, for the convolution choices the plan lists."""
+
+    out: View
+    src: View
+    terms: tuple
+    shape: tuple[int, ...]
+    border: str
+    accumulate: bool
+    name: str
+    where: str = ""
+    label: str = ""
+    shareable: bool = False
+    per_term: bool = True  # a backend offering taps may give each term its own method (False: one for all)
+
+    @property
+    def reads(self) -> tuple[View, ...]:
+        return (self.src, self.out) if self.accumulate else (self.src,)
+
+    @property
+    def accumulates(self) -> bool:
+        return self.accumulate
+
+    def _key(self) -> tuple:
+        terms = tuple((t.amplitude, tuple(t.lows), tuple(a.tobytes() for a in t.taps), None if t.dense is None else t.dense.tobytes()) for t in self.terms)
+        return (self.out, self.src, terms, self.shape, self.border, self.accumulate, self.name, self.where, self.label, self.shareable, self.per_term)
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Convolve) and self._key() == other._key()
+
+    __hash__ = None  # type: ignore[assignment]
+
+
 @dataclass
 class Statement(Op):
     """A statement only NumPy runs (an FFT, a pad), as NumPy source, with what it reads and writes."""
@@ -363,7 +403,7 @@ class Guard:
 class Starts:
     """The start of a stack's input sums (S = h, then each field's noise) in two equivalent forms: ``joined``, one
     statement over the whole stack, or ``split``, field by field (each field's start and noise one pass of a fused
-    loop). A backend's pass picks one (passes.py); ``joined_constants`` are the constants only ``joined`` reads."""
+    loop). A backend's pass picks one (passes/core.py); ``joined_constants`` are the constants only ``joined`` reads."""
 
     joined: list
     split: list

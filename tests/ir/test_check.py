@@ -52,9 +52,9 @@ def test_the_lowering_and_every_pass_leave_well_formed_plans(path):
 
     net = dfc.network(str(path))
     for backend in BACKENDS.values():
-        plan = lower(net, options=backend.options)
+        plan = lower(net)
         assert problems(plan, prepared=False) == []
-        for rewrite in (*backend.passes, drop_unused_buffers):
+        for rewrite in (*backend.passes(), drop_unused_buffers):
             plan = rewrite(plan)
             assert problems(plan, prepared=False) == [], rewrite.__name__
         assert problems(plan) == []

@@ -1,4 +1,5 @@
-"""The passes a backend chooses (dfc/ir/passes.py), on small plans, and the operations' declared effects."""
+"""The passes a backend chooses (dfc/ir/passes/), on small plans, and the operations' declared effects (the
+convolution and fusion passes: test_conv_passes.py)."""
 
 from __future__ import annotations
 
@@ -120,7 +121,7 @@ def test_the_lowering_guards_with_known_flags_and_the_backends_fold_them(tmp_pat
     assert {TRUE, FALSE, FlagRef("nz_a")} <= conds  # b -> c: always; off -> c: never; a -> b: on a's flag
     assert {op.flag for op in walk(plan.flags) if isinstance(op, SetFlag)} == {"nz_a", "nz_lone"}
     for backend in (NUMPY, C):
-        assert fold_known_flags in backend.passes and drop_unused_flags in backend.passes
+        assert fold_known_flags in backend.passes() and drop_unused_flags in backend.passes()
         prepared = backend.prepare(plan)
         assert {g.cond for g in _all_guards(prepared.flow)} == {FlagRef("nz_a")}
         assert [op.flag for op in walk(prepared.flags) if isinstance(op, SetFlag)] == ["nz_a"]  # nobody reads lone's
@@ -158,17 +159,17 @@ def test_scratch_buffers_and_constants_nothing_names_are_dropped_and_the_rest_ke
 def test_the_work_on_a_known_zero_input_leaves_no_buffers_after_the_passes(tmp_path):
     import dfc
     from dfc.ir.lower import lower
-    from dfc.ir.passes import drop_unused_buffers, fold_known_flags
+    from dfc.ir.passes import drop_unused_buffers, fold_known_flags, fuse_slots
 
     path = tmp_path / "a.yaml"
     path.write_text("name: t\ndt: 10 ms\nelements:\n  c: {kind: field, shape: [8], tau: 100 ms, resting_level: -5}\n"
                     "  off: {kind: gauss_input, shape: [8], center: 3, sigma: 1, amplitude: 0}\n"
                     "couplings:\n  - {from: off, to: c, gain: 4.0}\n")
-    plan = lower(dfc.network(str(path)))
+    plan = fuse_slots(lower(dfc.network(str(path))))
     scratch = {n for n, b in plan.buffers.items() if b.role is Role.SCRATCH}
     pruned = drop_unused_buffers(fold_known_flags(plan))
     gone = scratch - set(pruned.buffers)
-    assert gone and all(n.startswith("tmp") for n in gone)  # the temporary of off's gain, which never runs
+    assert gone and all(n.startswith("fz_") for n in gone)  # the temporary of off's gain (fused), which never runs
     assert drop_unused_buffers(plan).buffers == plan.buffers  # before folding, the guarded work still names it
 
 
@@ -177,7 +178,7 @@ def test_every_pass_leaves_its_input_alone_and_a_second_run_changes_nothing():
 
     import dfc
     from dfc.ir.lower import lower
-    from dfc.ir.passes import drop_unused_buffers, drop_unused_flags, fold_known_flags
+    from dfc.ir.passes import drop_unused_buffers, drop_unused_flags, expand_convolutions, fold_gains, fold_known_flags, fuse_slots, share_terms
     from dfc.ir.plan import PHASES
 
     source = Path(__file__).resolve().parents[1] / "compiler" / "golden" / "sources" / "examples" / "paper" / "learning_progress.yaml"
@@ -186,7 +187,7 @@ def test_every_pass_leaves_its_input_alone_and_a_second_run_changes_nothing():
     def shape(plan: Plan) -> tuple:
         return tuple(plan.phase(p) for p in PHASES), tuple(plan.buffers), tuple(plan.constants)
 
-    for rewrite in (fold_known_flags, drop_unused_flags, join_starts, split_starts, drop_unused_buffers):
+    for rewrite in (fold_gains, fuse_slots, share_terms, expand_convolutions(), expand_convolutions(True), fold_known_flags, drop_unused_flags, join_starts, split_starts, drop_unused_buffers):
         plan = lower(net)
         once = rewrite(plan)
         assert shape(plan) == shape(lower(net)), rewrite.__name__  # the input plan is not modified

@@ -1,31 +1,29 @@
 """Lowering a network (dfc/graph) to the step IR (dfc/ir/plan.py): ``lower(network, ...) -> Plan``.
 
-The analyses (analysis.py) decide slot buffers, fusion, folds and shared terms; then the fields' outputs and zero
+The analysis (analysis.py) decides slot buffers; then the fields' outputs and zero
 flags (fields.py), the flow (flow.py: one function per kind, registry.py) and the updates (dynamics.py) are
 emitted in step order.
 """
 
 from __future__ import annotations
 
-from typing import Any, Optional
+from typing import Any
 
 import numpy as np
 
 from dfc.graph.network import Network
 from dfc.ir.lower import cedar_steps  # noqa: F401 - importing a module registers its kinds' functions
-from dfc.ir.lower.analysis import count_shared_terms, plan_folds, plan_slots
-from dfc.ir.lower.context import Lowering, Options
+from dfc.ir.lower.analysis import plan_slots
+from dfc.ir.lower.context import Lowering
 from dfc.ir.lower.dynamics import lower_updates
 from dfc.ir.lower.fields import lower_field_outputs, lower_other_flags
 from dfc.ir.lower.flow import lower_flow
 from dfc.ir.plan import Plan
 
 
-def lower(network: Network, batch: int = 1, dtype: Any = np.float64, options: Optional[Options] = None) -> Plan:
-    ctx = Lowering(network, batch, np.dtype(dtype), options or Options())
+def lower(network: Network, batch: int = 1, dtype: Any = np.float64) -> Plan:
+    ctx = Lowering(network, batch, np.dtype(dtype))
     plan_slots(ctx)
-    plan_folds(ctx)
-    count_shared_terms(ctx)
     lower_field_outputs(ctx)
     lower_other_flags(ctx)
     lower_flow(ctx)
@@ -40,4 +38,4 @@ def lower(network: Network, batch: int = 1, dtype: Any = np.float64, options: Op
     )
 
 
-__all__ = ["Options", "lower"]
+__all__ = ["lower"]

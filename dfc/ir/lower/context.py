@@ -3,12 +3,11 @@
 ``Lowering`` is what every per-kind lowering function (dfc/ir/lower/kinds.py, fields.py, dynamics.py) receives:
 it knows the network, the layout, where every output lives (``out``), the zero flags computed so far
 (``flags``: None when the value may be anything, ``FALSE`` when it is exactly zero) and the decisions the
-analyses made before lowering (analysis.py: fused slots, folded gains, shared convolution terms).
+analyses made before lowering (analysis.py: slot buffers, shared projections).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from enum import Enum
 from typing import Any, Callable, Optional, Union
 
@@ -37,25 +36,12 @@ SlotBuffer = Union[str, SlotAlias, None]
 """What ``Lowering.slot_buffer`` holds for an input slot: its buffer's name, ``ALIAS`` or None."""
 
 
-@dataclass(frozen=True)
-class Options:
-    """What the backend running the plan asks of the lowering.
-
-    ``taps``: the ``taps`` convolution is on offer, and a sum of kernels may use a method per term (a backend
-    with fused loops, the C kernels); ``convolution``: a method forced by the user. (What else a backend wants
-    differently is a pass over the plan it chooses: dfc/ir/passes.py.)"""
-
-    taps: bool = False
-    convolution: Optional[str] = None
-
-
 class Lowering:
     """The state of lowering one network: what has been emitted so far (phase lists, buffers, constants, noise
     requests, flags) and the analyses' decisions; passed to every per-kind lowering function."""
 
-    def __init__(self, network: Network, batch: int, dtype: np.dtype, options: Options):
+    def __init__(self, network: Network, batch: int, dtype: np.dtype):
         self.net = network
-        self.options = options
         self.batch = batch
         self.dtype = np.dtype(dtype)
         self.layout: Layout = build_layout(network, batch, dtype)
@@ -79,13 +65,8 @@ class Lowering:
                 for sig in sigs:
                     self.consumers[sig.node].append((node, slot))
         # decisions of the analyses (analysis.py), made before any operation is emitted
-        self.fused: dict[str, tuple[str, str]] = {}  # producer id -> (slot buffer, "write"|"add")
         self.slot_buffer: dict[tuple[str, str], SlotBuffer] = {}  # None: no buffer; ALIAS: the producer's own
         self.slot_mode: dict[tuple[str, str], str] = {}
-        self.folds: dict[str, Node] = {}
-        self.folded: set[str] = set()
-        self.shared_terms: set[tuple] = set()
-        self.shared_done: dict[tuple, tuple[str, float]] = {}
         self._tmp_count = 0
 
     # ------------------------------------------------------------------------------------------ names
@@ -187,17 +168,15 @@ class Lowering:
     def guard(self, flag: Optional[Cond], body: list, otherwise: list, target: list) -> None:
         """``body`` when ``flag`` may be nonzero, ``otherwise`` when it is exactly zero: a ``Guard`` on the flag,
         ``TRUE`` when nothing is known (None), ``FALSE`` when it is known to be zero; the pass
-        ``fold_known_flags`` (dfc/ir/passes.py) replaces the known ones by their block."""
+        ``fold_known_flags`` (dfc/ir/passes/core.py) replaces the known ones by their block."""
         target.append(Guard(TRUE if flag is None else flag, list(body), list(otherwise)))
 
     def destination(self, node: Node) -> tuple[View, str]:
-        if node.id in self.fused:
-            buf, mode = self.fused[node.id]
-            return View(buf), mode
         name = self.reads.get((node.id, "output"))
         assert name is not None, node.id
         if name not in self.layout.buffers and name not in self.layout.views:
             self.buffer(name, node.shape, Role.OUTPUT, f"output of {node.label}")
+            self.layout.buffers[name].internal = node.element is None and not node.starts_silent
         return View(name), "write"
 
     def write(self, value: Write, dst: View, mode: str, shape: tuple[int, ...]) -> list:

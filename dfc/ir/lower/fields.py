@@ -14,8 +14,8 @@ import numpy as np
 
 from dfc.ir.layout import FieldGroup
 from dfc.ir.lower.context import Lowering
-from dfc.ir.lower.convolve import convolution, convolve, take
-from dfc.ir.ops import FALSE, Comment, Copy, Fill, FlagRef, Line, MatMul, Noise, Operand, Role, SetFlag, Starts, Ufunc, View, is_lit
+from dfc.ir.lower.convolve import convolve
+from dfc.ir.ops import FALSE, Comment, Convolve, Copy, Fill, FlagRef, Line, MatMul, Noise, Operand, Role, SetFlag, Starts, Ufunc, View, is_lit
 from dfc.ir.plan import NoiseRequest
 from dfc.lang.model import kernel_label
 from dfc.semantics.kernels import centre_value, kernel_terms
@@ -180,12 +180,9 @@ def lower_noise(ctx: Lowering, m: Any, out: list) -> None:
     if m.spec.noise.kernel is not None:
         xi = ctx.buffer(f"xi_{ident}", m.shape, Role.SCRATCH, f"noise of {m.id}")
         terms = kernel_terms(m.spec.noise.kernel, m.shape, m.spec.border)
-        code = convolution(ctx, f"nk_{ident}", terms, m.shape, m.spec.border, f"noise kernel of {m.id}", kernel_label(m.spec.noise.kernel))
-        emitted = code.emit(xi, View(f"s_{ident}"), accumulate=True)
-        take(ctx, emitted)
         out.append(Comment(f"`{m.id}`: correlated noise, q = {q:g}"))
         out.append(Line([Fill(xi, 0.0), Noise(name, xi)]))
-        out.extend(emitted.lines)
+        out.append(Convolve(View(f"s_{ident}"), xi, tuple(terms), m.shape, m.spec.border, True, f"nk_{ident}", f"noise kernel of {m.id}", kernel_label(m.spec.noise.kernel), per_term=False))
     else:
         out.append(Line([Noise(name, View(f"s_{ident}"))], f"`{m.id}`: noise q = {q:g}, q/sqrt(dt) * xi (x dt/tau below)"))
 

@@ -19,9 +19,8 @@ from dfc.lang.model import Step
 
 
 def contribute(ctx: Lowering, producer: Node, output: str, consumer: Node, slot: str) -> None:
-    """Add a producer's own buffer into a consumer slot (when not fused and not aliased)."""
-    if producer.id in ctx.fused:
-        return
+    """Add a producer's own buffer into a consumer slot (when not aliased; the pass ``fuse_slots`` may make the
+    producer add into the slot itself)."""
     buf = ctx.slot_buffer.get((consumer.id, slot))
     if buf is None or buf is ALIAS:
         return
@@ -66,8 +65,6 @@ def lower_flow(ctx: Lowering) -> None:
 def lower_flow_node(ctx: Lowering, node: Node) -> None:
     if node.kind in FLOW:
         FLOW[node.kind](ctx, node)
-        return
-    if node.id in ctx.folded:  # emitted by the gain step that follows it (analysis.plan_folds)
         return
     out = ctx.phase2
     if not any(node.inputs.get("input", [])):

@@ -9,18 +9,16 @@ Each returns ``(items, flag)``: the items writing (or adding into, ``mode``) ``d
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 from typing import Optional
 
 import numpy as np
 
 from dfc.graph.network import Node
-from dfc.ir.lower.analysis import projection_key
 from dfc.ir.lower.context import Lowering
 from dfc.ir.lower.convolve import convolve
 from dfc.ir.lower.fields import sigmoid
 from dfc.ir.lower.registry import register
-from dfc.ir.ops import Add, BoolOp, Cond, Copy, Einsum, MatMul, Operand, Reduce, Role, Ufunc, View, bcast, text
+from dfc.ir.ops import Add, BoolOp, Cond, Copy, Einsum, MatMul, Operand, Reduce, Ufunc, View, bcast, text
 from dfc.lang.model import Step, kernel_label
 from dfc.semantics.cedar.resize import OPENCV_METHODS, axis_matrices as cedar_axis_matrices
 from dfc.semantics.kernels import centre_value, kernel_terms
@@ -29,14 +27,6 @@ from dfc.semantics.kernels import centre_value, kernel_terms
 @register("gain", "processing")
 def lower_gain(ctx: Lowering, node: Node, src: Operand, flag: Optional[Cond], dst: View, mode: str):
     spec = node.spec
-    if node.id in ctx.folds:
-        # kernel then gain on one coupling: one convolution with the gain in its amplitudes
-        knode = ctx.folds[node.id]
-        src, flag = ctx.input_expr(knode)
-        factor = spec.gain
-        terms = [replace(t, amplitude=t.amplitude * factor) for k in knode.spec.kernels for t in kernel_terms(k, knode.shape, knode.spec.border)]
-        label = " + ".join(kernel_label(k) for k in knode.spec.kernels) + f" ×{factor:g}"
-        return convolve(ctx, f"cv_{ctx.ident(node)}", src, dst, mode == "add", terms, knode.shape, knode.spec.border, knode.label, label), flag
     factor = spec.gain if isinstance(spec, Step) else spec.factor
     if factor == 1.0:
         return ctx.write(src, dst, mode, node.shape), flag
@@ -63,21 +53,12 @@ def lower_kernel(ctx: Lowering, node: Node, src: Operand, flag: Optional[Cond], 
 def lower_projection(ctx: Lowering, node: Node, src: Operand, flag: Optional[Cond], dst: View, mode: str):
     spec = node.spec
     proj = spec.projection if isinstance(spec, Step) else spec
-    key = projection_key(ctx, node)
-    if key is not None and key in ctx.shared_terms:
-        if key not in ctx.shared_done:
-            buf = ctx.buffer(f"sh{len(ctx.shared_done)}_{ctx.ident(node)}", node.shape, Role.SCRATCH, f"projection shared by every use of {src}", zeroed=False)
-            ctx.shared_done[key] = (buf.text, 1.0)
-            body = _projection(ctx, node, src, buf, "write", proj.mapping, proj.compression)
-        else:
-            buf, body = View(ctx.shared_done[key][0]), []
-        return body + ctx.write(buf, dst, mode, node.shape), flag
     return _projection(ctx, node, src, dst, mode, proj.mapping, proj.compression), flag
 
 
 @register("sum", "processing")
 def lower_sum(ctx: Lowering, node: Node, src: Operand, flag: Optional[Cond], dst: View, mode: str):
-    if node.id not in ctx.fused and "[" not in text(src) and not node.starts_silent and not (len(node.inputs["input"]) == 1 and ctx.field_output(node.inputs["input"][0])):
+    if "[" not in text(src) and not node.starts_silent and not (len(node.inputs["input"]) == 1 and ctx.field_output(node.inputs["input"][0])):
         ctx.aliases[dst.text] = text(src)  # a sum element is its input sum
         ctx.flags[(node.id, "output")] = flag
         return None

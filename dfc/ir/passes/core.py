@@ -26,7 +26,7 @@ from dataclasses import fields, is_dataclass, replace
 from typing import Callable, Optional
 
 from dfc.ir.convolution import Strided
-from dfc.ir.ops import FALSE, TRUE, BoolOp, Cond, Const, Expr, FlagRef, Guard, Line, Role, SetFlag, Starts, View
+from dfc.ir.ops import FALSE, TRUE, BoolOp, Comment, Cond, Const, Expr, FlagRef, Guard, Line, Role, SetFlag, Starts, View
 from dfc.ir.plan import PHASES, Plan
 
 Pass = Callable[[Plan], Plan]
@@ -143,6 +143,25 @@ def _names_in(value: object, found: set[str]) -> None:
     elif is_dataclass(value) and not isinstance(value, type):
         for f in fields(value):
             _names_in(getattr(value, f.name), found)
+
+
+# ---------------------------------------------------------------------------------------------- units and names
+def names(value: object) -> set[str]:
+    """Every identifier an item (or list of items) names."""
+    found: set[str] = set()
+    _names_in(value, found)
+    return found
+
+
+def units(items: list) -> list[tuple[Optional[int], int]]:
+    """The top-level guarded units of a phase: (index of the Comment before it or None, index of the Guard)."""
+    return [(i - 1 if i and isinstance(items[i - 1], Comment) else None, i) for i, it in enumerate(items) if isinstance(it, Guard)]
+
+
+def drop_unnamed(plan: Plan, buffers: dict, candidates: set[str]) -> dict:
+    """``buffers`` without those of ``candidates`` that nothing of the plan names any more (a forwarded output)."""
+    used = names([plan.phase(p) for p in PHASES])
+    return {n: b for n, b in buffers.items() if n not in candidates or n in used}
 
 
 def drop_unused_buffers(plan: Plan) -> Plan:

@@ -21,6 +21,7 @@ from dfc.graph.network import Network, Node
 from dfc.graph.state import initial_value
 from dfc.lang.kinds import KINDS, default_output, output_shape
 from dfc.lang.model import Step
+from dfc.semantics.cedar.convolution_input import convolve_with_kernel
 from dfc.semantics.cedar.elementwise import flip, normalization, remove_mean, scalar_division, threshold, transfer_function
 from dfc.semantics.cedar.rate_code import ramp as cedar_ramp, rate_matrix_to_space_code, space_to_rate_step
 from dfc.semantics.cedar.resize import OPENCV_METHODS, nd_linear as cedar_nd_linear, resize as cedar_resize
@@ -277,6 +278,9 @@ class ReferenceInterpreter:
             elif op == "scalar_division":  # Cedar's ScalarDivision
                 d = self._slot(node, "divisor")
                 value = np.stack([scalar_division(x[b], 0.0 if d is None else float(d[b]), spec.treat_zero, spec.replacement) for b in range(x.shape[0])]).astype(self.dtype)
+            elif op == "kernel_convolution":  # Cedar's Convolution by its `kernel` input
+                k = self._slot(node, "kernel", tuple(spec.kernel_shape))
+                value = self._zeros(node.shape) if k is None else np.stack([convolve_with_kernel(x[b], k[b], spec.border, spec.alternate_even_centre) for b in range(x.shape[0])]).astype(self.dtype)
             elif op in CEDAR_STEPS:  # Cedar's MatrixSlice, Threshold, Normalization, RemoveMean
                 value = np.stack([CEDAR_STEPS[op](x[b], spec) for b in range(x.shape[0])]).astype(self.dtype)
             else:  # pragma: no cover

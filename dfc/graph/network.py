@@ -158,7 +158,7 @@ def _infer_shapes(nodes: dict[str, Node], order: list[str], diag: Diagnostics) -
         if node.kind == "rate_to_space_code":
             node.shape = _space_code_shape(node, nodes, diag)
             continue
-        incoming = _common_shape(node, nodes, diag)
+        incoming = _kernel_convolution_shape(node, nodes, diag) if node.kind == "kernel_convolution" else _common_shape(node, nodes, diag)
         if incoming is None:
             node.shape = ()
             continue
@@ -202,6 +202,25 @@ def _check_resize(node: Node, nodes: dict[str, Node], diag: Diagnostics) -> None
                 hint="change the number of dimensions with a projection before or after the resize",
                 code="shape",
             )
+
+
+def _kernel_convolution_shape(node: Node, nodes: dict[str, Node], diag: Diagnostics) -> Optional[Shape]:
+    """A convolution by an input kernel keeps its input's shape (its `input` couplings summed: one shape); the
+    kernel (its own slot, checked against ``kernel_shape``) is 0-D or has the input's dimensionality, 1-D or 2-D."""
+    shapes = {_signal_shape(sig, nodes) for sig in node.inputs.get("input", [])} - {()}
+    if len(shapes) > 1:
+        diag.error(f"`{node.label}` sums inputs of shapes {sorted(list(s) for s in shapes)}", node.location, hint="give it one shape (add a projection)", code="shape")
+        return None
+    shape = next(iter(shapes), ())
+    if node.spec.kernel_shape and len(shape) != len(node.spec.kernel_shape):
+        diag.error(
+            f"`{node.label}` convolves {_shape_text(shape)} by a kernel of shape {list(node.spec.kernel_shape)}: the kernel has the input's dimensionality",
+            node.location,
+            hint=f"give `kernel_shape` {len(shape)} size(s)" if 1 <= len(shape) <= 2 else "convolve a 1-D or 2-D input",
+            code="shape",
+        )
+        return None
+    return shape
 
 
 def _check_flip(node: Node, diag: Diagnostics) -> None:

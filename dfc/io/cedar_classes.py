@@ -47,3 +47,4 @@ class Class:
     out_shape: Optional[Callable[[Params, Shape], Shape]] = None  # output shape from the input's (projection, resize)
     per_output: bool = False  # each connected output slot is an element of its own (Built.outputs), fed by the step's
     input_shape: Optional[Callable[[Params], Shape]] = None  # the shape its input must have (for an input nothing else sizes)
+    shape_slot: Optional[str] = None  # the input slot whose shape is the step's (Convolution: `matrix`, not its `kernel`); None: all

@@ -94,7 +94,9 @@ class Graph:
 
     def in_shape(self, node: Node) -> Shape:
         """The common shape of a node's inputs (0-D inputs broadcast); () without inputs."""
-        shapes = [self.shapes[e.source] for e in self.inputs(node) if e.source in self.shapes]
+        step = self.steps.get(node)
+        slot = CLASSES[step.cls].shape_slot if step is not None and step.cls in CLASSES else None
+        shapes = [self.shapes[e.source] for e in self.inputs(node, slot) if e.source in self.shapes]
         full = [s for s in shapes if s]
         return full[0] if full else ()
 
@@ -241,6 +243,8 @@ class Graph:
             return cls.input_shape(Params(step))
         if cls.kind in ("field", "memory_trace") and edge.target.slot == "input":
             return cls.shape(Params(step))  # type: ignore[misc]
+        if cls.kind == "convolution" and edge.target.slot == "kernel":
+            return None  # any kernel size is valid
         if cls.kind in ("gain", "sum", "product", "convolution", "transfer_function", "flip", "threshold", "normalization", "remove_mean"):
             return next((s for s in (self._reader_shape(e, seen) for e in self.outputs(node)) if s is not None), None)
         if cls.kind == "matrix_slice":

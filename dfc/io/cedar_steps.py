@@ -15,7 +15,7 @@ from pydantic import TypeAdapter
 
 from dfc.semantics.kernels import centre_value, kernel_terms
 from dfc.io.cedar_classes import Built, Class, Context, Shape
-from dfc.io.cedar_json import Step
+from dfc.io.cedar_json import Obj, Step
 from dfc.io.cedar_library import LIBRARY, is_port_class
 from dfc.io.cedar_params import (
     DEFAULT_GAUSS,
@@ -185,13 +185,17 @@ def _convolution(p: Params, ctx: Context) -> Built:
     border = convolution_settings(p, p.raw("convolution"), "convolution")
     if "kernel" in ctx.slots:  # Convolution.cpp: a connected `kernel` input takes precedence over the kernel list
         kernel = ctx.slots["kernel"][0]
-        if kernel:
+        if not kernel:
+            return Built({"kind": "kernel_convolution", "kernel_shape": []}, "its `kernel` input is 0-D (a 1 x 1 matrix): the convolution is matrix times kernel")
+        if len(kernel) != len(ctx.in_shape) or not 1 <= len(kernel) <= 2:
             raise p.error(
-                f"a kernel of {list(kernel)} given as an input matrix (the `kernel` slot) is not importable yet: its semantics are written"
-                " (dfc.semantics.cedar.convolution_input, read from Cedar's cedar/processing/steps/Convolution.cpp) but dfc has no convolution"
-                " by a computed kernel; a 0-D kernel is imported (a product)"
+                f"a kernel input of {list(kernel)} for a `matrix` of {list(ctx.in_shape)}: dfc convolves by a computed kernel of the matrix's"
+                " dimensionality, 1-D or 2-D (Cedar's OpenCV engine convolves at most 2-D)"
             )
-        return Built({"kind": "product"}, "its `kernel` input is 0-D (a 1 x 1 matrix): the convolution is matrix times kernel (a dfc `product`)")
+        settings = p.raw("convolution")
+        alternate = p.flag("alternate even kernel center", False, settings) if isinstance(settings, Obj) else False
+        spec = {"kind": "kernel_convolution", "kernel_shape": list(kernel), "border": border, "alternate_even_centre": alternate}
+        return Built(spec, f"convolution by its `kernel` input ({list(kernel)}), which takes precedence over the kernel list")
     kernel_list = kernels(p, p.raw("kernels"), len(ctx.in_shape), "convolution")
     if not kernel_list:
         return Built({"kind": "sum"}, "no kernels: Cedar copies the input (a dfc `sum` of one input)")
@@ -224,7 +228,7 @@ CLASSES: dict[str, Class] = {
     "cedar.processing.sources.GaussInput": Class("gauss_input", {}, ("Gauss input",), _gauss_input, _field_shape),
     "cedar.processing.StaticGain": Class("gain", {"input": "input"}, ("output",), _gain),
     "cedar.processing.Projection": Class("projection", {"input": "input"}, ("output",), _projection, out_shape=projection_shape),
-    "cedar.processing.steps.Convolution": Class("convolution", {"matrix": "input", "kernel": "input"}, ("result",), _convolution),
+    "cedar.processing.steps.Convolution": Class("convolution", {"matrix": "input", "kernel": "kernel"}, ("result",), _convolution, shape_slot="matrix"),
     "cedar.processing.steps.Sum": Class("sum", {"terms": "input"}, ("sum",), _sum, multi=("terms",)),
     "IterativeBoost": Class("iterative_boost", {"peak stop": "stop", "ready": "ready"}, ("boost",), _iterative_boost, lambda p: (), looped=True),
 }

@@ -414,6 +414,18 @@ class ScalarDivisionElement(_Processing):
         return self
 
 
+class KernelConvolutionElement(_Processing):
+    """out = k * in, the kernel k the `kernel` input of shape ``kernel_shape`` (Cedar's Convolution by its `kernel`
+    input): a true convolution of the input's size, the kernel's cell (K - 1) // 2 (``alternate_even_centre``:
+    K // 2) over the output cell, ``border`` as Cedar's OpenCV engine applies it (dfc.semantics.cedar.convolution_input);
+    a 0-D kernel (``kernel_shape: []``, Cedar's 1 x 1 matrix) scales the input: out = k·in."""
+
+    kind: Literal["kernel_convolution"] = Field(description="convolve the input by the kernel given at the `kernel` slot")
+    kernel_shape: Annotated[Shape, Field(max_length=2)] = Field(description="the kernel input's shape: the input's dimensionality (1-D or 2-D), or [] (0-D)")
+    border: Border = Field("zero", description="border treatment")
+    alternate_even_centre: bool = Field(False, description="an even kernel axis centred on cell K // 2 instead of (K - 1) // 2 (Cedar's `alternate even kernel center`)")
+
+
 MAX_SCALARS = 255
 """Slots of a scalars_to_vector (Cedar's ScalarsToVector takes at most 255 entries)."""
 
@@ -472,6 +484,7 @@ ElementSpec = Annotated[
         ConstVectorElement,
         SpatialTemplateElement,
         ScalarsToVectorElement,
+        KernelConvolutionElement,
         RateToSpaceCodeElement,
         ScalarDivisionElement,
     ],

@@ -27,7 +27,7 @@ from typing import Any, Callable, Literal, Optional
 
 Shape = tuple[int, ...]
 Role = Literal["dynamic", "source", "processing"]
-SlotRule = Literal["own", "scalar", "gate", "pre", "post", "cells", "bins", "free"]
+SlotRule = Literal["own", "scalar", "gate", "pre", "post", "cells", "bins", "kernel", "free"]
 """The shape a slot expects: ``own`` the element's shape, ``scalar`` 0-D, ``gate`` 0-D or the element's shape,
 ``pre``/``post`` the Hebbian population shapes, ``cells`` 1-D of the element's ``size`` (a space-to-rate code's
 input), ``bins`` the element's shape less its last dimension (a rate-to-space code's inputs), ``free`` whatever
@@ -114,6 +114,7 @@ KINDS: dict[str, Kind] = {
         *(Kind(name, name.replace("_", " "), "processing", ("input",), ("output",)) for name in ("matrix_slice", "threshold", "normalization", "remove_mean")),
         Kind("rate_to_space_code", "rate to space code", "processing", ("input", "values"), ("output",), slot_rules=("bins", "bins")),
         Kind("scalar_division", "scalar division", "processing", ("input", "divisor"), ("output",), slot_rules=("own", "scalar")),
+        Kind("kernel_convolution", "convolution by an input kernel", "processing", ("input", "kernel"), ("output",), slot_rules=("own", "kernel")),
         Kind("scalars_to_vector", "scalars to vector", "processing", SCALAR_SLOTS, ("output",), slot_rules=("scalar",) * len(SCALAR_SLOTS)),
     )
 }
@@ -145,6 +146,8 @@ def slot_shape(kind: str, spec: Any, shape: Shape, slot: str) -> Optional[Shape]
         return (int(spec.size),)
     if rule == "bins":
         return tuple(shape[:-1])
+    if rule == "kernel":
+        return tuple(spec.kernel_shape)
     return None
 
 

@@ -72,6 +72,7 @@ from dfc.lang.elements import (  # noqa: F401 - the element kinds, importable fr
     ScalarsToVectorElement,
     RateToSpaceCodeElement,
     ScalarDivisionElement,
+    KernelConvolutionElement,
     ElementSpec,
     DYNAMIC_KINDS,
     SOURCE_KINDS,
@@ -274,6 +275,6 @@ __all__ = [  # the format, with the value types and functions it is built from (
     "OUTPUTS", "OutputPortElement", "PATH_PATTERN", "PROCESSING_KINDS", "ParameterValue", "PerDimBool",
     "PerDimCount", "PerDimFloat", "PerDimPositive", "PipelineStep", "PositiveDuration", "PositiveFloat",
     "Probability", "ProductElement", "ProjectionElement", "ProjectionOp", "REFERENCE_SCHEMA", "Rate", "RateToSpaceCodeElement", "Reference",
-    "ReluSigmoid", "RemoveMeanElement", "ResizeElement", "SLOTS", "ScalarDivisionElement", "ScalarsToVectorElement", "SOURCE_KINDS", "Shape", "Sigmoid", "SlowBoostElement", "SpaceToRateCodeElement", "SpatialTemplateElement", "Strict",
+    "KernelConvolutionElement", "ReluSigmoid", "RemoveMeanElement", "ResizeElement", "SLOTS", "ScalarDivisionElement", "ScalarsToVectorElement", "SOURCE_KINDS", "Shape", "Sigmoid", "SlowBoostElement", "SpaceToRateCodeElement", "SpatialTemplateElement", "Strict",
     "SumElement", "ThresholdElement", "TransferFunctionElement", "default_field_sigmoid", "default_trace_sigmoid", "json_schema",
 ]

@@ -18,6 +18,7 @@ import dfc
 from dfc.graph.network import build_network
 from dfc.lang.diagnostics import DiagnosticError
 from dfc.reference import ReferenceInterpreter
+from dfc.semantics.cedar.convolution_input import convolve_with_kernel
 from dfc.semantics.cedar.elementwise import flip, normalization, remove_mean, threshold, transfer_function
 from dfc.semantics.cedar.rate_code import ramp as cedar_ramp
 from dfc.semantics.cedar.rate_code import rate_matrix_to_space_code, space_to_rate_step
@@ -335,6 +336,56 @@ def test_resize_methods_and_their_dimensions(tmp_path):
     assert _resize_network(tmp_path, (2, 3, 4), (2, 3, 5), "cedar_nd_linear").nodes["rz"].shape == (2, 3, 5)
 
 
+def test_kernel_convolution_by_hand(tmp_path):
+    # x (2 x 3) by the 1 x 2 kernel [1, 10]: even, its cell (2 - 1) // 2 = 0 over the output cell: out[i, j] = x[i, j] + 10 x[i, j - 1]
+    elements = {"kp": {"kind": "input_port", "shape": [1, 2]}, "kz": {"kind": "input_port"},
+                "kc": {"kind": "kernel_convolution", "kernel_shape": [1, 2]}, "ka": {"kind": "kernel_convolution", "kernel_shape": [1, 2], "alternate_even_centre": True},
+                "kw": {"kind": "kernel_convolution", "kernel_shape": [1, 2], "border": "cyclic"}, "k0": {"kind": "kernel_convolution", "kernel_shape": []}}
+    couplings = [{"from": "port", "to": k} for k in ("kc", "ka", "kw", "k0")] + [{"from": "kp", "to": k, "slot": "kernel"} for k in ("kc", "ka", "kw")] + [{"from": "kz", "to": "k0", "slot": "kernel"}]
+    net = _network(tmp_path, elements, couplings)
+    compiled, reference = dfc.compile(net, native=False), ReferenceInterpreter(net)
+    for s in (compiled, reference):
+        s.set_input("port", X)
+        s.set_input("kp", np.array([[1.0, 10.0]]))
+        s.set_input("kz", np.array(-2.0))
+        s.step()
+        assert np.array_equal(s.read("kc")[0], [[0.0, 1.0, 12.0], [-1.0, -9.5, 8.0]])
+        assert np.array_equal(s.read("ka")[0], [[1.0, 12.0, 20.0], [-9.5, 8.0, 30.0]])  # cell 1 over the output: x[i, j + 1] + 10 x[i, j]
+        assert np.array_equal(s.read("kw")[0], [[20.0, 1.0, 12.0], [29.0, -9.5, 8.0]])  # x[i, -1] wraps to x[i, 2]
+        assert np.array_equal(s.read("k0")[0], -2.0 * X)
+    for name, border, alternate in (("kc", "zero", False), ("ka", "zero", True), ("kw", "cyclic", False)):
+        assert np.abs(compiled.read(name)[0] - convolve_with_kernel(X, np.array([[1.0, 10.0]]), border, alternate)).max() <= 1e-15
+
+
+@pytest.mark.parametrize("border", ["zero", "cyclic", "reflect", "replicate"])
+@pytest.mark.parametrize(("shape", "kernel_shape"), [((7,), (3,)), ((6,), (4,)), ((3,), (5,)), ((5, 6), (3, 2)), ((4, 3), (5, 3)), ((2, 3), (5, 7))])
+def test_kernel_convolution_equals_cedars(tmp_path, border, shape, kernel_shape):
+    data = {"name": "t", "dt": "10 ms", "elements": {"x": {"kind": "input_port", "shape": list(shape)}, "k": {"kind": "input_port", "shape": list(kernel_shape)},
+            "kc": {"kind": "kernel_convolution", "kernel_shape": list(kernel_shape), "border": border, "alternate_even_centre": len(shape) == 2}},
+            "couplings": [{"from": "x", "to": "kc"}, {"from": "k", "to": "kc", "slot": "kernel"}]}
+    (tmp_path / "k.yaml").write_text(yaml.safe_dump(data))
+    net = build_network(dfc.load(tmp_path / "k.yaml"))
+    rng = np.random.default_rng(len(shape) + sum(kernel_shape))
+    x, k = rng.standard_normal(shape), rng.standard_normal(kernel_shape)
+    try:
+        want = convolve_with_kernel(x, k, border, len(shape) == 2)
+    except ValueError:  # a fold Cedar's OpenCV range rejects
+        return
+    compiled, reference = dfc.compile(net, native=False), ReferenceInterpreter(net)
+    for s in (compiled, reference):
+        s.set_input("x", x)
+        s.set_input("k", k)
+        s.step()
+        assert np.abs(s.read("kc")[0] - want).max() <= 1e-12
+
+
+def test_kernel_convolution_needs_the_inputs_dimensionality(tmp_path):
+    with pytest.raises(DiagnosticError, match="by a kernel of shape \\[3\\]: the kernel has the input's dimensionality"):
+        _network(tmp_path, {"kc": {"kind": "kernel_convolution", "kernel_shape": [3]}}, [{"from": "port", "to": "kc"}])
+    with pytest.raises(DiagnosticError, match="expects shape \\[1, 3\\]"):
+        _network(tmp_path, {"kc": {"kind": "kernel_convolution", "kernel_shape": [1, 3]}}, [{"from": "port", "to": "kc"}, {"from": "port", "to": "kc", "slot": "kernel"}])
+
+
 CHAIN = {  # the kinds between a port and two fields, summed into their inputs and added straight into them
     "tf": {"kind": "transfer_function", "sigmoid": SIGMOIDS[1]},
     "fl": {"kind": "flip", "flipped": [True, True]},
@@ -361,6 +412,10 @@ CHAIN = {  # the kinds between a port and two fields, summed into their inputs a
     "rzl": {"kind": "resize", "shape": [2, 2], "method": "opencv_lanczos4"},
     "rzn": {"kind": "resize", "shape": [2, 3], "method": "opencv_nearest"},
     "rz3": {"kind": "resize", "shape": [2, 3, 3], "method": "cedar_nd_linear"},
+    "kcz": {"kind": "kernel_convolution", "kernel_shape": [2, 2]},
+    "kcc": {"kind": "kernel_convolution", "kernel_shape": [2, 3], "border": "cyclic", "alternate_even_centre": True},
+    "kcr": {"kind": "kernel_convolution", "kernel_shape": [2, 2], "border": "reflect"},
+    "kc0": {"kind": "kernel_convolution", "kernel_shape": []},
 }
 CHAIN_COUPLINGS = [
     {"from": "bx", "to": "u"}, {"from": "bx", "to": "tf"}, {"from": "port", "to": "tf"}, {"from": "port", "to": "fl"}, {"from": "tf", "to": "fl2"},
@@ -379,6 +434,10 @@ CHAIN_COUPLINGS = [
     {"from": "tf", "to": "rza"}, {"from": "rza", "to": "rzc"}, {"from": "rzc", "to": "u", "gain": 0.2}, {"from": "u", "to": "rzl"}, {"from": "rzl", "to": "v", "gain": 0.3},
     {"from": "port", "to": "rzn"}, {"from": "rzn", "to": "u", "gain": -0.1},
     {"from": "rs", "to": "rz3"}, {"from": "rz3", "to": "u", "projection": {"mapping": [0, 1, "drop"]}, "gain": 0.1},
+    {"from": "u", "to": "kcz"}, {"from": "v", "to": "kcz", "slot": "kernel"}, {"from": "kcz", "to": "u", "gain": 0.2},
+    {"from": "port", "to": "kcc"}, {"from": "u", "to": "kcc", "slot": "kernel"}, {"from": "kcc", "to": "u", "gain": -0.1},
+    {"from": "tf", "to": "kcr"}, {"from": "sl", "to": "kcr", "slot": "kernel"}, {"from": "kcr", "to": "v", "projection": {"mapping": [0, "drop"]}, "gain": 0.1},
+    {"from": "v", "to": "kc0"}, {"from": "rc", "to": "kc0", "slot": "kernel"}, {"from": "kc0", "to": "v", "gain": 0.1},
 ]
 
 

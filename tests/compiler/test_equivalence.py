@@ -14,6 +14,7 @@ from hypothesis import strategies as st
 import dfc
 from dfc.graph.network import build_network
 from dfc.reference import ReferenceInterpreter
+from dfc.semantics.cedar.convolution_input import convolve_with_kernel
 from dfc.semantics.cedar.slicing import slice_range
 
 EXAMPLES = sorted(p for p in Path("examples").glob("*.yaml"))
@@ -197,6 +198,18 @@ def architectures(draw):
         elements["rsz"] = {"kind": "resize", "shape": to, "method": method}
         couplings.append({"from": src, "to": "rsz"})
         names.append("rsz")
+    if resizable and draw(st.booleans()):  # Cedar's Convolution by its `kernel` input: another element of the same dimensionality, or 0-D
+        src = draw(st.sampled_from(resizable))
+        ndim = len(_shape(elements[src]))
+        kernel = draw(st.sampled_from([n for n in names if len(_shape(elements[n])) in (0, ndim)]))
+        border = draw(st.sampled_from(["zero", "cyclic", "reflect", "replicate"]))
+        try:  # a cyclic fold Cedar's OpenCV rejects (an unfolded axis 2 or more cells shorter than the input)
+            convolve_with_kernel(np.zeros(_shape(elements[src])), np.zeros(_shape(elements[kernel])), border)
+        except ValueError:
+            border = "zero"
+        elements["kconv"] = {"kind": "kernel_convolution", "shape": _shape(elements[src]), "kernel_shape": _shape(elements[kernel]), "border": border, "alternate_even_centre": draw(st.booleans())}
+        couplings += [{"from": src, "to": "kconv"}, {"from": kernel, "to": "kconv", "slot": "kernel", "gain": draw(st.sampled_from([0.1, -0.3]))}]
+        names.append("kconv")
     if shapes[-1] and draw(st.booleans()):  # Cedar's BoxInput
         n = len(shapes[-1])
         elements["box"] = {"kind": "box_input", "shape": shapes[-1], "widths": draw(st.lists(st.integers(0, 9), min_size=n, max_size=n)),

@@ -29,6 +29,7 @@ RUNS = {  # file -> (dt in ms, Cedar classes that became ports)
     "cedar_template_field_templates.json": (20.0, set()),  # Cedar's field templates: 1-D, 3-D (FFTW, cyclic), two groups of 2-D fields
     "cedar_unittest_double_trigger.json": (1.0, set()),  # two triggers of the same step (1 ms each); a 1-D Gauss projected to 3-D
     "cedar_perf_component_multiply_base.json": (20.0, set()),  # ComponentMultiply of two 2-D and of two 3-D (50^3) Gauss inputs
+    "cedar_unittest_connecting_projection.json": (1.0, set()),  # a Convolution by a computed kernel (its `kernel` input): kernel_convolution
 }
 FAILS = {  # file -> what it needs, each named in today's error (the text the test looks for)
     "cedar_example_attractor_dynamics_test_kuka.json": [
@@ -41,7 +42,6 @@ FAILS = {  # file -> what it needs, each named in today's error (the text the te
         "unknown step type `cedar.processing.steps.Switch`",
     ],
     "cedar_plugins_steering_filter_processing.json": ["kernel type `cedar.aux.kernel.SteerableKernel` is not supported"],
-    "cedar_unittest_connecting_projection.json": ["given as an input matrix (the `kernel` slot) is not importable yet"],  # Convolution by a computed kernel
     "cedar_perf_projection_base.json": ["`dimension mapping` has 0 entries but the input has 1 dimension(s)"],  # saved before its input was connected
     "cedar_unittest_architecture_loading.json": [  # a Cedar file from before the parameter renaming (`LoopTime`, `restingLevel`, `tau`)
         "no trigger gives a step size with a time unit (trigger `trigger` (no loop mode)",
@@ -105,7 +105,7 @@ def test_the_epuck_braitenberg_vehicle_drives_its_wheels_from_its_ir_sensors(tmp
     averaged, through the linear transfer functions and gains of 0.001, then a 0-D `kernel` convolution of each
     one-cell box: wheels = 0.001 * (mean of IR 5..7, mean of IR 0..2)."""
     report = import_cedar(CORPUS / "cedar_example_epuck_braitenberg.json", tmp_path / "out")
-    assert {r.cedar: r.kind for r in report.rows}["new Convolution"] == "product"
+    assert {r.cedar: r.kind for r in report.rows}["new Convolution"] == "kernel_convolution"  # its 0-D `kernel` input: k·x
     compiled = dfc.compile(dfc.load(tmp_path / "out" / "main.yaml"))
     ir = np.array([10.0, 20.0, 60.0, 0.0, 5.0, 300.0, 90.0, 30.0])
     compiled.set_input("sensors", ir)

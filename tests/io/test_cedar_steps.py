@@ -287,7 +287,7 @@ def test_const_matrix_const_vector_and_a_0d_convolution_kernel_run_with_cedars_n
     connections = [conn("g.Gauss input", "cv0.matrix"), conn("one.vector", "cv0.kernel"), conn("cv0.result", "s.terms"), conn("cm.matrix", "s.terms")]
     report, compiled = _imported(tmp_path, steps, connections)
     kinds = {r.cedar: r.kind for r in report.rows}
-    assert (kinds["cm"], kinds["cv"], kinds["one"], kinds["cv0"]) == ("boost", "const_vector", "boost", "product")
+    assert (kinds["cm"], kinds["cv"], kinds["one"], kinds["cv0"]) == ("boost", "const_vector", "boost", "kernel_convolution")
     assert np.array_equal(compiled.read("cv")[0], const_vector(4, [1, -2, 3])) and compiled.read("one")[0] == 1.5
     assert np.array_equal(compiled.read("cm")[0], const_matrix([4, 5], 0.25))
     assert np.abs(compiled.read("s")[0] - (convolve_with_kernel(G, np.array(1.5)) + 0.25)).max() <= 1e-12
@@ -392,11 +392,32 @@ def test_scalar_division_runs_with_cedars_numbers(tmp_path):
     assert np.abs(compiled.read("q0")[0] - scalar_division(G, 0.0, True, 0.5)).max() <= 1e-15 and np.abs(compiled.read("q0")[0] - 2 * G).max() <= 1e-15
 
 
-def test_a_convolution_by_a_computed_kernel_of_cells_is_an_error_naming_its_semantics(tmp_path):
-    steps = [("cedar.processing.steps.Convolution", [("name", "c"), ("kernels", "")])]
+def _kernel_input_file(border: str, alternate: str, kernel_step: tuple) -> list:
+    """A 4 x 5 GaussInput convolved by a computed kernel (``kernel_step``, named `k`), the Convolution's border and
+    alternate even centre as given; a kernel list too, which the `kernel` input takes precedence over."""
+    settings = [("borderType", border), ("mode", "Same"), ("alternate even kernel center", alternate)]
+    gauss = ("cedar.aux.kernel.Gauss", [("dimensionality", "2"), ("amplitude", "1"), ("sigmas", ["1", "1"]), ("normalize", "true"), ("shifts", ["0", "0"]), ("limit", "5")])
+    steps = [kernel_step, ("cedar.processing.steps.Convolution", [("name", "c"), ("kernels", [gauss]), ("convolution", settings)])]
+    return _steps_file(steps, [conn("g.Gauss input", "c.matrix"), conn("k.Gauss input", "c.kernel")])
+
+
+@pytest.mark.parametrize(("border", "alternate", "sizes"), [("Zero", "false", ["3", "3"]), ("Cyclic", "true", ["2", "4"]), ("Reflect", "false", ["4", "2"]), ("Replicate", "true", ["5", "6"])])
+def test_a_convolution_by_a_computed_kernel_runs_with_cedars_numbers(tmp_path, border, alternate, sizes):
+    kernel_step = ("cedar.processing.sources.GaussInput", [("name", "k"), ("dimensionality", "2"), ("sizes", sizes), ("amplitude", "1"), ("centers", ["1", "0"]), ("sigma", ["1", "2"]), ("cyclic", "false")])
+    report, compiled = _import_data(tmp_path, _kernel_input_file(border, alternate, kernel_step))
+    compiled.step()
+    row = {r.cedar: r for r in report.rows}["c"]
+    assert row.kind == "kernel_convolution" and "takes precedence over the kernel list" in row.note
+    k = gauss_input(tuple(int(s) for s in sizes), [1, 0], [1, 2], 1.0, False)
+    want = convolve_with_kernel(G, k, border.lower(), alternate == "true")
+    assert np.abs(compiled.read("c")[0] - want).max() <= 1e-12
+
+
+def test_a_computed_kernel_of_another_dimensionality_is_an_error(tmp_path):
+    kernel_step = ("cedar.processing.sources.GaussInput", [("name", "k"), ("dimensionality", "3"), ("sizes", ["2", "2", "2"]), ("amplitude", "1"), ("centers", ["0", "0", "0"]), ("sigma", ["1", "1", "1"]), ("cyclic", "false")])
     source = tmp_path / "k.json"
-    source.write_text(encode(_steps_file(steps, [conn("g.Gauss input", "c.matrix"), conn("g.Gauss input", "c.kernel")])))
-    with pytest.raises(CedarImportError, match="dfc.semantics.cedar.convolution_input"):
+    source.write_text(encode(_kernel_input_file("Zero", "false", kernel_step)))
+    with pytest.raises(CedarImportError, match=r"a kernel input of \[2, 2, 2\] for a `matrix` of \[4, 5\]"):
         import_cedar(source, tmp_path / "out")
 
 

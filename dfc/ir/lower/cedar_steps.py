@@ -25,6 +25,7 @@ from typing import Optional
 import numpy as np
 
 from dfc.graph.network import Node
+from dfc.ir.lower import kernel_input  # noqa: F401 - registers kernel_convolution (to move to __init__.py with the lead's refactor)
 from dfc.ir.lower.context import Lowering
 from dfc.ir.lower.registry import register
 from dfc.ir.ops import FALSE, Add, Comment, Cond, Copy, Fill, Line, Operand, Reduce, Role, Ufunc, View, bcast

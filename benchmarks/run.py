@@ -308,37 +308,48 @@ def _ns_per_number(call: Callable[[], Any], calls: int, cells: int, repeats: int
 
 
 def section_world(bench: Bench) -> None:
-    """Each world's closed loop runs ``min(repeats, 3)`` times, each in a fresh simulator and world: the best
-    counts, as everywhere here, and the table gives the slowest too (this machine's speed varies by ±5 %)."""
+    """The closed loop as the grid runs it (experiments/persistence.yaml: the baseline preset, the cube, the fixed
+    goals, float32; no recording), 60 s simulated, with the default noise and with the grid's ``pool``, and the
+    replay world. Each row runs ``min(repeats, 3)`` times, each in a fresh simulator and world, the noises
+    alternating: the best counts, as everywhere here, and the table gives the slowest too (this machine's speed
+    varies by ±5 %, more while other work runs). CPU s per simulated s is the process's CPU time of the best run."""
     from dfc.adapters.binding import attach_world
     from dfc.runtime.simulator import Simulator
+    from dfc.sweep.spec import load_sweep
 
-    rows: list = []
+    grid = load_sweep(ROOT / "experiments" / "persistence.yaml")
+    options = {**grid.spec.options, "objects": list(grid.spec.objects)}
+    arch = dfc.load(str(CURIOSITY), presets=list(grid.axes["preset"][0]))  # baseline
+    network = dfc.network(arch)
     seconds = 10.0 if bench.quick else 60.0
     runs = 1 if bench.quick else max(1, min(bench.repeats, 3))
-    arch = dfc.load(str(CURIOSITY))
-    network = dfc.network(arch)
-    fields_only = bench.rate(dfc.compile(network, dtype="float32", noise=NOISE_DEFAULT), 500)
     steps = int(round(seconds * 1000.0 / arch.dt_ms))
-    for world, options in (("panda", {"objects": ["cube"]}), ("replay", {})):
-        walls, summary = [], ""
-        for _ in range(runs):
-            compiled = dfc.compile(network, dtype="float32", noise=NOISE_DEFAULT, seed=1)
+    noises = list(dict.fromkeys([NOISE_DEFAULT, grid.spec.noise]))
+    cases = [("panda", noise, options) for noise in noises] + [("replay", NOISE_DEFAULT, {})]
+    timings: dict[int, list[tuple[float, float]]] = {k: [] for k in range(len(cases))}
+    summaries: dict[int, str] = {}
+    for _ in range(runs):
+        for k, (world, noise, world_options) in enumerate(cases):
+            compiled = dfc.compile(network, dtype="float32", noise=noise, seed=1)
             compiled.wait_native()  # measure the kernels, not the NumPy step that runs while they are built
             sim = Simulator(compiled)
-            attached = attach_world(sim, world, options, None, arch)
-            start = time.perf_counter()
+            attached = attach_world(sim, world, world_options, None, arch)
+            wall, cpu = time.perf_counter(), time.process_time()
             sim.run(steps=steps, before_step=attached.before_step, after_step=attached.after_step)
-            walls.append(time.perf_counter() - start)
-            summary = attached.summary()
+            timings[k].append((time.perf_counter() - wall, time.process_time() - cpu))
+            summaries[k] = attached.summary()
             attached.close()
-        best, worst = min(walls), max(walls)
-        rows.append([world, seconds, best, seconds / best, seconds / worst, steps / best, summary])
-        bench.record("world", {"world": world, "simulated_s": seconds, "wall_s": best, "real_time_factor": seconds / best,
-                               "slowest_real_time_factor": seconds / worst, "runs": runs, "steps_per_s": steps / best})
-    rows.append(["(fields alone)", "", "", fields_only * arch.dt_ms / 1000.0, "", fields_only, ""])
-    table(f"closed loop: curiosity float32 ({NOISE_DEFAULT} noise) + world, best of {runs} runs (target: >= 25x real time with the Panda)",
-          ["world", "simulated s", "wall s", "x real time", "slowest run", "steps/s", "counters"], rows)
+    rows: list = []
+    for k, (world, noise, _) in enumerate(cases):
+        (best, cpu), worst = min(timings[k]), max(wall for wall, _ in timings[k])
+        rows.append([world, noise, seconds, best, seconds / best, seconds / worst, f"{cpu / seconds:.3f}", steps / best, summaries[k]])
+        bench.record("world", {"world": world, "noise": noise, "simulated_s": seconds, "wall_s": best, "real_time_factor": seconds / best,
+                               "slowest_real_time_factor": seconds / worst, "cpu_s_per_simulated_s": cpu / seconds, "runs": runs, "steps_per_s": steps / best})
+    for noise in noises:
+        fields_only = bench.rate(dfc.compile(network, dtype="float32", noise=noise), 500)
+        rows.append(["(fields alone)", noise, "", "", fields_only * arch.dt_ms / 1000.0, "", "", fields_only, ""])
+    table(f"closed loop: curiosity float32 + world as experiments/persistence.yaml runs it, best of {runs} runs (target: >= 25x real time with the Panda and the {NOISE_DEFAULT} noise)",
+          ["world", "noise", "simulated s", "wall s", "x real time", "slowest run", "CPU s / simulated s", "steps/s", "counters"], rows)
 
 
 def section_live(bench: Bench) -> None:

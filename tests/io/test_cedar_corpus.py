@@ -30,6 +30,8 @@ RUNS = {  # file -> (dt in ms, Cedar classes that became ports)
     "cedar_unittest_double_trigger.json": (1.0, set()),  # two triggers of the same step (1 ms each); a 1-D Gauss projected to 3-D
     "cedar_perf_component_multiply_base.json": (20.0, set()),  # ComponentMultiply of two 2-D and of two 3-D (50^3) Gauss inputs
     "cedar_unittest_connecting_projection.json": (1.0, set()),  # a Convolution by a computed kernel (its `kernel` input): kernel_convolution
+    "cedar_unittest_gui_group.json": (1.0, set()),  # a subgroup saved under Cedar's older key `networks`
+    "cedar_unittest_group_template.json": (20.0, set()),  # a group of two gains between an input and an output connector, nothing else
 }
 FAILS = {  # file -> what it needs, each named in today's error (the text the test looks for)
     "cedar_example_attractor_dynamics_test_kuka.json": [
@@ -46,6 +48,7 @@ FAILS = {  # file -> what it needs, each named in today's error (the text the te
     "cedar_unittest_architecture_loading.json": [  # a Cedar file from before the parameter renaming (`LoopTime`, `restingLevel`, `tau`)
         "no trigger gives a step size with a time unit (trigger `trigger` (no loop mode)",
     ],
+    "cedar_template_python.json": ["unknown step type `cedar.processing.steps.PythonScript`"],  # Cedar's template of a Python step (its code runs in Cedar)
     "cedar_plugins_object_recognition_forward_path.json": [  # the first that stop it; docs/cedar-corpus.md lists what comes next
         "unknown step type `cedar.processing.MatrixPadding`",
         "unknown step type `cedar.processing.steps.Switch`",

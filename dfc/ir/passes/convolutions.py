@@ -16,7 +16,7 @@ from typing import Optional
 
 from dfc.ir.convolution import available_methods, choose_method, estimated_cost_us, make_convolution
 from dfc.ir.ops import Buffer, Convolve, Copy, Fill, Guard, Line, Role, Starts, Ufunc, View
-from dfc.ir.passes.core import Pass, drop_unnamed, names, units
+from dfc.ir.passes.core import NameIndex, Pass, drop_unnamed, units
 from dfc.ir.plan import PHASES, ConvChoice, Plan
 
 
@@ -113,6 +113,7 @@ def fold_gains(plan: Plan) -> Plan:
     gain writes a coupling step's output too (an element's output keeps its own rounding). The convolution takes
     the gain's place (its guard, on the same zero flag) and the kernel's name."""
     phases = {name: list(plan.phase(name)) for name in PHASES}
+    index = NameIndex(plan)
     gone: set[str] = set()
     for name in PHASES:
         items = phases[name]
@@ -137,8 +138,7 @@ def fold_gains(plan: Plan) -> Plan:
                 factor, y = found
                 if y.name not in plan.buffers or not plan.buffers[y.name].internal:
                     continue
-                others = [it for j, it in enumerate(items) if j not in (ki, i)] + [phases[p] for p in PHASES if p != name]
-                if x in names(others):
+                if not index.only_in(x, name, (ki, i)):
                     continue
                 k = items[ki].body[0]
                 terms = tuple(replace(t, amplitude=t.amplitude * factor) for t in k.terms)

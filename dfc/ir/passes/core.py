@@ -153,6 +153,23 @@ def names(value: object) -> set[str]:
     return found
 
 
+class NameIndex:
+    """Which items of a plan name each identifier, computed once (a pass asking "does anything else name x?" for
+    every candidate would walk the whole plan each time)."""
+
+    def __init__(self, plan: Plan):
+        self.items = {p: [names(it) for it in plan.phase(p)] for p in PHASES}
+        self.count: dict[str, int] = {}
+        for sets in self.items.values():
+            for found in sets:
+                for n in found:
+                    self.count[n] = self.count.get(n, 0) + 1
+
+    def only_in(self, name: str, phase: str, indices: tuple[int, ...]) -> bool:
+        """True when no item but those at ``indices`` of ``phase`` names ``name``."""
+        return self.count.get(name, 0) == sum(1 for i in indices if name in self.items[phase][i])
+
+
 def units(items: list) -> list[tuple[Optional[int], int]]:
     """The top-level guarded units of a phase: (index of the Comment before it or None, index of the Guard)."""
     return [(i - 1 if i and isinstance(items[i - 1], Comment) else None, i) for i, it in enumerate(items) if isinstance(it, Guard)]

@@ -14,7 +14,7 @@ from dataclasses import fields, is_dataclass, replace
 from typing import Optional
 
 from dfc.ir.ops import Add, Buffer, Convolve, Copy, Fill, Guard, Line, Op, Role, Ufunc, View, walk
-from dfc.ir.passes.core import drop_unnamed, names, units
+from dfc.ir.passes.core import NameIndex, drop_unnamed, names, units
 from dfc.ir.plan import PHASES, Plan
 from dfc.ir.views import Resolver
 
@@ -63,6 +63,7 @@ def fuse_slots(plan: Plan) -> Plan:
     phases = {name: list(plan.phase(name)) for name in PHASES}
     buffers = dict(plan.buffers)
     resolver = Resolver(plan)
+    index = NameIndex(plan)
     gone: set[str] = set()
     for name in PHASES:
         items = phases[name]
@@ -79,8 +80,7 @@ def fuse_slots(plan: Plan) -> Plan:
                 continue
             if g.orelse != [Fill(View(x), 0.0)] or x not in names(g.body):
                 continue
-            others = [it for k, it in enumerate(items) if k not in (i, j)] + [phases[p] for p in PHASES if p != name]
-            if x in names(others):
+            if not index.only_in(x, name, (i, j)):
                 continue
             tmp = View(f"fz_{x}")
             body = _accumulating(list(g.body), x, s, tmp)

@@ -26,7 +26,8 @@ from dfc.semantics.cedar.elementwise import flip, normalization, remove_mean, sc
 from dfc.semantics.cedar.rate_code import ramp as cedar_ramp, rate_matrix_to_space_code, space_to_rate_step
 from dfc.semantics.cedar.resize import OPENCV_METHODS, nd_linear as cedar_nd_linear, resize as cedar_resize
 from dfc.semantics.cedar.slicing import matrix_slice
-from dfc.semantics.cedar.sources import box_input, spatial_template
+from dfc.semantics.cedar.sources import box_input
+from dfc.semantics.cedar.templates import template_of
 from dfc.semantics.convolution import reference_convolve
 from dfc.semantics.kernels import centre_value, kernel_terms
 from dfc.semantics.noise import NoiseSource, seeds_for
@@ -226,8 +227,7 @@ class ReferenceInterpreter:
             self.values[(node.id, "output")] = value
             return
         if kind == "spatial_template":  # Cedar's SpatialTemplate
-            spec = node.spec
-            self.values[(node.id, "output")] = self._zeros(node.shape) + spatial_template(*spec.shape, spec.mu_theta, spec.sigma_theta, spec.mu_r, spec.sigma_r)
+            self.values[(node.id, "output")] = self._zeros(node.shape) + template_of(node.spec)  # either variant
             return
         if kind == "input_port" and node.id in self.ports:
             self.values[(node.id, "output")] = self.port_values[node.id].copy()

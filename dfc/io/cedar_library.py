@@ -252,23 +252,41 @@ def _const_matrix_shape(p: Params) -> Shape:
 
 
 _TEMPLATE_KEYS = {"size x": 50, "size y": 50, "mu th": 0.0, "sigma th hor": 0.25, "mu r": 15.0, "sigma r": 100.0}
+_OLD_TEMPLATE_KEYS = {"size x": 10, "size y": 10, "sigma th hor": 0.25, "mu r": 15.0, "sigma r": 100.0, "sigma sigmoid fw": 0.475}
+_OLD_TEMPLATE_FLAGS = ("invert sides", "horizontal pattern")
+_OLD_ONLY = {"invert sides", "horizontal pattern", "sigma sigmoid fw", "sigmoid"}
 
 
 def _spatial_template(p: Params, ctx: Context) -> Built:
-    """SpatialTemplate.cpp (the parameter set ``size x``, ``size y``, ``mu th``, ``sigma th hor``, ``mu r``, ``sigma r``)."""
-    other = sorted({k for k, _ in p.obj.items() if k not in _TEMPLATE_KEYS and k not in ("name", "comments", "ui")})
+    """SpatialTemplate.cpp: the current parameter set (``size x``, ``size y``, ``mu th``, ``sigma th hor``, ``mu r``,
+    ``sigma r``; commits c505d9d, 0acb2f8) or the older one (``invert sides``, ``horizontal pattern``, the sizes,
+    ``sigma th hor``, ``mu r``, ``sigma r``, ``sigma sigmoid fw``, ``sigmoid``; commit 58e892d) -> ``variant: gaussian_sigmoid``."""
+    saved = {k for k, _ in p.obj.items() if k not in ("name", "comments", "ui")}
+    old = bool(saved & _OLD_ONLY)
+    keys = {**_OLD_TEMPLATE_KEYS, **dict.fromkeys(_OLD_TEMPLATE_FLAGS)} if old else _TEMPLATE_KEYS
+    other = sorted(saved - set(keys) - ({"sigmoid"} if old else set()))
     if other:
-        raise p.error(f"parameters {other}: another parameter set of Cedar's SpatialTemplate than the one read (size x/y, mu th, sigma th hor, mu r, sigma r); not yet supported")
-    values = {k: p.num(k, d) for k, d in _TEMPLATE_KEYS.items()}
+        raise p.error(
+            f"parameters {other}: neither parameter set of Cedar's SpatialTemplate (current: size x/y, mu th, sigma th hor, mu r, sigma r;"
+            " older: invert sides, horizontal pattern, size x/y, sigma th hor, mu r, sigma r, sigma sigmoid fw, sigmoid)"
+        )
+    values = {k: p.num(k, d) for k, d in (_OLD_TEMPLATE_KEYS if old else _TEMPLATE_KEYS).items()}
     if values["sigma th hor"] <= 0 or values["sigma r"] <= 0:
         raise p.error("`sigma th hor` and `sigma r` must be > 0 (Cedar divides by them)")
-    spec = {"kind": "spatial_template", "shape": list(_template_shape(p)), "mu_theta": number(values["mu th"]), "sigma_theta": number(values["sigma th hor"]),
+    spec = {"kind": "spatial_template", "shape": list(_template_shape(p)), "sigma_theta": number(values["sigma th hor"]),
             "mu_r": number(values["mu r"]), "sigma_r": number(values["sigma r"])}
-    return Built(spec)
+    if not old:
+        return Built(spec | {"mu_theta": number(values["mu th"])})
+    if not 0 <= values["sigma sigmoid fw"] <= 1:
+        raise p.error(f"`sigma sigmoid fw` = {values['sigma sigmoid fw']:g}: Cedar limits it to [0, 1]")
+    spec |= {"variant": "gaussian_sigmoid", "invert_sides": p.flag("invert sides", False), "horizontal": p.flag("horizontal pattern", False),
+             "sigmoid_weight": number(values["sigma sigmoid fw"]), "sigmoid": sigmoid(p, p.raw("sigmoid"), FIELD_SIGMOID)}
+    return Built(spec, "the older SpatialTemplate's parameters (invert sides, horizontal pattern, sigma sigmoid fw, sigmoid): variant gaussian_sigmoid")
 
 
 def _template_shape(p: Params) -> Shape:
-    shape = (p.count("size x", 50), p.count("size y", 50))
+    default = 10 if {k for k, _ in p.obj.items()} & _OLD_ONLY else 50  # the older SpatialTemplate's sizes default to 10
+    shape = (p.count("size x", default), p.count("size y", default))
     if min(shape) < 2:
         raise p.error(f"`size x` x `size y` = {shape[0]} x {shape[1]}: dfc's spatial_template is 2-D (both sizes >= 2)")
     return shape

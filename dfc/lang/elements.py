@@ -446,7 +446,10 @@ class SpatialTemplateElement(ElementBase):
     """A static log-polar Gaussian cone (Cedar SpatialTemplate): for the cell (i, j) relative to the centre,
     x = i - (rows - 1)/2, y = j - (cols - 1)/2, theta = atan2(y, x) wrapped into (mu_theta - pi, mu_theta + pi],
     r = ln sqrt(x^2 + y^2): out = exp(-(theta - mu_theta)^2 / (2 sigma_theta^2) - (r - mu_r)^2 / (2 sigma_r^2)),
-    0 at the centre cell (dfc.semantics.cedar.sources.spatial_template)."""
+    0 at the centre cell (dfc.semantics.cedar.sources.spatial_template). ``variant: gaussian_sigmoid`` is the older
+    SpatialTemplate (no mu_theta): (x, y) swapped with ``horizontal``, s = -1 with ``invert_sides`` (else 1),
+    theta = atan2(y, s x) unwrapped, out = (1 - w) g + w s f(x), g the Gaussian above with mu_theta 0, w
+    ``sigmoid_weight``, f ``sigmoid`` (dfc.semantics.cedar.templates.spatial_template_sigmoid)."""
 
     kind: Literal["spatial_template"] = Field(description="a static cone-shaped template of a spatial relation")
     shape: Annotated[Shape, Field(min_length=2, max_length=2)]
@@ -454,6 +457,17 @@ class SpatialTemplateElement(ElementBase):
     sigma_theta: float = Field(0.25, gt=0, description="the cone's angular width (radians)")
     mu_r: float = Field(15.0, ge=0, description="the preferred log distance from the centre, ln(cells)")
     sigma_r: float = Field(100.0, gt=0, description="the width in log distance")
+    variant: Literal["gaussian", "gaussian_sigmoid"] = Field("gaussian", description="gaussian: Cedar's current SpatialTemplate; gaussian_sigmoid: its older one")
+    invert_sides: bool = Field(False, description="gaussian_sigmoid: the cone along -x, the sigmoid subtracted")
+    horizontal: bool = Field(False, description="gaussian_sigmoid: x and y swapped (the pattern turned by 90 degrees)")
+    sigmoid_weight: float = Field(0.475, ge=0, le=1, description="gaussian_sigmoid: the sigmoid's weight w (Cedar's `sigma sigmoid fw`)")
+    sigmoid: Sigmoid = Field(default_factory=default_field_sigmoid, description="gaussian_sigmoid: f, of x; default abs, beta 100, threshold 0")
+
+    @model_validator(mode="after")
+    def _no_direction_in_the_older_variant(self) -> "SpatialTemplateElement":
+        if self.variant == "gaussian_sigmoid" and self.mu_theta != 0.0:
+            raise ValueError("the gaussian_sigmoid variant has no `mu_theta` (its cone points along x; turn it with `horizontal`, `invert_sides`)")
+        return self
 
 
 ElementSpec = Annotated[

@@ -196,6 +196,19 @@ def test_spatial_template_by_hand(tmp_path):
     assert np.abs(spatial_template(3, 3, 0.0, 0.5, 0.0, 2.0) - want).max() <= 1e-15
 
 
+def test_the_older_spatial_template_variant_by_hand(tmp_path):
+    # gaussian_sigmoid, 3 x 3, linear f(x) = x, w = 0.5: cell (2, 1) is x = 1, y = 0: g = 1, out = 0.5 + 0.5 f(1) = 1
+    element = {"kind": "spatial_template", "shape": [3, 3], "variant": "gaussian_sigmoid", "sigma_theta": 0.5, "mu_r": 0.0, "sigma_r": 1.0,
+               "sigmoid_weight": 0.5, "sigmoid": {"kind": "linear", "factor": 1.0, "offset": 0.0}}
+    compiled, reference = _both(_network(tmp_path, {"st": element, "si": element | {"invert_sides": True}}, []), X)
+    back = 0.5 * np.exp(-0.5 * np.pi**2 / 0.25) - 0.5  # x = -1: theta = pi, out = 0.5 g - 0.5
+    for s in (compiled, reference):
+        assert s.read("st")[0][2, 1] == 1.0 and abs(s.read("st")[0][0, 1] - back) <= 1e-15 and s.read("st")[0][1, 1] == 0.0
+        assert s.read("si")[0][0, 1] == 1.0 and abs(s.read("si")[0][2, 1] - back) <= 1e-15
+    with pytest.raises(DiagnosticError, match="has no `mu_theta`"):
+        _network(tmp_path, {"st": element | {"mu_theta": 1.0}}, [])
+
+
 def _rate_code(tmp_path, **params):
     data = {"name": "t", "dt": "20 ms", "elements": {"port": {"kind": "input_port", "shape": [11]},
             "r": {"kind": "space_to_rate_code", "size": 11, "tau": "100 ms", "lower": 0, "upper": 10, **params}}, "couplings": [{"from": "port", "to": "r"}]}
@@ -416,6 +429,7 @@ CHAIN = {  # the kinds between a port and two fields, summed into their inputs a
     "kcc": {"kind": "kernel_convolution", "kernel_shape": [2, 3], "border": "cyclic", "alternate_even_centre": True},
     "kcr": {"kind": "kernel_convolution", "kernel_shape": [2, 2], "border": "reflect"},
     "kc0": {"kind": "kernel_convolution", "kernel_shape": []},
+    "st2": {"kind": "spatial_template", "shape": [2, 3], "variant": "gaussian_sigmoid", "horizontal": True, "sigma_theta": 0.8, "mu_r": 0.5, "sigma_r": 1.0},
 }
 CHAIN_COUPLINGS = [
     {"from": "bx", "to": "u"}, {"from": "bx", "to": "tf"}, {"from": "port", "to": "tf"}, {"from": "port", "to": "fl"}, {"from": "tf", "to": "fl2"},
@@ -438,6 +452,7 @@ CHAIN_COUPLINGS = [
     {"from": "port", "to": "kcc"}, {"from": "u", "to": "kcc", "slot": "kernel"}, {"from": "kcc", "to": "u", "gain": -0.1},
     {"from": "tf", "to": "kcr"}, {"from": "sl", "to": "kcr", "slot": "kernel"}, {"from": "kcr", "to": "v", "projection": {"mapping": [0, "drop"]}, "gain": 0.1},
     {"from": "v", "to": "kc0"}, {"from": "rc", "to": "kc0", "slot": "kernel"}, {"from": "kc0", "to": "v", "gain": 0.1},
+    {"from": "st2", "to": "u", "gain": 0.3},
 ]
 
 

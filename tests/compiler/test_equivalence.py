@@ -220,6 +220,9 @@ def architectures(draw):
         names.append("cvec")
     if len(shapes[-1]) == 2 and min(shapes[-1]) >= 2 and draw(st.booleans()):  # Cedar's SpatialTemplate
         elements["tmpl"] = {"kind": "spatial_template", "shape": shapes[-1], "mu_theta": draw(st.floats(-3, 3)), "sigma_theta": draw(st.floats(0.2, 2)), "mu_r": draw(st.floats(0, 3)), "sigma_r": draw(st.floats(0.5, 5))}
+        if draw(st.booleans()):  # the older SpatialTemplate
+            elements["tmpl"] |= {"mu_theta": 0.0, "variant": "gaussian_sigmoid", "invert_sides": draw(st.booleans()), "horizontal": draw(st.booleans()),
+                                 "sigmoid_weight": draw(st.floats(0, 1)), "sigmoid": draw(st.sampled_from(SIGMOIDS))}
         names.append("tmpl")
     one_d = [n for n in names if len(_shape(elements[n])) == 1 and _shape(elements[n])[0] >= 2]
     if one_d and draw(st.booleans()):  # Cedar's SpaceToRateCode reading a 1-D element

@@ -25,6 +25,7 @@ from dfc.semantics.cedar.rate_code import ramp, rate_matrix_to_space_code, space
 from dfc.semantics.cedar.slicing import matrix_slice, scalars_to_vector, vector_to_scalars
 from dfc.semantics.cedar.resize import resize
 from dfc.semantics.cedar.sources import box_input, const_matrix, const_vector, spatial_template
+from dfc.semantics.cedar.templates import spatial_template_sigmoid
 from test_cedar import conn, encode, gauss_input, gauss_kernel, neural_field, sig, transfer
 
 
@@ -301,8 +302,27 @@ def test_spatial_template_runs_with_cedars_numbers_and_the_other_parameter_set_i
     old = ("cedar.processing.sources.SpatialTemplate", [("name", "st"), ("size x", "7"), ("sigma th vert", "0.5")])
     source = tmp_path / "old.json"
     source.write_text(encode(_steps_file([old], [])))
-    with pytest.raises(CedarImportError, match="another parameter set"):
+    with pytest.raises(CedarImportError, match="neither parameter set of Cedar's SpatialTemplate"):
         import_cedar(source, tmp_path / "out2")
+
+
+@pytest.mark.parametrize(("invert", "horizontal"), [("false", "false"), ("true", "false"), ("false", "true"), ("true", "true")])
+def test_the_older_spatial_template_runs_with_cedars_numbers(tmp_path, invert, horizontal):
+    """SpatialTemplate.cpp at commit 58e892d: invert sides, horizontal pattern, sigma sigmoid fw, a sigmoid of x."""
+    template = ("cedar.processing.sources.SpatialTemplate", [
+        ("name", "st"), ("invert sides", invert), ("horizontal pattern", horizontal), ("size x", "7"), ("size y", "6"), ("sigma th hor", "0.5"),
+        ("mu r", "1"), ("sigma r", "2"), ("sigma sigmoid fw", "0.3"), ("sigmoid", sig("ExpSigmoid", 2, 0.5)),
+    ])
+    report, compiled = _imported(tmp_path, [template], [])
+    row = {r.cedar: r for r in report.rows}["st"]
+    assert row.kind == "spatial_template" and "variant gaussian_sigmoid" in row.note
+    f = lambda x: 1 / (1 + np.exp(-2 * (x - 0.5)))  # noqa: E731 - Cedar's ExpSigmoid
+    want = spatial_template_sigmoid(7, 6, 0.5, 1.0, 2.0, 0.3, f, invert == "true", horizontal == "true")
+    assert np.abs(compiled.read("st")[0] - want).max() <= 1e-12
+    defaults = ("cedar.processing.sources.SpatialTemplate", [("name", "st"), ("invert sides", "false")])  # the older defaults: 10 x 10, AbsSigmoid(0, 100)
+    (tmp_path / "d").mkdir()
+    report, compiled = _imported(tmp_path / "d", [defaults], [])
+    assert np.abs(compiled.read("st")[0] - spatial_template_sigmoid()).max() <= 1e-12
 
 
 @pytest.mark.parametrize("jump", [False, True])

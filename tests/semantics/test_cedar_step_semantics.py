@@ -135,3 +135,22 @@ def test_remove_mean_and_scalar_division():
 def test_matrix_type_converter_is_the_identity():
     x = np.array([[1.5, -2.0]])
     assert np.array_equal(elementwise.matrix_type_converter(x), x)
+
+
+def test_the_older_spatial_template_by_hand():
+    """SpatialTemplate.cpp at 58e892d: out = (1 - w) g + w s f(x), theta = atan2(y, s x), no mu_th, (x, y) swapped when horizontal."""
+    from dfc.semantics.cedar.templates import spatial_template_sigmoid
+
+    def identity(x):
+        return x
+
+    sigma_th = 0.5
+    back = 0.5 * np.exp(-0.5 * np.pi**2 / sigma_th**2)  # x = -1, y = 0: theta = pi
+    t = spatial_template_sigmoid(3, 3, sigma_th, 0.0, 1.0, 0.5, identity)
+    assert t[2, 1] == 1.0  # x = 1, y = 0: theta 0, r = ln 1 = mu_r: g = 1; + 0.5 f(1)
+    assert abs(t[0, 1] - (back - 0.5)) <= 1e-15  # the sigmoid subtracts on the other side
+    assert t[1, 1] == 0.0  # the centre: g = 0, f(0) = 0
+    inverted = spatial_template_sigmoid(3, 3, sigma_th, 0.0, 1.0, 0.5, identity, invert_sides=True)
+    assert inverted[0, 1] == 1.0 and abs(inverted[2, 1] - (back - 0.5)) <= 1e-15  # s = -1: the cone along -x, -f(x)
+    turned = spatial_template_sigmoid(3, 3, sigma_th, 0.0, 1.0, 0.5, identity, horizontal=True)
+    assert turned[1, 2] == 1.0 and np.array_equal(turned, t.T)

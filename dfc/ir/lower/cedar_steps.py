@@ -32,7 +32,7 @@ from dfc.ir.ops import FALSE, Add, Comment, Cond, Copy, Fill, Line, Operand, Red
 from dfc.semantics.cedar.elementwise import FLT_EPSILON
 from dfc.semantics.cedar.rate_code import ramp
 from dfc.semantics.cedar.slicing import slice_range
-from dfc.semantics.cedar.sources import spatial_template
+from dfc.semantics.cedar.templates import template_of
 
 
 @register("matrix_slice", "processing")
@@ -198,9 +198,9 @@ def lower_spatial_template(ctx: Lowering, node: Node) -> None:
 
 
 def spatial_template_value(spec) -> np.ndarray:
-    """The template of a spatial_template element (dfc.semantics.cedar.sources.spatial_template)."""
-    rows, cols = spec.shape
-    return spatial_template(rows, cols, spec.mu_theta, spec.sigma_theta, spec.mu_r, spec.sigma_r)
+    """The template of a spatial_template element (dfc.semantics.cedar.sources.spatial_template, or the older
+    SpatialTemplate's, dfc.semantics.cedar.templates)."""
+    return template_of(spec)
 
 
 @register("space_to_rate_code", "update")

@@ -181,7 +181,9 @@ class _Importer:
         if cls.kind in PROCESSING_KINDS and not self.graph.inputs(node) and not cls.per_output:
             built = Built({"kind": "sum", "shape": list(self.graph.shape(node, cls.outputs[0]))}, "no input connected: outputs 0 (a dfc `sum` of nothing)")
         else:
-            built = cls.build(Params(step), Context(self.graph.in_shape(node), self.timing.tick_ms(step), self.graph.slot_shapes(node)))  # type: ignore[misc]
+            params = Params(step)
+            built = cls.build(params, Context(self.graph.in_shape(node), self.timing.tick_ms(step), self.graph.slot_shapes(node)))  # type: ignore[misc]
+            params.check_defaults()
         spec, notes = built.spec, [built.note] if built.note else []
         name = m.steps[step.name]
         if step.cls == "Preshape" and self.graph.inputs(node, "inhibition"):

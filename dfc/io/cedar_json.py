@@ -128,6 +128,11 @@ def read_architecture(path: Path) -> Group:
 
 def _group(doc: Obj, name: str, path: str, parent: Optional[Group]) -> Group:
     group = Group(name=name, path=path, parent=parent)
+    linked = doc.get("linked file")
+    if isinstance(linked, str) and linked and not items_of(doc.get("steps")) and not items_of(doc.get("groups")):
+        # Cedar saves a linked group as a reference: its steps live in the other file
+        raise CedarImportError(f"{group.label}: a group linked from `{linked}` (group `{doc.get('linked group name', name)}` there), whose "
+                               "steps are not in this file: unlink it in Cedar (the group's context menu) and save, or import the linked file")
     for cls, params in items_of(doc.get("steps")):
         if not isinstance(params, Obj) or not isinstance(params.get("name"), str):
             raise CedarImportError(f"{group.label}: a `{cls}` step has no `name`")

@@ -6,6 +6,7 @@ vector is ``""``. A missing key takes Cedar's constructor default. Every error n
 
 from __future__ import annotations
 
+import difflib
 import functools
 import math
 from typing import Any, Optional
@@ -17,20 +18,40 @@ UINT_MAX = 4294967295
 
 
 class Params:
-    """The parameters of one step, read with Cedar's defaults; errors name the step."""
+    """The parameters of one step, read with Cedar's defaults; errors name the step. It remembers which of the
+    step's own keys were read and which were missing (so took their default), for ``check_defaults``."""
 
     def __init__(self, step: Step):
         self.step = step
         self.obj = step.params
+        self.read: set[str] = set()
+        self.defaulted: set[str] = set()
 
     def error(self, message: str) -> CedarImportError:
         return CedarImportError(f"`{self.step.path}` ({self.step.cls}): {message}")
 
+    def _get(self, key: str, default: Any, obj: Optional[Obj] = None) -> Any:
+        if obj is None or obj is self.obj:
+            (self.read if key in self.obj else self.defaulted).add(key)
+        return (obj or self.obj).get(key, default)
+
+    def check_defaults(self) -> None:
+        """A parameter that took Cedar's default while the step has an unread key of nearly its name (a typo, or
+        Cedar's name from before its renaming: ``restingLevel`` for ``resting level``) stops the import: the file
+        meant a value, and importing the default would change the numbers without a word."""
+        unread = [k for k, _ in self.obj.items() if k not in self.read]
+        for key in sorted(self.defaulted):
+            close = [k for k in unread if _plain(k) == _plain(key)] or difflib.get_close_matches(key, unread, n=1, cutoff=0.8)
+            if close:
+                raise self.error(f"parameter `{close[0]}` is not one dfc reads, and `{key}` is missing, so Cedar's default "
+                                 f"would be imported; if `{close[0]}` means `{key}`, rename it (a file from an older Cedar: "
+                                 "open and save it with a current one)")
+
     def raw(self, key: str, default: Any = None) -> Any:
-        return self.obj.get(key, default)
+        return self._get(key, default)
 
     def num(self, key: str, default: Optional[float] = None, obj: Optional[Obj] = None) -> float:
-        value = (obj or self.obj).get(key, default)
+        value = self._get(key, default, obj)
         if value is None:
             raise self.error(f"missing parameter `{key}`")
         try:
@@ -48,7 +69,7 @@ class Params:
         return int(value)
 
     def flag(self, key: str, default: bool, obj: Optional[Obj] = None) -> bool:
-        value = (obj or self.obj).get(key, default)
+        value = self._get(key, default, obj)
         if isinstance(value, bool):
             return value
         text = str(value).strip().lower()
@@ -57,7 +78,7 @@ class Params:
         return text == "true"
 
     def vector(self, key: str, default: list[float], obj: Optional[Obj] = None) -> list[float]:
-        value = (obj or self.obj).get(key, default)
+        value = self._get(key, default, obj)
         if value == "" or value is None:
             return []
         items = value if isinstance(value, list) else [value]
@@ -84,10 +105,15 @@ class Params:
         return [int(s) for s in sizes]
 
     def text(self, key: str, default: str, obj: Optional[Obj] = None) -> str:
-        value = (obj or self.obj).get(key, default)
+        value = self._get(key, default, obj)
         if not isinstance(value, str):
             raise self.error(f"parameter `{key}` must be a string")
         return value
+
+
+def _plain(key: str) -> str:
+    """A key without case, spaces, dashes and underscores (``restingLevel`` and ``resting level`` alike)."""
+    return "".join(ch for ch in key.lower() if ch.isalnum())
 
 
 def _short(value: Any) -> str:

@@ -49,9 +49,8 @@ FAILS = {  # file -> what it needs, each named in today's error (the text the te
         "no trigger gives a step size with a time unit (trigger `trigger` (no loop mode)",
     ],
     "cedar_template_python.json": ["unknown step type `cedar.processing.steps.PythonScript`"],  # Cedar's template of a Python step (its code runs in Cedar)
-    "cedar_plugins_object_recognition_forward_path.json": [  # the first that stop it; docs/cedar-corpus.md lists what comes next
-        "unknown step type `cedar.processing.MatrixPadding`",
-        "unknown step type `cedar.processing.steps.Switch`",
+    "cedar_plugins_object_recognition_forward_path.json": [  # the first that stops it; docs/cedar-corpus.md lists what comes next
+        "a group linked from `plugin://ObjectRecognitionPlugins/group_templates/steering_filter_processing.json`",
     ],
 }
 
@@ -140,16 +139,14 @@ def test_the_tutorials_peak_readout_reads_the_peak_position(tmp_path):
         assert abs(compiled.read("peak_readout")[0] - x) <= 1e-9 * max(1.0, abs(x))
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason="the importer ignores a parameter name it does not know and imports Cedar's default (docs/cedar-corpus.md)")
 def test_a_parameter_name_the_importer_does_not_know_is_not_silently_replaced_by_the_default(tmp_path):
-    """Cedar's names from before the renaming (`restingLevel`, `tau`, in cedar_unittest_architecture_loading.json),
-    or a typo: the import either stops naming the key, or says in the report that the key was not read."""
+    """Cedar's names from before the renaming (`restingLevel` for `resting level`) or a typo: a parameter that would
+    take Cedar's default while the step holds an unread key of nearly its name stops the import, naming both."""
     source = (CORPUS / "cedar_unittest_neural_field_network.json").read_text()
     assert '"resting level": "-5"' in source
-    (tmp_path / "typo.json").write_text(source.replace('"resting level": "-5"', '"resting levl": "-3"'))
-    try:
-        report = import_cedar(tmp_path / "typo.json", tmp_path / "out")
-    except CedarImportError as error:
-        assert "resting levl" in str(error)
-    else:
-        assert "resting levl" in report.table()
+    for written in ("resting levl", "restingLevel"):
+        (tmp_path / "typo.json").write_text(source.replace('"resting level": "-5"', f'"{written}": "-3"'))
+        with pytest.raises(CedarImportError, match=f"`{written}` is not one dfc reads, and `resting level` is missing"):
+            import_cedar(tmp_path / "typo.json", tmp_path / "out", force=True)
+    (tmp_path / "extra.json").write_text(source.replace('"resting level": "-5"', '"resting level": "-5", "my note": "x"'))
+    import_cedar(tmp_path / "extra.json", tmp_path / "out", force=True)  # an unread key of no parameter's name is left alone

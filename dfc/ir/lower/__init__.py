@@ -13,6 +13,7 @@ import numpy as np
 
 from dfc.graph.network import Network
 from dfc.ir.lower import cedar_steps  # noqa: F401 - importing a module registers its kinds' functions
+from dfc.ir.lower import kernel_input  # noqa: F401 - registers kernel_convolution
 from dfc.ir.lower.analysis import plan_slots
 from dfc.ir.lower.context import Lowering
 from dfc.ir.lower.dynamics import lower_updates

@@ -9,7 +9,7 @@ each with existing IR operations:
 * scalars_to_vector: each connected slot's 0-D value copied into its cell (0 elsewhere);
 * rate_to_space_code: the bin of each cell by comparisons and a floor, one-hot along a new last axis (an equality
   with the bins' indices), times the valid mask and the values;
-* const_vector, spatial_template: a constant buffer holding the values (dfc.semantics.cedar.sources);
+* const_vector, spatial_template: a constant buffer holding the values (dfc.semantics.cedar.sources, .templates);
 * space_to_rate_code (phase 3): Cedar's closed-form sub-steps of tau dx/dt = -s x + o, on (B,) scalars, written so
   that no operation divides by zero (the simulator raises on it): a zero s or 1 - v is replaced by 1 where the
   result is then overwritten (dfc.semantics.cedar.rate_code.space_to_rate_step).
@@ -25,7 +25,6 @@ from typing import Optional
 import numpy as np
 
 from dfc.graph.network import Node
-from dfc.ir.lower import kernel_input  # noqa: F401 - registers kernel_convolution (to move to __init__.py with the lead's refactor)
 from dfc.ir.lower.context import Lowering
 from dfc.ir.lower.registry import register
 from dfc.ir.ops import FALSE, Add, Comment, Cond, Copy, Fill, Line, Operand, Reduce, Role, Ufunc, View, bcast

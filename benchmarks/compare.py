@@ -27,9 +27,10 @@ MEASURE = r'''
 import json, os, sys, time
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import dfc
-src, repeats = sys.argv[1], int(sys.argv[2])
+src, repeats, only = sys.argv[1], int(sys.argv[2]), sys.argv[3]
 cases = sorted(f"{src}/examples/{f}" for f in os.listdir(f"{src}/examples") if f.endswith(".yaml"))
 cases += [f"{src}/architectures/curiosity/curiosity.yaml", f"{src}/benchmarks/architectures/scene_like.yaml"]
+cases = [c for c in cases if only in os.path.basename(c)]
 out = {}
 for path in cases:
     net = dfc.network(path)
@@ -53,6 +54,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("new")
     parser.add_argument("--rounds", type=int, default=3)
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--only", default="", help="only the architecture files whose name contains this")
     args = parser.parse_args(argv)
     python = ROOT / ".venv" / "bin" / "python"
     with tempfile.TemporaryDirectory(prefix="dfc-compare-") as tmp:
@@ -66,7 +68,7 @@ def main(argv: list[str] | None = None) -> int:
             for _ in range(args.rounds):
                 for label, tree in trees.items():
                     env = {**os.environ, "PYTHONPATH": str(tree)}
-                    run = subprocess.run([str(python), "-c", MEASURE, str(trees["old"]), str(args.repeats)], env=env, check=True, capture_output=True, text=True, cwd=tree)
+                    run = subprocess.run([str(python), "-c", MEASURE, str(trees["old"]), str(args.repeats), args.only], env=env, check=True, capture_output=True, text=True, cwd=tree)
                     results[label].append(json.loads(run.stdout.strip().splitlines()[-1]))
         finally:
             for tree in trees.values():

@@ -27,3 +27,15 @@ def test_benchmark_prints_every_example_and_the_field_table(tmp_path):
     assert {row["name"] for row in results["examples"]} == {p.stem for p in (ROOT / "examples").glob("*.yaml")}
     assert all(row["compiled_steps_per_s"] > 0 and row["reference_steps_per_s"] > 0 for row in results["examples"])
     assert {row["method"] for row in results["field"]} >= {"taps", "banded", "matrix", "fft"}
+
+
+def test_compare_runs_two_commits_side_by_side_and_removes_its_worktrees():
+    head = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "HEAD"], capture_output=True, text=True, check=True).stdout.strip()
+    before = subprocess.run(["git", "-C", str(ROOT), "worktree", "list"], capture_output=True, text=True, check=True).stdout
+    proc = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "compare.py"), head, head, "--rounds", "1", "--repeats", "1", "--only", "detection"],
+                          capture_output=True, text=True, timeout=600, cwd=ROOT)
+    assert proc.returncode == 0, proc.stderr
+    rows = [line.split() for line in proc.stdout.splitlines()[1:]]
+    assert [r[:2] for r in rows] == [["detection", "float64"], ["detection", "float32"]]
+    assert all(float(r[3]) > 0 and float(r[4]) > 0 for r in rows)  # steps/s of each commit
+    assert subprocess.run(["git", "-C", str(ROOT), "worktree", "list"], capture_output=True, text=True, check=True).stdout == before

@@ -56,7 +56,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--only", default="", help="only the architecture files whose name contains this")
     args = parser.parse_args(argv)
-    python = ROOT / ".venv" / "bin" / "python"
+    python = sys.executable  # this interpreter (the checkout's virtual environment) runs both
     with tempfile.TemporaryDirectory(prefix="dfc-compare-") as tmp:
         trees = {}
         for label in ("old", "new"):

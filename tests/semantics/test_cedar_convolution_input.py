@@ -70,6 +70,16 @@ def test_a_kernel_larger_than_a_cyclic_input_is_folded_as_cedar_folds_it():
         convolve_with_kernel(np.zeros((3, 6)), np.ones((5, 2)), "cyclic")  # rows folded, columns 4 shorter than the input
 
 
+@pytest.mark.parametrize(("n", "K", "shift"), [(3, 5, 1), (4, 5, 1), (5, 9, 2), (3, 7, 0), (6, 11, 2), (4, 9, 3), (7, 9, 3)])
+def test_the_fold_shifts_an_odd_kernel_by_the_stated_cells(n, K, shift):
+    """out[i] = plain[i + s], s = (floor(m/2) + floor(K/2) - floor(n/2)) mod n, m = ceil(K/n)·n - K (docs/import-cedar.md)."""
+    x, k = np.random.default_rng(n).standard_normal(n), np.random.default_rng(K).standard_normal(K)
+    m = -(-K // n) * n - K
+    assert (m // 2 + K // 2 - n // 2) % n == shift
+    plain = [sum(k[b] * x[(i - (b - K // 2)) % n] for b in range(K)) for i in range(n)]
+    assert np.abs(convolve_with_kernel(x, k, "cyclic") - np.roll(plain, -shift)).max() <= 1e-12
+
+
 def test_a_kernel_more_than_twice_a_zero_bordered_input_is_cut():
     x = np.array([0.0, 1.0])
     k = np.arange(1.0, 7.0)  # K = 6 > 2n = 4: cut to the 5 cells around 3 of the flipped kernel, anchor 2

@@ -18,7 +18,8 @@ does with a matrix kernel (mode Same; 1-D data are N x 1 columns, the kernel too
 4. border ``Cyclic``: the input is wrapped (``copyMakeBorder(..., BORDER_WRAP)``) before ``filter2D``. A kernel
    larger than the input along an axis is first folded onto the input's size: the flipped kernel, placed at
    offset ⌊(⌈K/n⌉·n − K)/2⌋ of a kernel ⌈K/n⌉·n long, summed modulo n; both anchors reset to the middle of the
-   folded kernel. (When ⌈K/n⌉·n − K is odd this puts the kernel one cell off a plain cyclic convolution, which
+   folded kernel. (For an odd K this shifts the result against a plain cyclic convolution, out[i] = plain[i + s],
+   s = (⌊m/2⌋ + ⌊K/2⌋ − ⌊n/2⌋) mod n with m = ⌈K/n⌉·n − K, 0 when m is even; which
    is what Cedar computes.) An axis that is not folded while another is must be at most one cell shorter than
    the input (otherwise Cedar's OpenCV range is invalid: error).
 

@@ -3,7 +3,8 @@ TransferFunction), ``flip`` (out[i] = x[n - 1 - i] along the flipped axes, Cedar
 (amplitude on a box, reference elsewhere, Cedar's BoxInput), ``matrix_slice`` (a sub-block, Cedar's MatrixSlice
 with both anchors), ``threshold``, ``normalization``, ``remove_mean`` and ``const_vector`` (Cedar's Threshold,
 Normalization, RemoveMean, ConstVector) ``spatial_template`` (Cedar's SpatialTemplate) and ``space_to_rate_code`` (Cedar's SpaceToRateCode: its
-sub-steps, the jump to the fixed point, no peak) ``scalars_to_vector`` (Cedar's ScalarsToVector) ``rate_to_space_code`` (Cedar's RateMatrixToSpaceCode) and ``scalar_division`` (Cedar's ScalarDivision), ``resize``'s cv::resize methods (held to cv2.resize itself) and Cedar's N-D linear mapping, each on a case
+sub-steps, the jump to the fixed point, no peak) ``scalars_to_vector`` (Cedar's ScalarsToVector) ``rate_to_space_code`` (Cedar's RateMatrixToSpaceCode) and ``scalar_division`` (Cedar's ScalarDivision), ``resize``'s cv::resize methods (held to cv2.resize itself) and Cedar's N-D linear mapping, ``kernel_convolution``
+(Cedar's Convolution by its `kernel` input) and the older ``spatial_template`` variant, each on a case
 computed by hand, the compiled NumPy step and the reference interpreter equal (1e-12, float64), the C step
 bit-identical to the NumPy step, and both held to dfc.semantics.cedar."""
 

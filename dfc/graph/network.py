@@ -20,6 +20,7 @@ from dfc.graph.nodes import Node, Shape, Signal
 from dfc.lang.diagnostics import DiagnosticError, Diagnostics
 from dfc.lang.kinds import KINDS, slot_shape
 from dfc.lang.model import Architecture, Element, Step
+from dfc.semantics.cedar.convolution_input import fold_fails
 from dfc.semantics.cedar.slicing import slice_range
 
 
@@ -217,6 +218,15 @@ def _kernel_convolution_shape(node: Node, nodes: dict[str, Node], diag: Diagnost
             f"`{node.label}` convolves {_shape_text(shape)} by a kernel of shape {list(node.spec.kernel_shape)}: the kernel has the input's dimensionality",
             node.location,
             hint=f"give `kernel_shape` {len(shape)} size(s)" if 1 <= len(shape) <= 2 else "convolve a 1-D or 2-D input",
+            code="shape",
+        )
+        return None
+    if node.spec.border == "cyclic" and node.spec.kernel_shape and fold_fails(shape, node.spec.kernel_shape):
+        diag.error(
+            f"`{node.label}`: a cyclic kernel of shape {list(node.spec.kernel_shape)} on {_shape_text(shape)} is longer than the input along one axis and"
+            " 2 or more cells shorter along the other; Cedar folds the first and fails on the second (an OpenCV range error)",
+            node.location,
+            hint="use another border, or a kernel that is within one cell of the input's size along the shorter axis",
             code="shape",
         )
         return None

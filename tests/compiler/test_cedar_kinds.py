@@ -396,6 +396,9 @@ def test_kernel_convolution_equals_cedars(tmp_path, border, shape, kernel_shape)
 def test_kernel_convolution_needs_the_inputs_dimensionality(tmp_path):
     with pytest.raises(DiagnosticError, match="by a kernel of shape \\[3\\]: the kernel has the input's dimensionality"):
         _network(tmp_path, {"kc": {"kind": "kernel_convolution", "kernel_shape": [3]}}, [{"from": "port", "to": "kc"}])
+    with pytest.raises(DiagnosticError, match="Cedar folds the first and fails on the second"):  # rows folded (3 > 2), columns 3 cells short
+        _network(tmp_path, {"k": {"kind": "input_port", "shape": [3, 1]}, "kc": {"kind": "kernel_convolution", "kernel_shape": [3, 1], "border": "cyclic"}},
+                 [{"from": "port", "to": "kc"}, {"from": "k", "to": "kc", "slot": "kernel"}])
     with pytest.raises(DiagnosticError, match="expects shape \\[1, 3\\]"):
         _network(tmp_path, {"kc": {"kind": "kernel_convolution", "kernel_shape": [1, 3]}}, [{"from": "port", "to": "kc"}, {"from": "port", "to": "kc", "slot": "kernel"}])
 

@@ -107,3 +107,15 @@ def test_tap_offsets_give_the_same_numbers(x_shape, k_shape, border):
             if p is not None and q is not None:
                 out[i, j] += w * x2[p, q]
     assert np.abs(out.reshape(x.shape) - want).max() <= 1e-12
+
+
+@pytest.mark.parametrize(("x_shape", "k_shape"), [((2, 3), (3, 1)), ((3, 6), (5, 2)), ((3, 6), (5, 5)), ((3, 6), (2, 7)), ((3,), (9,)), ((4, 4), (5, 6)), ((4, 4), (2, 2))])
+def test_fold_fails_says_when_cedars_fold_fails(x_shape, k_shape):
+    from dfc.semantics.cedar.convolution_input import fold_fails
+
+    try:
+        convolve_with_kernel(np.zeros(x_shape), np.ones(k_shape), "cyclic")
+        failed = False
+    except ValueError:
+        failed = True
+    assert fold_fails(x_shape, k_shape) == failed

@@ -52,6 +52,13 @@ def _fold_index(size: int, n: int) -> list[int]:
     return list(range(size))
 
 
+def fold_fails(shape: Sequence[int], kernel_shape: Sequence[int]) -> bool:
+    """Whether Cedar's fold of a Cyclic kernel fails (an OpenCV range error): some axis longer than the input, and
+    another more than one cell shorter (1-D data as N x 1 columns)."""
+    pairs = list(zip(kernel_shape, shape)) + ([(1, 1)] if len(shape) == 1 else [])
+    return any(k > n for k, n in pairs) and any(n - k > 1 for k, n in pairs)
+
+
 def convolve_with_kernel(x: np.ndarray, kernel: np.ndarray, border: str = "zero", alternate_even_centre: bool = False) -> np.ndarray:
     """What Cedar's Convolution outputs for ``matrix`` x and ``kernel`` input k (mode Same, OpenCV engine)."""
     x = np.asarray(x, dtype=np.float64)

@@ -165,3 +165,14 @@ def test_a_reduction_used_by_two_steps_is_computed_once_and_fusion_then_adds_it(
     assert [type(op).__name__ for op in walk(fused.flow) if not isinstance(op, SetFlag)] == ["Reduce", "Ufunc", "Ufunc"]  # S += shared, twice
     changing = plan_of(s)  # a sum that phase 2 writes: each reads it when it runs
     assert share_reductions(changing) is changing
+
+
+def test_a_step_read_through_an_alias_or_a_bind_view_is_not_fused():
+    from dataclasses import replace
+
+    flow = _unit("k", [Ufunc("multiply", (f, 2.0), y)], [Fill(y, 0.0)]) + _unit("k -> b", [Add(s, y)], [])
+    assert "o_g" not in fuse_slots(_plan(flow)).buffers  # alone, it is fused
+    aliased = replace(_plan(flow + _unit("p -> c", [Add(t, View("o_port"))], [])), aliases={"o_port": "o_g"})
+    assert fuse_slots(aliased) is aliased
+    bound = replace(_plan(flow), bind_views=[("g_k", View("o_g.reshape(1, 3, 4)"))])
+    assert fuse_slots(bound) is bound

@@ -158,12 +158,29 @@ class NameIndex:
     every candidate would walk the whole plan each time)."""
 
     def __init__(self, plan: Plan):
-        self.items = {p: [names(it) for it in plan.phase(p)] for p in PHASES}
+        # a name an item uses through an alias, a bind view or a layout view uses what it stands for too
+        via = {name: {plan.resolve(name)} for name in plan.aliases}
+        for name, view in plan.bind_views:
+            via.setdefault(name, set()).add(view.name)
+        for name, (base, _) in plan.views.items():
+            via.setdefault(name, set()).add(base)
+        self.items = {p: [self._expand(names(it), via) for it in plan.phase(p)] for p in PHASES}
         self.count: dict[str, int] = {}
         for sets in self.items.values():
             for found in sets:
                 for n in found:
                     self.count[n] = self.count.get(n, 0) + 1
+        # what an alias or a bind view stands for is named outside the phases too (the step binds it)
+        for targets in via.values():
+            for n in targets:
+                self.count[n] = self.count.get(n, 0) + 1
+
+    @staticmethod
+    def _expand(found: set[str], via: dict[str, set[str]]) -> set[str]:
+        out = set(found)
+        for n in found:
+            out |= via.get(n, set())
+        return out
 
     def only_in(self, name: str, phase: str, indices: tuple[int, ...]) -> bool:
         """True when no item but those at ``indices`` of ``phase`` names ``name``."""

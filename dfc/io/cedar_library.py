@@ -428,6 +428,9 @@ _IO = {
     "steps.ChannelMerge": ("merges channels into a colour image", "cedar/processing/steps/ChannelMerge.cpp"),
     "steps.ColorConversion": ("converts a colour image (`source type` -> `target type`)", "cedar/processing/steps/ColorConversion.cpp"),
     "steps.Component": ("reads or drives a robot component (joint angles, velocities)", "cedar/processing/steps/Component.cpp"),
+    "steps.ForwardKinematics": ("the end effector's pose from a robot arm's kinematic chain", "cedar/processing/steps/ForwardKinematics.cpp"),
+    "steps.PseudoInverseKinematics": ("joint velocities from a robot arm's Jacobian", "cedar/processing/steps/PseudoInverseKinematics.cpp"),
+    "steps.RotationOnPlane": ("the end effector's heading towards a target, from a robot arm's kinematic chain", "cedar/processing/steps/RotationOnPlane.cpp"),
 }
 PORT_CLASSES: dict[str, tuple[str, str]] = {}
 for _key, _value in _IO.items():

@@ -35,9 +35,6 @@ RUNS = {  # file -> (dt in ms, Cedar classes that became ports)
 }
 FAILS = {  # file -> what it needs, each named in today's error (the text the test looks for)
     "cedar_example_attractor_dynamics_test_kuka.json": [
-        "unknown step type `cedar.processing.steps.ForwardKinematics`",
-        "unknown step type `cedar.processing.steps.PseudoInverseKinematics`",
-        "unknown step type `cedar.processing.steps.RotationOnPlane`",
         "unknown step type `cedar.processing.steps.LinearDynamics`",
         "unknown step type `cedar.processing.steps.SinusDynamics`",
         "unknown step type `cedar.processing.Norm`",

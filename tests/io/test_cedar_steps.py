@@ -533,3 +533,26 @@ def test_dt_of_files_without_a_fixed_step_is_said(tmp_path, trigger, dt_ms, why)
     assert dfc.load(main).dt_ms == dt_ms
     dt_line = next(n for n in report.notes if n.startswith("dt = "))
     assert why in dt_line and f"# {dt_line}" in main.read_text()
+
+
+def test_robot_arm_steps_become_ports_named_after_them(tmp_path):
+    """ForwardKinematics, PseudoInverseKinematics and RotationOnPlane read a robot arm's kinematic chain (Cedar's
+    `component`): off the robot each is ports, an input port where it feeds a step, an output port where it is fed."""
+    steps = [
+        ("cedar.processing.steps.ForwardKinematics", [("name", "fk"), ("component", "new robot.arm")]),
+        ("cedar.processing.StaticGain", [("name", "g"), ("gain factor", "2")]),
+        ("cedar.processing.steps.PseudoInverseKinematics", [("name", "pik"), ("component", "new robot.arm")]),
+        ("cedar.processing.steps.RotationOnPlane", [("name", "rot")]),
+        ("cedar.processing.StaticGain", [("name", "h"), ("gain factor", "-1")]),
+    ]
+    connections = [conn("fk.end-effector position", "g.input"), conn("g.output", "pik.input"), conn("rot.output", "h.input")]
+    source = tmp_path / "arm.json"
+    source.write_text(encode([("meta", [("format", "1")]), ("steps", steps), ("connections", connections)]))
+    report = import_cedar(source, tmp_path / "out")
+    rows = {r.cedar: r for r in report.rows}
+    assert rows["fk"].kind == "input_port" and rows["rot"].kind == "input_port" and rows["pik"].kind == "output_port"
+    assert "no meaning off the robot" in rows["pik"].note and "kinematic chain" in (tmp_path / "out" / "main.yaml").read_text()
+    compiled = dfc.compile(dfc.load(tmp_path / "out" / "main.yaml"))
+    compiled.set_input("fk", 1.5)
+    compiled.step()
+    assert compiled.read("pik")[0] == 3.0

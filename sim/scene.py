@@ -74,6 +74,7 @@ class PandaScene:
         self._specs = {spec.name: spec for spec in config.objects}
         self._bodies: dict[str, int] = {}
         self._present: set[str] = set()
+        self._present_names: tuple[str, ...] | None = None  # ``present``, made again after each change
         self.robot = -1
         self.home_joints = np.zeros(len(ARM_JOINTS))
         self._ik_limits: dict[str, list[float]] = {}
@@ -99,7 +100,7 @@ class PandaScene:
         self.home_joints = self._solve_home()
         self.reset_arm()
         self._bodies = {spec.name: self._create_object(spec) for spec in self.config.objects}
-        self._present = set()
+        self._present, self._present_names = set(), None
         for index, name in enumerate(self._bodies):
             if name in present_xy:
                 self.place(name, present_xy[name])
@@ -156,17 +157,21 @@ class PandaScene:
     @property
     def present(self) -> tuple[str, ...]:
         """The objects on the table, in configuration order."""
-        return tuple(name for name in self._bodies if name in self._present)
+        if self._present_names is None:
+            self._present_names = tuple(name for name in self._bodies if name in self._present)
+        return self._present_names
 
     def place(self, name: str, xy: tuple[float, float]) -> None:
         """Put an object upright on the table at ``xy``, at rest."""
         self._teleport(name, (xy[0], xy[1], self._specs[name].height / 2.0))
         self._present.add(name)
+        self._present_names = None
 
     def park(self, name: str, slot: int) -> None:
         """Take an object off the table (onto the ground, far away)."""
         self._teleport(name, (PARKING_X, 0.3 * slot, -TABLE_HEIGHT + self._specs[name].height / 2.0))
         self._present.discard(name)
+        self._present_names = None
 
     def _teleport(self, name: str, position: tuple[float, float, float]) -> None:
         body = self._bodies[name]
@@ -244,6 +249,7 @@ class PandaScene:
         """Restore physics state ``state_id``; ``present`` is the set of objects on the table at that time."""
         self.client.restoreState(stateId=state_id)
         self._present = set(present)
+        self._present_names = None
 
     def camera_matrices(self, camera: CameraConfig) -> tuple[np.ndarray, np.ndarray]:
         """(view, projection) as ordinary 4x4 matrices (Bullet returns them column-major)."""

@@ -28,6 +28,7 @@ from dfc.semantics.cedar.resize import OPENCV_METHODS, nd_linear as cedar_nd_lin
 from dfc.semantics.cedar.slicing import matrix_slice
 from dfc.semantics.cedar.sources import box_input
 from dfc.semantics.cedar.templates import template_of
+from dfc.semantics.cedar.utilities import norm, switch as cedar_switch
 from dfc.semantics.convolution import reference_convolve
 from dfc.semantics.kernels import centre_value, kernel_terms
 from dfc.semantics.noise import NoiseSource, seeds_for
@@ -115,6 +116,8 @@ CEDAR_STEPS = {  # one instance (no batch axis) of each Cedar step kind, through
     "threshold": lambda x, spec: threshold(x, spec.lower or 0.0, spec.upper or 0.0, spec.lower is not None, spec.upper is not None),
     "normalization": lambda x, spec: normalize(x, spec.norm, spec.along),
     "remove_mean": lambda x, spec: remove_mean(x),
+    "norm": lambda x, spec: norm(x),
+    "sine": lambda x, spec: spec.factor * np.sin(x),
 }
 
 
@@ -237,6 +240,13 @@ class ReferenceInterpreter:
             on = (switch > node.spec.switch_threshold).astype(self.dtype) if switch is not None else float(node.spec.active)
             self.values[(node.id, "output")] = self._zeros(node.shape) + _expand(on * node.spec.amplitude, node.shape)
             return
+        if kind == "switch":  # Cedar's Switch: g a + (1 - g) b, per instance
+            a, b, g = (self._slot(node, slot, shape) for slot, shape in (("input", node.shape), ("other", node.shape), ("factor", ())))
+            zero = self._zeros(node.shape)
+            self.values[(node.id, "output")] = np.stack([
+                cedar_switch(zero[i] if a is None else a[i], zero[i] if b is None else b[i], 0.0 if g is None else float(g[i]), node.spec.binary)
+                for i in range(self.batch)]).astype(self.dtype)
+            return
         if kind == "hebbian":
             W = self.state[node.id]
             pre_shape, post_shape = tuple(node.spec.pre_shape), tuple(node.spec.post_shape)
@@ -281,7 +291,7 @@ class ReferenceInterpreter:
             elif op == "kernel_convolution":  # Cedar's Convolution by its `kernel` input
                 k = self._slot(node, "kernel", tuple(spec.kernel_shape))
                 value = self._zeros(node.shape) if k is None else np.stack([convolve_with_kernel(x[b], k[b], spec.border, spec.alternate_even_centre) for b in range(x.shape[0])]).astype(self.dtype)
-            elif op in CEDAR_STEPS:  # Cedar's MatrixSlice, Threshold, Normalization, RemoveMean
+            elif op in CEDAR_STEPS:  # Cedar's MatrixSlice, Threshold, Normalization, RemoveMean, Norm, SinusDynamics
                 value = np.stack([CEDAR_STEPS[op](x[b], spec) for b in range(x.shape[0])]).astype(self.dtype)
             else:  # pragma: no cover
                 raise AssertionError(op)

@@ -174,6 +174,8 @@ def _infer_shapes(nodes: dict[str, Node], order: list[str], diag: Diagnostics) -
             _check_flip(node, diag)
         elif node.kind == "matrix_slice":
             node.shape = _slice_shape(node, diag)
+        elif node.kind == "norm":
+            node.shape = _norm_shape(node, diag)
         elif node.kind == "normalization" and node.spec.along is not None and node.spec.along >= len(node.shape):
             diag.error(
                 f"`{node.label}` normalises along dimension {node.spec.along}, but its input has {_shape_text(node.shape)}",
@@ -277,16 +279,29 @@ def _check_entries(node: Node, diag: Diagnostics) -> None:
             )
 
 
+def _one_input(node: Node, diag: Diagnostics, what: str, cedar: str, fix: str) -> bool:
+    """Whether a step that reads its input's own shape (a slice, a norm) has one input coupling; else an error."""
+    if len(node.inputs["input"]) <= 1:
+        return True
+    diag.error(
+        f"`{node.label}` has {len(node.inputs['input'])} input couplings; {what} takes one (as Cedar's {cedar})",
+        node.location,
+        hint=f"sum the inputs first (kind: sum) and {fix}",
+        code="shape",
+    )
+    return False
+
+
+def _norm_shape(node: Node, diag: Diagnostics) -> Shape:
+    """A norm is 0-D, of one input coupling (as Cedar's Norm)."""
+    _one_input(node, diag, "a norm", "Norm", "take the norm of the sum")
+    return ()
+
+
 def _slice_shape(node: Node, diag: Diagnostics) -> Shape:
     """A matrix slice cuts each of its input's dimensions (1-D to 3-D), one `lower` and `upper` per dimension."""
     spec, incoming = node.spec, node.shape
-    if len(node.inputs["input"]) > 1:
-        diag.error(
-            f"`{node.label}` has {len(node.inputs['input'])} input couplings; a matrix slice takes one (as Cedar's MatrixSlice)",
-            node.location,
-            hint="sum the inputs first (kind: sum) and slice the sum",
-            code="shape",
-        )
+    if not _one_input(node, diag, "a matrix slice", "MatrixSlice", "slice the sum"):
         return incoming
     if not incoming or len(spec.lower) != len(incoming):
         diag.error(

@@ -20,7 +20,7 @@ from dfc.io.cedar_classes import Built, Class, Context, Shape
 from dfc.io.cedar_params import FIELD_SIGMOID, Params, number, sigmoid
 from dfc.semantics.cedar.resize import OPENCV_METHODS
 from dfc.semantics.cedar.slicing import ANCHORS, slice_range
-from dfc.semantics.cedar.sources import const_vector
+from dfc.semantics.cedar.sources import box_input, const_vector
 from dfc.units import UnitError, format_duration, parse_duration_ms
 
 CEDAR_NAMESPACES = ("cedar.processing.", "cedar.dynamics.")
@@ -116,7 +116,16 @@ def _box_input(p: Params, ctx: Context) -> Built:
             raise p.error(f"`{key}` = {values} does not give {len(shape)} whole numbers >= 0 for dimensionality {len(shape)}")
         box[key.replace(" ", "_")] = [int(v) for v in values]
     spec = {"kind": "box_input", "shape": shape, **box, "amplitude": number(p.num("amplitude", 1)), "reference": number(p.num("reference level", 0))}
+    if not _box_shape(p):  # one cell: Cedar's 1 x 1 matrix is 0-D (cedar/auxiliaries/math/tools.h getDimensionalityOf)
+        value = box_input(shape, spec["amplitude"], spec["reference"], box["widths"], box["left_bounds"]).flat[0]
+        return Built({"kind": "boost", "amplitude": number(value)}, "one cell: Cedar's 1 x 1 matrix is 0-D; a dfc `boost` of its value")
     return Built(spec)
+
+
+def _box_shape(p: Params) -> Shape:
+    """sizes; one cell of 1-D or 2-D (a 1 x 1 matrix) is 0-D to every step it feeds, as in Cedar."""
+    shape = tuple(p.sizes(default_dim=2))
+    return () if len(shape) <= 2 and all(n == 1 for n in shape) else shape
 
 
 def _flags(p: Params, key: str, default: list[str]) -> list[bool]:
@@ -366,7 +375,33 @@ def _scalar_division(p: Params, ctx: Context) -> Built:
     return Built(spec)
 
 
+def _switch(p: Params, ctx: Context) -> Built:
+    """Switch.cpp: ``make binary`` (false): the factor's sign."""
+    return Built({"kind": "switch", **({"binary": True} if p.flag("make binary", False) else {})})
+
+
+def _linear_dynamics(p: Params, ctx: Context) -> Built:
+    """LinearDynamics.cpp: -lambda (s - fixed point) = a linear transfer function, factor -lambda, offset lambda s_des."""
+    lam, fixed = p.num("lambda", 0.0), p.num("fixed point", 0.0)
+    sigmoid = {"kind": "linear", "factor": number(-lam), "offset": number(lam * fixed)}
+    return Built({"kind": "transfer_function", "sigmoid": sigmoid}, "Cedar LinearDynamics: -lambda (s - fixed point)")
+
+
+def _sinus_dynamics(p: Params, ctx: Context) -> Built:
+    """SinusDynamics.cpp: -lambda sin(phi); the ``fixed point`` some files carry is not read by Cedar (commit 0a961ae)."""
+    p.raw("fixed point")  # read, so that it is not reported as an unknown parameter; Cedar ignores it
+    return Built({"kind": "sine", "factor": number(-p.num("lambda", 0.0))}, "Cedar SinusDynamics: -lambda sin(angle)")
+
+
 LIBRARY: dict[str, Class] = {}
+for _name in _aliases("Norm"):
+    LIBRARY[_name] = Class("norm", {"input": "input"}, ("output",), lambda p, ctx: Built({"kind": "norm"}), out_shape=lambda p, shape: ())
+for _name in _aliases("Switch"):
+    LIBRARY[_name] = Class("switch", {"input 1": "input", "input 2": "other", "factor": "factor"}, ("mixture",), _switch)
+for _name in _aliases("LinearDynamics"):
+    LIBRARY[_name] = Class("transfer_function", {"speed": "input"}, ("acceleration",), _linear_dynamics)
+for _name in _aliases("SinusDynamics"):
+    LIBRARY[_name] = Class("sine", {"angle": "input"}, ("angle change",), _sinus_dynamics)
 for _name in _aliases("ScalarDivision"):
     LIBRARY[_name] = Class("scalar_division", {"matrix": "input", "divisor": "divisor"}, ("result",), _scalar_division)
 LIBRARY["cedar.dynamics.RateMatrixToSpaceCode"] = Class("rate_to_space_code", {"bin map": "input", "values": "values"}, ("output",), _rate_to_space_code,
@@ -393,7 +428,7 @@ for _name in _aliases("ConstVector"):
 for _name in ("cedar.processing.sources.ConstMatrix", "cedar.processing.source.ConstMatrix"):  # the second: Cedar's deprecated id
     LIBRARY[_name] = Class("boost", {}, ("matrix",), _const_matrix, _const_matrix_shape)
 for _name in ("cedar.processing.sources.BoxInput", "cedar.processing.source.BoxInput"):  # the second: Cedar's deprecated id
-    LIBRARY[_name] = Class("box_input", {}, ("box input",), _box_input, lambda p: tuple(p.sizes(default_dim=2)))
+    LIBRARY[_name] = Class("box_input", {}, ("box input",), _box_input, _box_shape)
 for _name in (*_aliases("TransferFunction"), *_aliases("Sigmoid")):
     LIBRARY[_name] = Class("transfer_function", {"input": "input"}, ("sigmoided output",), _transfer_function)
 for _name in _aliases("Flip"):

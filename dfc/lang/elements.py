@@ -470,37 +470,37 @@ class SpatialTemplateElement(ElementBase):
         return self
 
 
+class NormElement(_Processing):
+    """out = sqrt(sum of in^2) over every cell, 0-D (Cedar Norm: cv::norm, its L2 norm); one input coupling."""
+
+    kind: Literal["norm"] = Field(description="the L2 norm of the input, a 0-D output")
+
+
+class SineElement(_Processing):
+    """out = factor * sin(in), cell by cell (Cedar SinusDynamics: factor = -lambda)."""
+
+    kind: Literal["sine"] = Field(description="factor times the sine of the input, cell by cell")
+    factor: float = Field(1.0, description="the amplitude (Cedar SinusDynamics: -lambda)")
+
+
+class SwitchElement(ElementBase):
+    """out = g * input + (1 - g) * other, g the 0-D `factor` input (0 when unconnected), or its sign (-1, 0, 1)
+    with ``binary`` (Cedar Switch: input 1, input 2, factor; `make binary`)."""
+
+    kind: Literal["switch"] = Field(description="a blend of the inputs `input` and `other` by a 0-D `factor` input")
+    binary: bool = Field(False, description="use the sign of the factor (-1, 0 or 1), Cedar's `make binary`")
+    shape: Optional[Shape] = Field(None, description="expected output shape (checked); inferred when omitted")
+
+
 ElementSpec = Annotated[
     Union[
-        FieldElement,
-        MemoryTraceElement,
-        SlowBoostElement,
-        IterativeBoostElement,
-        SpaceToRateCodeElement,
-        BoostElement,
-        GaussInputElement,
-        BoxInputElement,
-        HebbianElement,
-        InputPortElement,
-        OutputPortElement,
-        GainElement,
-        ProjectionElement,
-        ConvolutionElement,
-        SumElement,
-        ProductElement,
-        ResizeElement,
-        TransferFunctionElement,
-        FlipElement,
-        MatrixSliceElement,
-        ThresholdElement,
-        NormalizationElement,
-        RemoveMeanElement,
-        ConstVectorElement,
-        SpatialTemplateElement,
-        ScalarsToVectorElement,
-        KernelConvolutionElement,
-        RateToSpaceCodeElement,
-        ScalarDivisionElement,
+        FieldElement, MemoryTraceElement, SlowBoostElement, IterativeBoostElement, SpaceToRateCodeElement,
+        BoostElement, GaussInputElement, BoxInputElement, HebbianElement, InputPortElement, OutputPortElement,
+        GainElement, ProjectionElement, ConvolutionElement, SumElement, ProductElement, ResizeElement,
+        TransferFunctionElement, FlipElement, MatrixSliceElement, ThresholdElement, NormalizationElement,
+        RemoveMeanElement, ConstVectorElement, SpatialTemplateElement, ScalarsToVectorElement,
+        KernelConvolutionElement, RateToSpaceCodeElement, ScalarDivisionElement, NormElement, SineElement,
+        SwitchElement,
     ],
     Field(discriminator="kind"),
 ]

@@ -115,6 +115,9 @@ KINDS: dict[str, Kind] = {
         Kind("rate_to_space_code", "rate to space code", "processing", ("input", "values"), ("output",), slot_rules=("bins", "bins")),
         Kind("scalar_division", "scalar division", "processing", ("input", "divisor"), ("output",), slot_rules=("own", "scalar")),
         Kind("kernel_convolution", "convolution by an input kernel", "processing", ("input", "kernel"), ("output",), slot_rules=("own", "kernel")),
+        Kind("norm", "norm", "processing", ("input",), ("output",)),
+        Kind("sine", "sine", "processing", ("input",), ("output",)),
+        Kind("switch", "switch", "processing", ("input", "other", "factor"), ("output",), slot_rules=("own", "own", "scalar")),
         Kind("scalars_to_vector", "scalars to vector", "processing", SCALAR_SLOTS, ("output",), slot_rules=("scalar",) * len(SCALAR_SLOTS)),
     )
 }

@@ -40,7 +40,7 @@ LOOKS: dict[str, Look] = {
     "input_port": Look("cds", "#34495e", font="#ffffff", role="port"),
     "output_port": Look("cds", "#7d3c98", font="#ffffff", role="port"),
     **{k: Look("box", "#eeeeee", role="processing") for k in ("gain", "projection", "convolution", "sum", "product", "resize", "transfer_function", "flip",
-                                                               "matrix_slice", "threshold", "normalization", "remove_mean", "scalars_to_vector", "rate_to_space_code", "scalar_division", "kernel_convolution")},
+                                                               "matrix_slice", "threshold", "normalization", "remove_mean", "scalars_to_vector", "rate_to_space_code", "scalar_division", "kernel_convolution", "norm", "sine", "switch")},
 }
 EXCITATORY = "#2d3e50"
 INHIBITORY = "#b03a2e"

@@ -4,7 +4,8 @@ TransferFunction), ``flip`` (out[i] = x[n - 1 - i] along the flipped axes, Cedar
 with both anchors), ``threshold``, ``normalization``, ``remove_mean`` and ``const_vector`` (Cedar's Threshold,
 Normalization, RemoveMean, ConstVector) ``spatial_template`` (Cedar's SpatialTemplate) and ``space_to_rate_code`` (Cedar's SpaceToRateCode: its
 sub-steps, the jump to the fixed point, no peak) ``scalars_to_vector`` (Cedar's ScalarsToVector) ``rate_to_space_code`` (Cedar's RateMatrixToSpaceCode) and ``scalar_division`` (Cedar's ScalarDivision), ``resize``'s cv::resize methods (held to cv2.resize itself) and Cedar's N-D linear mapping, ``kernel_convolution``
-(Cedar's Convolution by its `kernel` input) and the older ``spatial_template`` variant, each on a case
+(Cedar's Convolution by its `kernel` input), the older ``spatial_template`` variant, ``norm``, ``sine`` and ``switch``
+(Cedar's Norm, SinusDynamics and Switch), each on a case
 computed by hand, the compiled NumPy step and the reference interpreter equal (1e-12, float64), the C step
 bit-identical to the NumPy step, and both held to dfc.semantics.cedar."""
 
@@ -26,6 +27,8 @@ from dfc.semantics.cedar.rate_code import rate_matrix_to_space_code, space_to_ra
 from dfc.semantics.cedar.resize import nd_linear as cedar_nd_linear
 from dfc.semantics.cedar.slicing import matrix_slice, scalars_to_vector
 from dfc.semantics.cedar.sources import box_input, spatial_template
+from dfc.semantics.cedar.utilities import norm as cedar_norm
+from dfc.semantics.cedar.utilities import switch as cedar_switch
 
 X = np.array([[0.0, 1.0, 2.0], [-1.0, 0.5, 3.0]])
 SIGMOIDS = [
@@ -297,6 +300,29 @@ def test_scalar_division_by_hand(tmp_path):
         assert np.abs(s.read("qn")[0] - X / 1e-6).max() <= 1e-6
 
 
+def test_norm_sine_and_switch_by_hand(tmp_path):
+    # ||X|| = sqrt(0 + 1 + 4 + 1 + 0.25 + 9) = sqrt(15.25); Switch: g a + (1 - g) b, binary: sign(g)
+    steps = {"n": {"kind": "norm"}, "s": {"kind": "sine", "factor": -2.0}, "w": {"kind": "switch"}, "wb": {"kind": "switch", "binary": True},
+             "w0": {"kind": "switch"}, "g": {"kind": "boost", "amplitude": 0.25}, "gn": {"kind": "boost", "amplitude": -3.0}, "z": {"kind": "gain", "factor": 2.0}}
+    couplings = [{"from": "port", "to": "n"}, {"from": "port", "to": "s"}, {"from": "port", "to": "z"},
+                 {"from": "port", "to": "w"}, {"from": "z", "to": "w", "slot": "other"}, {"from": "g", "to": "w", "slot": "factor"},
+                 {"from": "port", "to": "wb"}, {"from": "n", "to": "wb", "slot": "other"}, {"from": "gn", "to": "wb", "slot": "factor"},
+                 {"from": "port", "to": "w0"}, {"from": "z", "to": "w0", "slot": "other"}]  # no factor: g = 0, the `other` input
+    compiled, reference = _both(_network(tmp_path, steps, couplings), X)
+    for s in (compiled, reference):
+        assert s.read("n").shape == (1,) and abs(s.read("n")[0] - np.sqrt(15.25)) <= 1e-15
+        assert np.abs(s.read("s")[0] + 2 * np.sin(X)).max() <= 1e-15
+        assert np.abs(s.read("w")[0] - 1.75 * X).max() <= 1e-15  # 0.25 X + 0.75 (2 X)
+        assert np.abs(s.read("wb")[0] - (2 * np.sqrt(15.25) - X)).max() <= 1e-14  # sign(-3) = -1: -X + 2 ||X||
+        assert np.array_equal(s.read("w0")[0], 2 * X)
+    assert np.array_equal(cedar_switch(X, 2 * X, 0.25), 1.75 * X) and float(cedar_norm(X)) == np.sqrt(15.25)
+
+
+def test_a_norm_takes_one_coupling(tmp_path):
+    with pytest.raises(DiagnosticError, match="a norm takes one"):
+        _network(tmp_path, {"n": {"kind": "norm"}}, [{"from": "port", "to": "n"}, {"from": "port", "to": "n", "gain": 2.0}])
+
+
 RESIZE_CASES = [((10,), (7,)), ((9,), (23,)), ((12,), (6,)), ((3,), (8,)), ((7, 9), (3, 4)), ((6, 8), (13, 11)), ((12, 12), (6, 6)), ((5, 8), (11, 3)), ((9, 1), (4, 1))]
 CV_FLAGS = {"linear": "INTER_LINEAR", "opencv_nearest": "INTER_NEAREST", "opencv_area": "INTER_AREA", "opencv_cubic": "INTER_CUBIC", "opencv_lanczos4": "INTER_LANCZOS4"}
 CV_TOLERANCE = {"linear": 1e-6, "opencv_nearest": 0.0, "opencv_area": 1e-6, "opencv_cubic": 1e-5, "opencv_lanczos4": 1e-5}  # OpenCV's float32 weights
@@ -434,6 +460,10 @@ CHAIN = {  # the kinds between a port and two fields, summed into their inputs a
     "kcr": {"kind": "kernel_convolution", "kernel_shape": [2, 2], "border": "reflect"},
     "kc0": {"kind": "kernel_convolution", "kernel_shape": []},
     "st2": {"kind": "spatial_template", "shape": [2, 3], "variant": "gaussian_sigmoid", "horizontal": True, "sigma_theta": 0.8, "mu_r": 0.5, "sigma_r": 1.0},
+    "nr": {"kind": "norm"},
+    "sn": {"kind": "sine", "factor": -0.7},
+    "sw": {"kind": "switch"},
+    "swb": {"kind": "switch", "binary": True},
 }
 CHAIN_COUPLINGS = [
     {"from": "bx", "to": "u"}, {"from": "bx", "to": "tf"}, {"from": "port", "to": "tf"}, {"from": "port", "to": "fl"}, {"from": "tf", "to": "fl2"},
@@ -457,6 +487,9 @@ CHAIN_COUPLINGS = [
     {"from": "tf", "to": "kcr"}, {"from": "sl", "to": "kcr", "slot": "kernel"}, {"from": "kcr", "to": "v", "projection": {"mapping": [0, "drop"]}, "gain": 0.1},
     {"from": "v", "to": "kc0"}, {"from": "rc", "to": "kc0", "slot": "kernel"}, {"from": "kc0", "to": "v", "gain": 0.1},
     {"from": "st2", "to": "u", "gain": 0.3},
+    {"from": "u", "to": "nr"}, {"from": "tf", "to": "sn"}, {"from": "sn", "to": "sw"}, {"from": "fl", "to": "sw", "slot": "other"}, {"from": "rc", "to": "sw", "slot": "factor"},
+    {"from": "sw", "to": "u", "gain": 0.2}, {"from": "nr", "to": "swb"}, {"from": "u", "to": "swb", "slot": "other"}, {"from": "rj", "to": "swb", "slot": "factor", "gain": -1.0},
+    {"from": "swb", "to": "u", "gain": -0.05}, {"from": "nr", "to": "v", "gain": 0.1},
 ]
 
 

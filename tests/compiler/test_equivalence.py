@@ -251,6 +251,16 @@ def architectures(draw):
         elements["quot"] = {"kind": "scalar_division", "shape": _shape(elements[src])}
         couplings += [{"from": src, "to": "quot"}, {"from": "dvs", "to": "quot", "slot": "divisor"}]
         names.append("quot")
+    if draw(st.booleans()):  # Cedar's Norm (0-D), SinusDynamics (a sine) and Switch (a blend by a 0-D factor)
+        src = draw(st.sampled_from([n for n in names if not n.startswith(("bins", "vec"))]))
+        other = draw(st.sampled_from([n for n in names if _shape(elements[n]) in ([], _shape(elements[src])) and not n.startswith(("bins", "vec"))]))
+        elements["nrm"] = {"kind": "norm"}
+        elements["sin"] = {"kind": "sine", "factor": draw(st.sampled_from([-1.0, 0.5])), "shape": _shape(elements[src])}
+        elements["swf"] = {"kind": "boost", "amplitude": draw(st.sampled_from([-0.5, 0.0, 0.3, 1.0]))}
+        elements["sw"] = {"kind": "switch", "binary": draw(st.booleans()), "shape": _shape(elements[src])}
+        couplings += [{"from": src, "to": "nrm"}, {"from": src, "to": "sin"}, {"from": "sin", "to": "sw"}, {"from": other, "to": "sw", "slot": "other"},
+                      {"from": "swf", "to": "sw", "slot": "factor"}, {"from": "nrm", "to": "sw", "slot": "factor", "gain": 0.01}]
+        names += ["nrm", "sin", "sw"]
     elements["port"] = {"kind": "input_port", "shape": shapes[0]}
     couplings.append({"from": "port", "to": "f0", "gain": 0.5})
     for _ in range(draw(st.integers(1, 6))):

@@ -32,14 +32,11 @@ RUNS = {  # file -> (dt in ms, Cedar classes that became ports)
     "cedar_unittest_connecting_projection.json": (1.0, set()),  # a Convolution by a computed kernel (its `kernel` input): kernel_convolution
     "cedar_unittest_gui_group.json": (1.0, set()),  # a subgroup saved under Cedar's older key `networks`
     "cedar_unittest_group_template.json": (20.0, set()),  # a group of two gains between an input and an output connector, nothing else
+    "cedar_example_attractor_dynamics_test_kuka.json": (1.0, {  # Norm, Switch, LinearDynamics, SinusDynamics; one-cell boxes are 0-D
+        "cedar.processing.steps.Component", "cedar.processing.steps.ForwardKinematics", "cedar.processing.steps.PseudoInverseKinematics",
+        "cedar.processing.steps.RotationOnPlane"}),
 }
 FAILS = {  # file -> what it needs, each named in today's error (the text the test looks for)
-    "cedar_example_attractor_dynamics_test_kuka.json": [
-        "unknown step type `cedar.processing.steps.LinearDynamics`",
-        "unknown step type `cedar.processing.steps.SinusDynamics`",
-        "unknown step type `cedar.processing.Norm`",
-        "unknown step type `cedar.processing.steps.Switch`",
-    ],
     "cedar_plugins_steering_filter_processing.json": ["kernel type `cedar.aux.kernel.SteerableKernel` is not supported"],
     "cedar_perf_projection_base.json": ["`dimension mapping` has 0 entries but the input has 1 dimension(s)"],  # saved before its input was connected
     "cedar_unittest_architecture_loading.json": [  # a Cedar file from before the parameter renaming (`LoopTime`, `restingLevel`, `tau`)
@@ -147,3 +144,15 @@ def test_a_parameter_name_the_importer_does_not_know_is_not_silently_replaced_by
             import_cedar(tmp_path / "typo.json", tmp_path / "out", force=True)
     (tmp_path / "extra.json").write_text(source.replace('"resting level": "-5"', '"resting level": "-5", "my note": "x"'))
     import_cedar(tmp_path / "extra.json", tmp_path / "out", force=True)  # an unread key of no parameter's name is left alone
+
+
+def test_the_kuka_example_runs_two_seconds_off_the_robot(tmp_path):
+    """Cedar's attractor-dynamics KUKA example with its robot steps as unbound ports (0): 2 s at 1 ms, every element
+    finite; the Amari clock's two 0-D nodes are driven by its one-cell boxes (0-D, as in Cedar)."""
+    import_cedar(CORPUS / "cedar_example_attractor_dynamics_test_kuka.json", tmp_path / "out")
+    arch = dfc.load(tmp_path / "out" / "main.yaml")
+    compiled = dfc.compile(arch)
+    compiled.run(2000)
+    for name in ("Amari_Clock.node", "Amari_Clock.node_2", "Target_Acquisition_Dynamics.Norm", "zero_speed_fix.Switch", "bouncing_fix.Norm_3"):
+        assert np.isfinite(compiled.read(name)).all(), name
+    assert compiled.read("Amari_Clock.node", "activation").shape == (1,)  # 0-D

@@ -26,6 +26,8 @@ from dfc.semantics.cedar.slicing import matrix_slice, scalars_to_vector, vector_
 from dfc.semantics.cedar.resize import resize
 from dfc.semantics.cedar.sources import box_input, const_matrix, const_vector, spatial_template
 from dfc.semantics.cedar.templates import spatial_template_sigmoid
+from dfc.semantics.cedar.utilities import linear_dynamics, norm, sinus_dynamics
+from dfc.semantics.cedar.utilities import switch as cedar_switch
 from test_cedar import conn, encode, gauss_input, gauss_kernel, neural_field, sig, transfer
 
 
@@ -556,3 +558,45 @@ def test_robot_arm_steps_become_ports_named_after_them(tmp_path):
     compiled.set_input("fk", 1.5)
     compiled.step()
     assert compiled.read("pik")[0] == 3.0
+
+
+def test_norm_switch_linear_and_sinus_dynamics_run_with_cedars_numbers(tmp_path):
+    """Norm -> norm (0-D), Switch -> switch (input 1, input 2, factor; make binary: the sign), LinearDynamics ->
+    a linear transfer_function (-lambda (s - fixed point)), SinusDynamics -> sine (-lambda sin(angle))."""
+    steps = [
+        ("cedar.processing.Norm", [("name", "n")]),
+        ("cedar.processing.sources.ConstMatrix", [("name", "f"), ("sizes", ["1", "1"]), ("value", "0.25")]),
+        ("cedar.processing.StaticGain", [("name", "two"), ("gain factor", "2")]),
+        ("cedar.processing.steps.Switch", [("name", "sw")]),
+        ("cedar.processing.steps.Switch", [("name", "swb"), ("make binary", "true")]),
+        ("cedar.processing.StaticGain", [("name", "minus"), ("gain factor", "-3")]),
+        ("cedar.processing.steps.LinearDynamics", [("name", "lin"), ("lambda", "-0.1"), ("fixed point", "1")]),
+        ("cedar.processing.steps.SinusDynamics", [("name", "sin"), ("lambda", "-1"), ("fixed point", "0")]),
+    ]
+    connections = [conn("g.Gauss input", "n.input"), conn("g.Gauss input", "two.input"), conn("g.Gauss input", "sw.input 1"), conn("two.output", "sw.input 2"),
+                   conn("f.matrix", "sw.factor"), conn("g.Gauss input", "swb.input 1"), conn("two.output", "swb.input 2"), conn("f.matrix", "minus.input"),
+                   conn("minus.output", "swb.factor"), conn("n.output", "lin.speed"), conn("n.output", "sin.angle")]
+    report, compiled = _imported(tmp_path, steps, connections)
+    kinds = {r.cedar: r.kind for r in report.rows}
+    assert (kinds["n"], kinds["sw"], kinds["lin"], kinds["sin"]) == ("norm", "switch", "transfer_function", "sine")
+    s = float(norm(G))
+    assert compiled.read("n").shape == (1,) and abs(compiled.read("n")[0] - s) <= 1e-12
+    assert np.abs(compiled.read("sw")[0] - cedar_switch(G, 2 * G, 0.25)).max() <= 1e-15  # 0.25 G + 0.75 (2 G)
+    assert np.abs(compiled.read("swb")[0] - cedar_switch(G, 2 * G, -0.75, binary=True)).max() <= 1e-15  # sign: -G + 2 (2 G)
+    assert np.abs(compiled.read("swb")[0] - 3 * G).max() <= 1e-15
+    assert abs(compiled.read("lin")[0] - linear_dynamics(s, -0.1, 1.0)) <= 1e-15 and abs(compiled.read("sin")[0] - sinus_dynamics(s, -1.0)) <= 1e-15
+
+
+def test_a_one_cell_box_input_is_0d_as_in_cedar(tmp_path):
+    """Cedar's getDimensionalityOf: a 1 x 1 matrix is 0-D, so a BoxInput of sizes [1] (or [1, 1]) feeds the 0-D
+    slots of ScalarsToVector; dfc imports it as a boost of its one value (amplitude inside the box, else reference)."""
+    steps = [
+        ("cedar.processing.sources.BoxInput", [("name", "b"), ("dimensionality", "1"), ("sizes", ["1"]), ("amplitude", "3"), ("reference level", "0.5"), ("widths", ["1"]), ("left bounds", ["0"])]),
+        ("cedar.processing.sources.BoxInput", [("name", "off"), ("dimensionality", "2"), ("sizes", ["1", "1"]), ("amplitude", "3"), ("reference level", "0.5"), ("widths", ["1", "1"]), ("left bounds", ["1", "0"])]),
+        ("cedar.processing.steps.Sum", [("name", "s")]),
+        ("cedar.processing.ScalarsToVector", [("name", "sv"), ("number of vector entries", "2")]),
+    ]
+    connections = [conn("b.box input", "s.terms"), conn("off.box input", "s.terms"), conn("s.sum", "sv.scalar 0"), conn("off.box input", "sv.scalar 1")]
+    report, compiled = _imported(tmp_path, steps, connections)
+    assert {r.cedar: r.kind for r in report.rows}["b"] == "boost" and "1 x 1" in next(r.note for r in report.rows if r.cedar == "b")
+    assert compiled.read("b").shape == (1,) and np.array_equal(compiled.read("sv")[0], [3.5, 0.5])  # 3 + 0.5 (off: its box outside)

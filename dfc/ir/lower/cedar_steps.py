@@ -7,6 +7,8 @@ each with existing IR operations:
 * remove_mean: x - mean(x) over all cells;
 * scalar_division: x / d, a near-zero divisor replaced first (a masked copy);
 * scalars_to_vector: each connected slot's 0-D value copied into its cell (0 elsewhere);
+* norm: sqrt(sum x^2) over every cell (a multiply, a sum reduction, a sqrt); sine: factor sin(x);
+* switch: g a + (1 - g) b with the 0-D factor g (or its sign), each term multiplied and added;
 * rate_to_space_code: the bin of each cell by comparisons and a floor, one-hot along a new last axis (an equality
   with the bins' indices), times the valid mask and the values;
 * const_vector, spatial_template: a constant buffer holding the values (dfc.semantics.cedar.sources, .templates);
@@ -138,6 +140,56 @@ def lower_remove_mean(ctx: Lowering, node: Node, src: Operand, flag: Optional[Co
     m = ctx.buffer(f"mean_{ctx.ident(node)}", (), Role.SCRATCH, f"the mean of {node.label}", zeroed=False)
     body: list = [Reduce("mean", src, tuple(range(1, nd + 1)), m)]
     return body + ctx.write(lambda out: Ufunc("subtract", (src, m.suffix(bcast(nd))), out), dst, mode, node.shape), flag
+
+
+@register("norm", "processing")
+def lower_norm(ctx: Lowering, node: Node, src: Operand, flag: Optional[Cond], dst: View, mode: str):
+    """out = sqrt(sum of x^2) over every cell of the one input, 0-D (|x| for a 0-D input); zero stays zero: the flag stays."""
+    nd = len(ctx.shape_of(node.inputs["input"][0]))  # a norm has one input (dfc.graph.network)
+    if nd == 0:
+        return ctx.write(lambda out: Ufunc("abs", (src,), out), dst, mode, ()), flag
+    t, n = ctx.tmp(ctx.shape_of(node.inputs["input"][0]), "nsq"), ctx.tmp((), "nsum")
+    body: list = [Line([Ufunc("multiply", (src, src), t), Reduce("sum", t, tuple(range(1, nd + 1)), n)])]
+    return body + ctx.write(lambda out: Ufunc("sqrt", (n,), out), dst, mode, ()), flag
+
+
+@register("sine", "processing")
+def lower_sine(ctx: Lowering, node: Node, src: Operand, flag: Optional[Cond], dst: View, mode: str):
+    """out = factor sin(x) (sin 0 = 0: the flag stays)."""
+    t = ctx.tmp(node.shape, "sin")
+    return [Ufunc("sin", (src,), t)] + ctx.write(lambda out: Ufunc("multiply", (t, float(node.spec.factor)), out), dst, mode, node.shape), flag
+
+
+@register("switch")
+def lower_switch(ctx: Lowering, node: Node) -> None:
+    """out = g a + (1 - g) b, a and b the slots `input` and `other` (0 when unconnected), g the 0-D `factor`
+    (0 when unconnected) or its sign with ``binary``."""
+    out = ctx.buffer(ctx.reads[(node.id, "output")], node.shape, Role.OUTPUT, f"switch {node.id}")
+    items = ctx.phase2
+    items.append(Comment(f"switch `{node.id}`: g input + (1 - g) other"))
+    a = ctx.input_expr(node)[0] if node.inputs["input"] else None  # one coupling: the producer's output itself
+    b, g = ctx.slot_value(node, "other"), ctx.slot_value(node, "factor")
+    if g is None or (a is None and b is None):
+        items.append(Copy(out, 0.0) if b is None else Copy(out, b))
+        ctx.flags[(node.id, "output")] = FALSE if b is None else None
+        return
+    ident, nd = ctx.ident(node), len(node.shape)
+    f = ctx.buffer(f"swf_{ident}", (), Role.SCRATCH, f"the factor of {node.label}", zeroed=False)
+    h = ctx.buffer(f"swh_{ident}", (), Role.SCRATCH, zeroed=False)
+    items.append(Ufunc("sign", (g,), f) if node.spec.binary else Copy(f, g))
+    items.append(Ufunc("subtract", (1.0, f), h))
+    t = ctx.tmp(node.shape, "swb")
+    terms = [(a, f), (b, h)]
+    first = True
+    for value, weight in terms:
+        if value is None:
+            continue
+        if first:
+            items.append(Ufunc("multiply", (value, weight.suffix(bcast(nd))), out))
+            first = False
+        else:
+            items.append(Line([Ufunc("multiply", (value, weight.suffix(bcast(nd))), t), Ufunc("add", (out, t), out)]))
+    ctx.flags[(node.id, "output")] = None
 
 
 @register("const_vector")

@@ -116,14 +116,14 @@ def _box_input(p: Params, ctx: Context) -> Built:
             raise p.error(f"`{key}` = {values} does not give {len(shape)} whole numbers >= 0 for dimensionality {len(shape)}")
         box[key.replace(" ", "_")] = [int(v) for v in values]
     spec = {"kind": "box_input", "shape": shape, **box, "amplitude": number(p.num("amplitude", 1)), "reference": number(p.num("reference level", 0))}
-    if not _box_shape(p):  # one cell: Cedar's 1 x 1 matrix is 0-D (cedar/auxiliaries/math/tools.h getDimensionalityOf)
+    if not source_shape(p):  # one cell: Cedar's 1 x 1 matrix is 0-D (cedar/auxiliaries/math/tools.h getDimensionalityOf)
         value = box_input(shape, spec["amplitude"], spec["reference"], box["widths"], box["left_bounds"]).flat[0]
         return Built({"kind": "boost", "amplitude": number(value)}, "one cell: Cedar's 1 x 1 matrix is 0-D; a dfc `boost` of its value")
     return Built(spec)
 
 
-def _box_shape(p: Params) -> Shape:
-    """sizes; one cell of 1-D or 2-D (a 1 x 1 matrix) is 0-D to every step it feeds, as in Cedar."""
+def source_shape(p: Params) -> Shape:
+    """A BoxInput's or GaussInput's sizes; one cell of 1-D or 2-D (a 1 x 1 matrix) is 0-D to every step it feeds, as in Cedar."""
     shape = tuple(p.sizes(default_dim=2))
     return () if len(shape) <= 2 and all(n == 1 for n in shape) else shape
 
@@ -428,7 +428,7 @@ for _name in _aliases("ConstVector"):
 for _name in ("cedar.processing.sources.ConstMatrix", "cedar.processing.source.ConstMatrix"):  # the second: Cedar's deprecated id
     LIBRARY[_name] = Class("boost", {}, ("matrix",), _const_matrix, _const_matrix_shape)
 for _name in ("cedar.processing.sources.BoxInput", "cedar.processing.source.BoxInput"):  # the second: Cedar's deprecated id
-    LIBRARY[_name] = Class("box_input", {}, ("box input",), _box_input, _box_shape)
+    LIBRARY[_name] = Class("box_input", {}, ("box input",), _box_input, source_shape)
 for _name in (*_aliases("TransferFunction"), *_aliases("Sigmoid")):
     LIBRARY[_name] = Class("transfer_function", {"input": "input"}, ("sigmoided output",), _transfer_function)
 for _name in _aliases("Flip"):

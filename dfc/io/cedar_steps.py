@@ -16,7 +16,7 @@ from pydantic import TypeAdapter
 from dfc.semantics.kernels import centre_value, kernel_terms
 from dfc.io.cedar_classes import Built, Class, Context, Shape
 from dfc.io.cedar_json import Obj, Step
-from dfc.io.cedar_library import LIBRARY, is_port_class
+from dfc.io.cedar_library import LIBRARY, is_port_class, source_shape
 from dfc.io.cedar_params import (
     DEFAULT_GAUSS,
     FIELD_SIGMOID,
@@ -29,7 +29,8 @@ from dfc.io.cedar_params import (
     number,
     sigmoid,
 )
-from dfc.lang.schema import KernelSpec
+from dfc.ir.lower.sources import gauss_input_value
+from dfc.lang.schema import GaussInputElement, KernelSpec
 from dfc.units import format_duration
 
 _KERNEL = TypeAdapter(KernelSpec)
@@ -123,6 +124,9 @@ def _gauss_input(p: Params, ctx: Context) -> Built:
         "amplitude": number(p.num("amplitude", 1)),
         "cyclic": p.flag("cyclic", False),
     }
+    if not source_shape(p):  # one cell: Cedar's 1 x 1 matrix is 0-D (cedar/auxiliaries/math/tools.h getDimensionalityOf)
+        value = gauss_input_value(GaussInputElement(**spec)).flat[0]
+        return Built({"kind": "boost", "amplitude": number(float(value))}, "one cell: Cedar's 1 x 1 matrix is 0-D; a dfc `boost` of its value")
     return Built(spec)
 
 
@@ -225,7 +229,7 @@ CLASSES: dict[str, Class] = {
         "memory_trace", {"input": "input", "peak detector": "gate", "inhibition": None}, ("activation",), _preshape(True), _field_shape, looped=True, ignored=_PRESHAPE_IGNORED
     ),
     "cedar.processing.sources.Boost": Class("boost", {}, ("boost",), _boost, lambda p: ()),
-    "cedar.processing.sources.GaussInput": Class("gauss_input", {}, ("Gauss input",), _gauss_input, _field_shape),
+    "cedar.processing.sources.GaussInput": Class("gauss_input", {}, ("Gauss input",), _gauss_input, source_shape),
     "cedar.processing.StaticGain": Class("gain", {"input": "input"}, ("output",), _gain),
     "cedar.processing.Projection": Class("projection", {"input": "input"}, ("output",), _projection, out_shape=projection_shape),
     "cedar.processing.steps.Convolution": Class("convolution", {"matrix": "input", "kernel": "kernel"}, ("result",), _convolution, shape_slot="matrix"),

@@ -32,13 +32,13 @@ RUNS = {  # file -> (dt in ms, Cedar classes that became ports)
     "cedar_unittest_connecting_projection.json": (1.0, set()),  # a Convolution by a computed kernel (its `kernel` input): kernel_convolution
     "cedar_unittest_gui_group.json": (1.0, set()),  # a subgroup saved under Cedar's older key `networks`
     "cedar_unittest_group_template.json": (20.0, set()),  # a group of two gains between an input and an output connector, nothing else
+    "cedar_perf_projection_base.json": (20.0, set()),  # an empty mapping of a one-cell GaussInput: 0-D to 0-D, as in Cedar
     "cedar_example_attractor_dynamics_test_kuka.json": (1.0, {  # Norm, Switch, LinearDynamics, SinusDynamics; one-cell boxes are 0-D
         "cedar.processing.steps.Component", "cedar.processing.steps.ForwardKinematics", "cedar.processing.steps.PseudoInverseKinematics",
         "cedar.processing.steps.RotationOnPlane"}),
 }
 FAILS = {  # file -> what it needs, each named in today's error (the text the test looks for)
     "cedar_plugins_steering_filter_processing.json": ["kernel type `cedar.aux.kernel.SteerableKernel` is not supported"],
-    "cedar_perf_projection_base.json": ["`dimension mapping` has 0 entries but the input has 1 dimension(s)"],  # saved before its input was connected
     "cedar_unittest_architecture_loading.json": [  # a Cedar file from before the parameter renaming (`LoopTime`, `restingLevel`, `tau`)
         "no trigger gives a step size with a time unit (trigger `trigger` (no loop mode)",
     ],

@@ -588,15 +588,32 @@ def test_norm_switch_linear_and_sinus_dynamics_run_with_cedars_numbers(tmp_path)
 
 
 def test_a_one_cell_box_input_is_0d_as_in_cedar(tmp_path):
-    """Cedar's getDimensionalityOf: a 1 x 1 matrix is 0-D, so a BoxInput of sizes [1] (or [1, 1]) feeds the 0-D
-    slots of ScalarsToVector; dfc imports it as a boost of its one value (amplitude inside the box, else reference)."""
+    """Cedar's getDimensionalityOf: a 1 x 1 matrix is 0-D, so a BoxInput or GaussInput of sizes [1] (or [1, 1]) feeds
+    the 0-D slots of ScalarsToVector; dfc imports it as a boost of its one value (a box: amplitude inside, else reference)."""
     steps = [
         ("cedar.processing.sources.BoxInput", [("name", "b"), ("dimensionality", "1"), ("sizes", ["1"]), ("amplitude", "3"), ("reference level", "0.5"), ("widths", ["1"]), ("left bounds", ["0"])]),
         ("cedar.processing.sources.BoxInput", [("name", "off"), ("dimensionality", "2"), ("sizes", ["1", "1"]), ("amplitude", "3"), ("reference level", "0.5"), ("widths", ["1", "1"]), ("left bounds", ["1", "0"])]),
         ("cedar.processing.steps.Sum", [("name", "s")]),
-        ("cedar.processing.ScalarsToVector", [("name", "sv"), ("number of vector entries", "2")]),
+        ("cedar.processing.ScalarsToVector", [("name", "sv"), ("number of vector entries", "3")]),
+        ("cedar.processing.sources.GaussInput", [("name", "g1"), ("dimensionality", "1"), ("sizes", ["1"]), ("amplitude", "2"), ("centers", ["1"]), ("sigma", ["1"]), ("cyclic", "false")]),
     ]
-    connections = [conn("b.box input", "s.terms"), conn("off.box input", "s.terms"), conn("s.sum", "sv.scalar 0"), conn("off.box input", "sv.scalar 1")]
+    connections = [conn("b.box input", "s.terms"), conn("off.box input", "s.terms"), conn("s.sum", "sv.scalar 0"), conn("off.box input", "sv.scalar 1"),
+                   conn("g1.Gauss input", "sv.scalar 2")]
     report, compiled = _imported(tmp_path, steps, connections)
-    assert {r.cedar: r.kind for r in report.rows}["b"] == "boost" and "1 x 1" in next(r.note for r in report.rows if r.cedar == "b")
-    assert compiled.read("b").shape == (1,) and np.array_equal(compiled.read("sv")[0], [3.5, 0.5])  # 3 + 0.5 (off: its box outside)
+    kinds = {r.cedar: r.kind for r in report.rows}
+    assert kinds["b"] == kinds["g1"] == "boost" and "1 x 1" in next(r.note for r in report.rows if r.cedar == "b")
+    assert compiled.read("b").shape == (1,) and np.array_equal(compiled.read("sv")[0][:2], [3.5, 0.5])  # 3 + 0.5 (off: its box outside)
+    assert abs(compiled.read("sv")[0][2] - 2 * np.exp(-0.5)) <= 1e-15 and compiled.read("sv")[0][2] == gauss_input((1,), [1], [1], 2.0, False)[0]
+
+
+def test_an_empty_dimension_mapping_of_a_1d_input_stops_the_import(tmp_path):
+    """Cedar fills an empty mapping when the input connects (ProjectionMapping::initialize); dfc does not yet, and
+    says so, for an input with dimensions (of a one-cell input, 0-D, the empty mapping is right: the corpus's
+    perf_Projection/base.json runs)."""
+    source = tmp_path / "p.json"
+    source.write_text(encode([("meta", [("format", "1")]), ("steps", [
+        ("cedar.processing.sources.GaussInput", [("name", "source"), ("dimensionality", "1"), ("sizes", ["5"]), ("amplitude", "1"), ("centers", ["3"]), ("sigma", ["3"]), ("cyclic", "false")]),
+        ("cedar.processing.Projection", [("name", "projection"), ("dimension mapping", ""), ("output dimensionality", "0"), ("output dimension sizes", ""), ("compression type", "SUM")]),
+    ]), ("connections", [conn("source.Gauss input", "projection.input")])]))
+    with pytest.raises(CedarImportError, match="`dimension mapping` has 0 entries but the input has 1 dimension"):
+        import_cedar(source, tmp_path / "out")

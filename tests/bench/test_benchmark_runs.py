@@ -39,3 +39,17 @@ def test_compare_runs_two_commits_side_by_side_and_removes_its_worktrees():
     assert [r[:2] for r in rows] == [["detection", "float64"], ["detection", "float32"]]
     assert all(float(r[3]) > 0 and float(r[4]) > 0 for r in rows)  # steps/s of each commit
     assert subprocess.run(["git", "-C", str(ROOT), "worktree", "list"], capture_output=True, text=True, check=True).stdout == before
+
+
+def test_the_grid_estimate_sums_every_specs_runs_times_its_duration(capsys):
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("bench_run", ROOT / "benchmarks" / "run.py")
+    run = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(run)
+    bench = run.Bench(quick=True, repeats=1)
+    run.grid_estimate(bench, 0.05, "pool", 60.0)
+    (row,) = bench.results["grid"]
+    # 20 x 600 s + 60 x 600 s + 3 x 1800 s + 60 x (2100 + 6000 + 2500) s: exploitation, habituation, incremental, persistence x 3
+    assert row["simulated_s"] == 689_400.0 and abs(row["cpu_h"] - 689_400 * 0.05 / 3600) < 1e-9
+    assert "the whole grid" in capsys.readouterr().out

@@ -10,6 +10,7 @@ Both run before ``fuse_slots``, which then lets each use add the shared result i
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import replace
 from typing import Optional
 
@@ -45,8 +46,10 @@ def share_terms(plan: Plan) -> Plan:
     choices = list(plan.convolutions)
     done: dict[tuple, tuple[str, float]] = {}
 
+    temps = itertools.count()
+
     def temp(shape: tuple[int, ...]) -> View:
-        name = f"tmp_sh{len([n for n in buffers if n.startswith('tmp_sh')])}"
+        name = f"tmp_sh{next(temps)}"
         buffers[name] = Buffer(shape, Role.SCRATCH, "", False)
         return View(name)
 
@@ -109,6 +112,7 @@ def share_reductions(plan: Plan) -> Plan:
     resolver = Resolver(plan)
     phases: dict[str, list] = {}
     buffers = dict(plan.buffers)
+    numbers = itertools.count()
     changed = False
     for name in PHASES:
         items = list(plan.phase(name))
@@ -124,7 +128,7 @@ def share_reductions(plan: Plan) -> Plan:
             if len(at) < 2 or not _unchanged(plan, name, View(src), resolver):
                 continue
             first = items[at[0]].body[0]
-            shared = View(f"shr{sum(1 for n in buffers if n.startswith('shr'))}_{first.out.text}")
+            shared = View(f"shr{next(numbers)}_{first.out.text}")
             buffers[shared.text] = Buffer(buffers[first.out.text].shape, Role.SCRATCH, f"reduction shared by every use of {src}", False)
             for k, i in enumerate(at):
                 g = items[i]

@@ -130,7 +130,12 @@ def object_position_field(
     ``visible`` yields ``(colour_code, x, y)`` of the visible objects; the last one within 10 colour units of the
     selection midpoint wins. All zeros when none is selected.
     """
-    midpoint = selection_midpoint(object_decision)
+    return selected_position_field(mapping, selection_midpoint(object_decision), visible)
+
+
+def selected_position_field(mapping: WorkspaceMapping, midpoint: float, visible: Iterable[tuple[float, float, float]]) -> np.ndarray:
+    """``object_position_field`` once the selection midpoint is known (the world keeps the field while neither the
+    midpoint nor the visible objects change)."""
     selected = None
     for colour, x, y in visible:
         if abs(colour - midpoint) > OBJECT_SELECTION_RADIUS:

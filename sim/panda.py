@@ -38,9 +38,10 @@ from sim.channels import (
     MotorPose,
     gauss1d,
     gauss2d,
-    object_position_field,
     one_hot,
     peak_cell,
+    selected_position_field,
+    selection_midpoint,
 )
 from sim.config import WorldConfig, objects_present_at_start, world_config
 from sim.controller import ArmController, Milestone
@@ -192,6 +193,7 @@ class PandaWorld:
         self._decoder = MotorCommandDecoder(cfg.workspace)
         self._detector = GoalDetector(cfg.learning.motion_threshold)
         self._commands = {name: self._zeros[name] for name in self.actuators}
+        self._position_key: tuple[float, Any] = (math.nan, None)  # (midpoint, visible) of ``_position_field``
         self._counters = dict.fromkeys(COUNTERS, 0)
         self._time_ms = 0.0
         self._step = 0
@@ -220,7 +222,7 @@ class PandaWorld:
                 self._refresh_percepts()
         return {
             "visible_objects": self._visible_field,
-            "object_position": object_position_field(self.config.workspace, self._commands["object_decision"], self._visible),
+            "object_position": self._object_position(),
             "goal_perceived": self._goal_pulse.read(now),
             "ee_moving": _MOVING[self._action is not None],
             "end_of_action": self._end_of_action.read(now),
@@ -228,6 +230,15 @@ class PandaWorld:
             "error_time": self._error_time.read(now),
             "dmp_created": self._dmp_pulse.read(now),
         }
+
+    def _object_position(self) -> np.ndarray:
+        """``object_position_field`` of this tick, made again only when the selection midpoint or the visible
+        objects (a new list at each perception) changed."""
+        midpoint = selection_midpoint(self._commands["object_decision"])
+        if midpoint != self._position_key[0] or self._visible is not self._position_key[1]:
+            self._position_field = selected_position_field(self.config.workspace, midpoint, self._visible)
+            self._position_key = (midpoint, self._visible)
+        return self._position_field
 
     def actuate(self, commands: Mapping[str, np.ndarray]) -> None:
         self._check_ready()
@@ -262,6 +273,14 @@ class PandaWorld:
             raise ValueError(f"dt_ms must be >= 0, got {dt_ms}")
         target_ms = self._time_ms + dt_ms
         last_step = math.floor(target_ms * self.config.physics_hz / 1000.0 + 1e-9)
+        if self._asleep and self._request is None and self._action is None and self._step < last_step and not (
+            self._introductions and self._introductions[0][0] <= target_ms + self._physics_ms
+        ):
+            # asleep with nothing asked and nothing due: each control update of the loop below would find nothing to
+            # do (no introduction due, no respawn check while asleep, still resting) and no physics step would run
+            self._step = last_step
+            self._time_ms = target_ms
+            return
         every, step_physics = self._control_every, self.scene.step
         try:  # the hot loop of the world: the _physics guard spelled out, its lookups hoisted
             while self._step < last_step:

@@ -300,9 +300,16 @@ class AttachedWorld:
         try:
             observation = self._call("sense")
             stepper = sim.stepper
-            step = stepper.step_index + 1
+            set_input, finite, shapes = stepper.set_input, self._finite, self._shapes
             for sensor, port in self.bindings.sensors.items():
-                stepper.set_input(port, self._sensor_value(observation, sensor, port, step))
+                try:
+                    value = observation[sensor]
+                except KeyError:
+                    value = None
+                # the same read-only array as last step was checked then (``_sensor_value``'s first test, inlined)
+                if value is None or value is not finite.get(sensor) or value.flags.writeable or value.shape != shapes[sensor]:
+                    value = self._sensor_value(observation, sensor, port, stepper.step_index + 1)
+                set_input(port, value)
         except WorldError as exc:
             self._failed(exc)
             raise

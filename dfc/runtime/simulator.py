@@ -231,32 +231,37 @@ class Simulator:
             ms = parse_duration_ms(duration) if isinstance(duration, str) else float(duration)
             steps = int(round(ms / self.dt_ms))
         assert steps is not None
+        stepper, check_every, every = self.stepper, self.check_every, self.every
+        # the architecture's step with floating-point errors raised (the decorator form of ``np.errstate`` makes
+        # one context per call, like a ``with`` block, without the block's method calls)
+        guarded_step = np.errstate(over="raise", invalid="raise", divide="raise")(stepper.step)
         with self._signals():
             for _ in range(steps):
                 if before_step is not None:
                     before_step(self)
-                self._apply_inputs(self.time_ms)
+                if self.inputs:
+                    self._apply_inputs(stepper.step_index * self.dt_ms)
                 try:
-                    with np.errstate(over="raise", invalid="raise", divide="raise"):
-                        self.stepper.step()
+                    guarded_step()
                 except FloatingPointError as exc:
-                    step, time_ms = self.stepper.step_index + 1, self.time_ms + self.dt_ms
+                    step, time_ms = stepper.step_index + 1, self.time_ms + self.dt_ms
                     where = self._diverged()
                     self._note(step, time_ms, f"`{where}`")
                     raise SimulationError(f"non-finite value in `{where}` at step {step} (t = {time_ms / 1000:g} s): {exc}") from None
-                if self.stepper.step_index % self.check_every == 0 and not self._all_finite():
+                index = stepper.step_index
+                if index % check_every == 0 and not self._all_finite():
                     where = self._non_finite()
                     if where:
-                        self._note(self.stepper.step_index, self.time_ms, f"`{where}`")
-                        raise SimulationError(f"non-finite value in `{where}` found at step {self.stepper.step_index} (t = {self.time_ms / 1000:g} s)")
-                if self.stepper.step_index % self.every == 0:
+                        self._note(index, self.time_ms, f"`{where}`")
+                        raise SimulationError(f"non-finite value in `{where}` found at step {index} (t = {self.time_ms / 1000:g} s)")
+                if index % every == 0 and self.recorder is not None:
                     self._record()
                 if after_step is not None:
                     after_step(self)
-                if callback is not None and self.stepper.step_index % callback_every == 0:
+                if callback is not None and stepper.step_index % callback_every == 0:
                     callback(self)
                 if self._stop_signal is not None:
-                    raise RunInterrupted(self._stop_signal, self.stepper.step_index, self.time_ms)
+                    raise RunInterrupted(self._stop_signal, stepper.step_index, self.time_ms)
 
     @contextmanager
     def _signals(self) -> Iterator[None]:

@@ -14,6 +14,7 @@ from sim.channels import (
     object_position_field,
     paper_goal_angle,
     peak_cell,
+    selected_position_field,
     selection_midpoint,
 )
 from sim.config import WorkspaceMapping, world_config
@@ -83,6 +84,9 @@ def test_object_selection_midpoint_and_last_match():
     field = object_position_field(MAPPING, decision, visible)
     assert np.unravel_index(np.argmax(field), field.shape) == (21, 25)  # the last match within 10: (0.30, 0.2)
     assert not object_position_field(MAPPING, decision, [(80.0, 0.6, -0.2)]).any()
+    # the world keeps the field between ticks and makes it from the midpoint: the same array as from the decision
+    assert np.array_equal(selected_position_field(MAPPING, 55.0, visible), field)
+    assert not selected_position_field(MAPPING, 20.0, visible).any()  # no colour within 10 of 20
 
 
 def test_world_config_accepts_plain_overrides_and_names_bad_ones():

@@ -288,6 +288,24 @@ def test_a_world_at_rest_sleeps_and_an_introduction_wakes_it(open_world):
     assert driver.world.object_poses()["ball"][2] == pytest.approx(paper_object("ball").dimensions[0], abs=0.005)  # on the table
 
 
+def test_a_sleeping_world_keeps_the_awake_worlds_clock(open_world):
+    """Asleep, ``advance`` skips whole ticks at once: the introduction lands on the same control update as in a world
+    that never sleeps, and the next tick's physics starts on the same step, whatever the tick length."""
+    seen = set()
+    for sleep in (True, False):
+        for tick_ms in (20.0, 7.0):
+            driver = open_world(objects=["cube", "ball"], introductions=[(3001.0, "ball")], sleep_at_rest=sleep, tick_ms=tick_ms)
+            steps = _counting_steps(driver.world)
+            driver.idle(3500)
+            (introduced,) = [e for e in driver.events if e.kind == "object_introduced" and e.object == "ball"]
+            seen.add((introduced.time_ms, driver.world._step))
+            if sleep:
+                assert steps[0] < 3500 * 240 / 1000 - 100  # it did sleep before the ball came
+    assert len(seen) == 1, seen
+    ((time_ms, step),) = seen
+    assert time_ms == pytest.approx(724 * 1000.0 / 240) and step == 3500 * 240 // 1000  # the first control update after 3001 ms: step 724
+
+
 def test_an_action_wakes_a_sleeping_world_and_pushes_as_an_awake_one(open_world):
     results = []
     for sleep in (True, False):

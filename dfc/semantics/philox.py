@@ -164,16 +164,49 @@ def _c_horner8(name: str, coefficients: tuple, x: str) -> str:
     return "\n".join(lines)
 
 
-def _c_interleaved() -> str:
-    """The logarithm's polynomial with the sine's and cosine's (and their last steps) between its steps."""
-    log = _c_horner8("p", LOG_POLY, "f").split("\n")
-    trig = _c_horner8("ps", SIN_POLY, "zx").split("\n") + _c_horner8("pc", COS_POLY, "zx").split("\n")
-    trig += ["    DFC_EACH(k) s[k] = _mm256_add_ps(_mm256_mul_ps(_mm256_mul_ps(ps[k], zx[k]), x[k]), x[k]);",
-             "    DFC_EACH(k) c[k] = _mm256_add_ps(_mm256_sub_ps(_mm256_mul_ps(_mm256_mul_ps(pc[k], zx[k]), zx[k]), _mm256_mul_ps(zx[k], half)), one);"]
-    lines = []
-    for i, line in enumerate(log):
-        lines += [line] + trig[i : i + 1]
-    return "\n".join(lines + trig[len(log) :])
+def _c_box_muller8() -> str:
+    """The body of ``dfc_box_muller8``, each statement over the K vectors: the logarithm's chain to y, then the
+    angle's, then the radius, the rotation and the products (the compiler's scheduler interleaves the
+    independent chains; see ``_c_vector``). Two operations differ from ``dfc_box_muller``'s, with the same
+    bits: u = v 2^-31 (v >= 1/2, u normal) is v's exponent bits minus 31; x = (g 2^-30 - 1/2) pi/2 is
+    (g - 2^29) (2^-30 pi/2), the same two roundings scaled by 2^-30 (|x| >= 2^-30 pi/2 or 0: normal; every g
+    in tests/runtime/test_philox_kernels.py)."""
+    log = _c_horner8("p", LOG_POLY, "f")
+    trig = _c_horner8("ps", SIN_POLY, "zx") + "\n" + _c_horner8("pc", COS_POLY, "zx")
+    return f"""\
+    const __m256 half = _mm256_set1_ps(0.5f), one = _mm256_set1_ps(1.0f);
+    __m256 f[K], z[K], fe[K], y[K], x[K], zx[K], s[K], c[K];
+    DFC_EACH(k) {{  /* u and dfc_log(u): the exponent and mantissa by bits */
+        __m256i bits = _mm256_sub_epi32(_mm256_castps_si256(_mm256_add_ps(_mm256_cvtepi32_ps(_mm256_srli_epi32(ra[k], 1)), half)), _mm256_set1_epi32(31 << 23));
+        __m256i mb = _mm256_or_si256(_mm256_and_si256(bits, _mm256_set1_epi32(0x7fffff)), _mm256_set1_epi32(0x3f800000));
+        __m256i big = _mm256_cmpgt_epi32(mb, _mm256_set1_epi32({_SQRT2_BITS:#x}));  /* all ones where m > sqrt 2 */
+        mb = _mm256_sub_epi32(mb, _mm256_and_si256(big, _mm256_set1_epi32(1 << 23)));
+        fe[k] = _mm256_cvtepi32_ps(_mm256_srai_epi32(_mm256_sub_epi32(bits, mb), 23));  /* e = (bits - mb) >> 23 */
+        f[k] = _mm256_sub_ps(_mm256_castsi256_ps(mb), one);
+    }}
+    DFC_EACH(k) z[k] = _mm256_mul_ps(f[k], f[k]);
+{log}
+    DFC_EACH(k) y[k] = _mm256_mul_ps(_mm256_mul_ps(f[k], z[k]), p[k]);
+    DFC_EACH(k) y[k] = _mm256_add_ps(y[k], _mm256_mul_ps(fe[k], {_c_set(LN2_LO)}));
+    DFC_EACH(k) y[k] = _mm256_add_ps(y[k], _mm256_mul_ps(z[k], _mm256_set1_ps(-0.5f)));
+    DFC_EACH(k) y[k] = _mm256_add_ps(_mm256_add_ps(f[k], y[k]), _mm256_mul_ps(fe[k], {_c_set(LN2_HI)}));
+    DFC_EACH(k) {{
+        __m256 g = _mm256_cvtepi32_ps(_mm256_and_si256(rb[k], _mm256_set1_epi32(0x3fffffff)));
+        x[k] = _mm256_mul_ps(_mm256_sub_ps(g, _mm256_set1_ps(0x1p29f)), {_c_set(np.float32(HALF_PI) * 2.0**-30)});
+    }}
+    DFC_EACH(k) zx[k] = _mm256_mul_ps(x[k], x[k]);
+{trig}
+    DFC_EACH(k) s[k] = _mm256_add_ps(_mm256_mul_ps(_mm256_mul_ps(ps[k], zx[k]), x[k]), x[k]);
+    DFC_EACH(k) c[k] = _mm256_add_ps(_mm256_sub_ps(_mm256_mul_ps(_mm256_mul_ps(pc[k], zx[k]), zx[k]), _mm256_mul_ps(zx[k], half)), one);
+    DFC_EACH(k) {{
+        __m256 rho = _mm256_sqrt_ps(_mm256_mul_ps(y[k], _mm256_set1_ps(-2.0f)));
+        /* q = rb >> 30: quadrants 1, 3 (bit 30) swap; a's sign flips by bit 31 ^ bit 30, b's by bit 31 */
+        __m256 swap = _mm256_castsi256_ps(_mm256_slli_epi32(rb[k], 1)), sign = _mm256_castsi256_ps(_mm256_set1_epi32((int)0x80000000u));
+        __m256 a = _mm256_blendv_ps(c[k], s[k], swap), b = _mm256_blendv_ps(s[k], c[k], swap);
+        a = _mm256_xor_ps(a, _mm256_and_ps(_mm256_xor_ps(_mm256_castsi256_ps(rb[k]), swap), sign));
+        b = _mm256_xor_ps(b, _mm256_and_ps(_mm256_castsi256_ps(rb[k]), sign));
+        xa[k] = _mm256_mul_ps(a, rho); xb[k] = _mm256_mul_ps(b, rho);
+    }}"""
 
 
 def _c_vector() -> str:
@@ -181,20 +214,30 @@ def _c_vector() -> str:
     and ``dfc_box_muller`` operation for operation (separate products and sums, the same conversions, the
     quadrant's swap and signs by the same bits), fused with the scale and the add into the destination.
     Each statement runs over DFC_G groups of eight blocks (K independent vectors) before the next, so the
-    polynomials' dependency chains interleave instead of waiting on each other's latency."""
+    dependency chains of the vectors interleave; the main loop computes the next blocks' words before the
+    normals of the current ones (independent work for the out-of-order core across the call). GCC's first
+    scheduling pass with register pressure (DFC_OPT; off at -O3 on x86) reorders the long polynomial chains:
+    about 5 % fewer ns a number here (Zen 3); the inlining is fixed (DFC_INLINE) because the attribute changes
+    GCC's inlining choices, and an outlined ``dfc_normals8`` in the loop costs a third more."""
     return f"""\
 #define DFC_G 3  /* groups of eight blocks a step of the loop */
 #define DFC_EACH(k) _Pragma("GCC unroll 16") for (int k = 0; k < K; k++)
+#if defined(__GNUC__) && !defined(__clang__)
+#define DFC_OPT __attribute__((optimize("schedule-insns", "sched-pressure")))
+#else
+#define DFC_OPT
+#endif
+#define DFC_INLINE static inline __attribute__((always_inline)) DFC_OPT
 /* the high and low words of eight 32 x 32 -> 64-bit products: the high ones from the even and odd lanes'
    full products, the low ones in one instruction (a shift and a blend fewer) */
-static inline void dfc_mulhilo8(__m256i a, __m256i m, __m256i *hi, __m256i *lo) {{
+DFC_INLINE void dfc_mulhilo8(__m256i a, __m256i m, __m256i *hi, __m256i *lo) {{
     __m256i pe = _mm256_mul_epu32(a, m), po = _mm256_mul_epu32(_mm256_srli_epi64(a, 32), m);
     *lo = _mm256_mullo_epi32(a, m);
     *hi = _mm256_blend_epi32(_mm256_srli_epi64(pe, 32), po, 0xAA);
 }}
 /* the four words of blocks j .. j + 8 DFC_G - 1 of step (t0, t1): w[q][g] lane l = word q of block j + 8 g + l
    (the key is xored into the other word while the product runs: the same xors, regrouped) */
-static inline void dfc_philox8(uint32_t k0, uint32_t k1, uint32_t t0, uint32_t t1, long j, __m256i w[4][DFC_G]) {{
+DFC_INLINE void dfc_philox8(uint32_t k0, uint32_t k1, uint32_t t0, uint32_t t1, long j, __m256i w[4][DFC_G]) {{
     enum {{ K = DFC_G }};
     const __m256i m0 = _mm256_set1_epi32((int){M0:#x}u), m1 = _mm256_set1_epi32((int){M1:#x}u);
     __m256i c0[K], c1[K], c2[K], c3[K];
@@ -215,77 +258,57 @@ static inline void dfc_philox8(uint32_t k0, uint32_t k1, uint32_t t0, uint32_t t
     }}
     DFC_EACH(k) {{ w[0][k] = c0[k]; w[1][k] = c1[k]; w[2][k] = c2[k]; w[3][k] = c3[k]; }}
 }}
-/* dfc_box_muller on K vectors of eight pairs each: xa[k], xb[k] from ra[k], rb[k]. The angle's polynomials
-   run between the steps of the logarithm's (independent chains, interleaved in the program's order) */
+/* dfc_box_muller on K vectors of eight pairs each: xa[k], xb[k] from ra[k], rb[k] */
 #define K (2 * DFC_G)
-static inline void dfc_box_muller8(const __m256i *ra, const __m256i *rb, __m256 *xa, __m256 *xb) {{
-    const __m256 half = _mm256_set1_ps(0.5f), one = _mm256_set1_ps(1.0f);
-    __m256 f[K], z[K], fe[K], y[K], x[K], zx[K], s[K], c[K];
-    DFC_EACH(k) {{  /* u and dfc_log(u): the exponent and mantissa by bits */
-        __m256 u = _mm256_mul_ps(_mm256_add_ps(_mm256_cvtepi32_ps(_mm256_srli_epi32(ra[k], 1)), half), _mm256_set1_ps(0x1p-31f));
-        __m256i bits = _mm256_castps_si256(u);
-        __m256i mb = _mm256_or_si256(_mm256_and_si256(bits, _mm256_set1_epi32(0x7fffff)), _mm256_set1_epi32(0x3f800000));
-        __m256i big = _mm256_cmpgt_epi32(mb, _mm256_set1_epi32({_SQRT2_BITS:#x}));  /* all ones where m > sqrt 2 */
-        mb = _mm256_sub_epi32(mb, _mm256_and_si256(big, _mm256_set1_epi32(1 << 23)));
-        fe[k] = _mm256_cvtepi32_ps(_mm256_srai_epi32(_mm256_sub_epi32(bits, mb), 23));  /* e = (bits - mb) >> 23 */
-        f[k] = _mm256_sub_ps(_mm256_castsi256_ps(mb), one);
-        __m256 g = _mm256_cvtepi32_ps(_mm256_and_si256(rb[k], _mm256_set1_epi32(0x3fffffff)));
-        x[k] = _mm256_mul_ps(_mm256_sub_ps(_mm256_mul_ps(g, _mm256_set1_ps(0x1p-30f)), half), {_c_set(HALF_PI)});
-    }}
-    DFC_EACH(k) {{ z[k] = _mm256_mul_ps(f[k], f[k]); zx[k] = _mm256_mul_ps(x[k], x[k]); }}
-{_c_interleaved()}
-    DFC_EACH(k) y[k] = _mm256_mul_ps(_mm256_mul_ps(f[k], z[k]), p[k]);
-    DFC_EACH(k) y[k] = _mm256_add_ps(y[k], _mm256_mul_ps(fe[k], {_c_set(LN2_LO)}));
-    DFC_EACH(k) y[k] = _mm256_add_ps(y[k], _mm256_mul_ps(z[k], _mm256_set1_ps(-0.5f)));
-    DFC_EACH(k) y[k] = _mm256_add_ps(_mm256_add_ps(f[k], y[k]), _mm256_mul_ps(fe[k], {_c_set(LN2_HI)}));
-    DFC_EACH(k) {{
-        __m256 rho = _mm256_sqrt_ps(_mm256_mul_ps(y[k], _mm256_set1_ps(-2.0f)));
-        /* q = rb >> 30: quadrants 1, 3 (bit 30) swap; a's sign flips by bit 31 ^ bit 30, b's by bit 31 */
-        __m256 swap = _mm256_castsi256_ps(_mm256_slli_epi32(rb[k], 1)), sign = _mm256_castsi256_ps(_mm256_set1_epi32((int)0x80000000u));
-        __m256 a = _mm256_blendv_ps(c[k], s[k], swap), b = _mm256_blendv_ps(s[k], c[k], swap);
-        a = _mm256_xor_ps(a, _mm256_and_ps(_mm256_xor_ps(_mm256_castsi256_ps(rb[k]), swap), sign));
-        b = _mm256_xor_ps(b, _mm256_and_ps(_mm256_castsi256_ps(rb[k]), sign));
-        xa[k] = _mm256_mul_ps(a, rho); xb[k] = _mm256_mul_ps(b, rho);
-    }}
+static __attribute__((noinline)) DFC_OPT void dfc_box_muller8(const __m256i *ra, const __m256i *rb, __m256 *xa, __m256 *xb) {{
+{_c_box_muller8()}
 }}
 #undef K
-/* the numbers of blocks j .. j + 8 DFC_G - 1: z[q][g] lane l = the number of cell q m + j + 8 g + l */
-static inline void dfc_normals8(const uint32_t *c, long j, __m256 z[4][DFC_G]) {{
-    __m256i w[4][DFC_G], ra[2 * DFC_G], rb[2 * DFC_G];
-    __m256 za[2 * DFC_G], zb[2 * DFC_G];
-    dfc_philox8(c[0], c[1], c[2], c[3], j, w);
+/* the words w of blocks j .. j + 8 DFC_G - 1 as Box-Muller's pairs: ra, rb [g] from words 0, 1 of group g,
+   [DFC_G + g] from words 2, 3 */
+DFC_INLINE void dfc_pairs8(__m256i w[4][DFC_G], __m256i *ra, __m256i *rb) {{
     for (int g = 0; g < DFC_G; g++) {{ ra[g] = w[0][g]; rb[g] = w[1][g]; ra[DFC_G + g] = w[2][g]; rb[DFC_G + g] = w[3][g]; }}
-    dfc_box_muller8(ra, rb, za, zb);
-    for (int g = 0; g < DFC_G; g++) {{ z[0][g] = za[g]; z[1][g] = zb[g]; z[2][g] = za[DFC_G + g]; z[3][g] = zb[DFC_G + g]; }}
 }}
-static inline void dfc_add8_float(float *d, __m256 z, float scale) {{
+DFC_INLINE void dfc_add8_float(float *d, __m256 z, float scale) {{
     _mm256_storeu_ps(d, _mm256_add_ps(_mm256_loadu_ps(d), _mm256_mul_ps(z, _mm256_set1_ps(scale))));
 }}
-static inline void dfc_add8_double(double *d, __m256 z, double scale) {{
+DFC_INLINE void dfc_add8_double(double *d, __m256 z, double scale) {{
     const __m256d s = _mm256_set1_pd(scale);
     _mm256_storeu_pd(d, _mm256_add_pd(_mm256_loadu_pd(d), _mm256_mul_pd(_mm256_cvtps_pd(_mm256_castps256_ps128(z)), s)));
     _mm256_storeu_pd(d + 4, _mm256_add_pd(_mm256_loadu_pd(d + 4), _mm256_mul_pd(_mm256_cvtps_pd(_mm256_extractf128_ps(z, 1)), s)));
 }}
 /* dst[i] = dst[i] + (T)xi_i * scale for the n cells of one stream's step (NumPy: tmp = xi * scale; dst += tmp),
-   8 DFC_G blocks (32 DFC_G cells, 8 DFC_G in each quarter) at a time; the last blocks through a buffer,
-   keeping the lanes that are cells; then the stream's step count (c[2], c[3]) + 1 */
+   8 DFC_G blocks (32 DFC_G cells, 8 DFC_G in each quarter) at a time, the words of the next blocks computed
+   (past the last too: Philox is a function of the counter alone) before this ones' normals; the last blocks
+   through a buffer, keeping the lanes that are cells; then the stream's step count (c[2], c[3]) + 1.
+   za, zb [g] lane l = the number of cell j + 8 g + l in quarters 0, 1; [DFC_G + g] in quarters 2, 3 */
 #define DFC_NOISE(NAME, T) \\
-static __attribute__((noinline)) void NAME(uint32_t *restrict c, T *restrict dst, long n, T scale) {{ \\
+static __attribute__((noinline)) DFC_OPT void NAME(uint32_t *restrict c, T *restrict dst, long n, T scale) {{ \\
     const long m = (n + 3) / 4, b = 8 * DFC_G; \\
     long j = 0; \\
-    __m256 z[4][DFC_G]; \\
+    __m256i w[4][DFC_G], ra[2 * DFC_G], rb[2 * DFC_G]; \\
+    __m256 za[2 * DFC_G], zb[2 * DFC_G]; \\
+    dfc_philox8(c[0], c[1], c[2], c[3], 0, w); \\
     for (; j + b <= m && 3 * m + j + b <= n; j += b) {{ \\
-        dfc_normals8(c, j, z); \\
-        for (int q = 0; q < 4; q++) \\
-            for (int g = 0; g < DFC_G; g++) dfc_add8_##T(dst + q * m + j + 8 * g, z[q][g], scale); \\
+        dfc_pairs8(w, ra, rb); \\
+        dfc_philox8(c[0], c[1], c[2], c[3], j + b, w); \\
+        dfc_box_muller8(ra, rb, za, zb); \\
+        for (int g = 0; g < DFC_G; g++) {{ \\
+            dfc_add8_##T(dst + j + 8 * g, za[g], scale); dfc_add8_##T(dst + m + j + 8 * g, zb[g], scale); \\
+            dfc_add8_##T(dst + 2 * m + j + 8 * g, za[DFC_G + g], scale); dfc_add8_##T(dst + 3 * m + j + 8 * g, zb[DFC_G + g], scale); \\
+        }} \\
     }} \\
     for (; j < m; j += b) {{ \\
         float r[4][8 * DFC_G]; \\
-        dfc_normals8(c, j, z); \\
-        for (int q = 0; q < 4; q++) {{ \\
-            for (int g = 0; g < DFC_G; g++) _mm256_storeu_ps(r[q] + 8 * g, z[q][g]); \\
-            for (long l = 0; l < b && j + l < m && q * m + j + l < n; l++) dst[q * m + j + l] = dst[q * m + j + l] + (T)r[q][l] * scale; \\
+        dfc_philox8(c[0], c[1], c[2], c[3], j, w); \\
+        dfc_pairs8(w, ra, rb); \\
+        dfc_box_muller8(ra, rb, za, zb); \\
+        for (int g = 0; g < DFC_G; g++) {{ \\
+            _mm256_storeu_ps(r[0] + 8 * g, za[g]); _mm256_storeu_ps(r[1] + 8 * g, zb[g]); \\
+            _mm256_storeu_ps(r[2] + 8 * g, za[DFC_G + g]); _mm256_storeu_ps(r[3] + 8 * g, zb[DFC_G + g]); \\
         }} \\
+        for (int q = 0; q < 4; q++) \\
+            for (long l = 0; l < b && j + l < m && q * m + j + l < n; l++) dst[q * m + j + l] = dst[q * m + j + l] + (T)r[q][l] * scale; \\
     }} \\
     c[2] += 1u; c[3] += c[2] == 0u; \\
 }}"""

@@ -150,6 +150,7 @@ def start(job: Job, prepared: Prepared) -> Session:
             sim.load_state(job.load_state)
         if job.record:
             attributes = architecture_attributes(prepared.architecture, stepper.noise.seeds, stepper.dtype, job.batch, job.noise, command=job.command)
+            attributes["sigmoid_form"] = getattr(stepper, "sigmoid_form", "reference")  # the logistic's rounding (docs/speed.md)
             events = schema_of(attached.world) if attached is not None else GENERIC_EVENTS
             recorder = Recorder(job.record, attributes, sim.probe_shapes(), dtype=stepper.dtype, events=events)
     except BaseException:

@@ -20,6 +20,7 @@ import numpy as np
 
 from dfc.compiler.backend import NUMPY, C
 from dfc.compiler.numpy_backend import render
+from dfc.compiler.sigmoid import DEFAULT as SIGMOID_DEFAULT
 from dfc.compiler.sigmoid import exp_sigmoid
 from dfc.graph.network import Network
 from dfc.ir.convolution import Strided
@@ -71,9 +72,9 @@ class Generated:
         return self.plan.row_bounds
 
 
-def generate(network: Network, batch: int = 1, dtype: Any = np.float64, convolution: Optional[str] = None, native: bool = False, sigmoid: str = "tanh") -> Generated:
+def generate(network: Network, batch: int = 1, dtype: Any = np.float64, convolution: Optional[str] = None, native: bool = False, sigmoid: str = SIGMOID_DEFAULT) -> Generated:
     """The plan of a network, prepared for the NumPy backend or (``native``) the C backend, and its NumPy source.
-    ``sigmoid="exp"``: the opt-in exp form of the logistic (dfc/compiler/sigmoid.py; it rounds differently)."""
+    ``sigmoid``: the logistic's form, "exp" (the default) or "tanh" (dfc/compiler/sigmoid.py; they round differently)."""
     backend = C if native else NUMPY
     plan = backend.prepare(lower(network, batch, np.dtype(dtype)), convolution)
     if sigmoid == "exp":

@@ -42,6 +42,7 @@ class CompiledArchitecture:
         self.dtype = np.dtype(dtype)
         self.noise_method = noise
         self.compile_seconds = compile_seconds
+        self.sigmoid_form = ""  # the logistic's form, set by compile_network (dfc/compiler/sigmoid.py)
         self.source = generated.source
         self.step_index = 0
         self.ns: dict[str, Any] = {}
@@ -277,7 +278,7 @@ def native_wanted(native: Optional[bool]) -> bool:
 
 
 def compile_network(network: Network, dtype: Any = None, batch: int = 1, seed: Optional[int] = None, seeds: Optional[Sequence[int]] = None, noise: str = NOISE_DEFAULT, convolution: Optional[str] = None, native: Optional[bool] = None, sigmoid: Optional[str] = None) -> CompiledArchitecture:
-    """``sigmoid``: "tanh" (the default) or the opt-in "exp" form of the logistic, which rounds differently
+    """``sigmoid``: "exp" (the default) or "tanh", the two forms of the logistic, which round differently
     (dfc/compiler/sigmoid.py); None: ``$DFC_SIGMOID`` or the default."""
     start = time.perf_counter()
     form = sigmoid_form(sigmoid)
@@ -291,4 +292,5 @@ def compile_network(network: Network, dtype: Any = None, batch: int = 1, seed: O
         generated = generate(network, batch=batch, dtype=dtype_, convolution=convolution, native=False, sigmoid=form)
         compiled = CompiledArchitecture(network, generated, batch, dtype_, noise, run_seeds, 0.0, False)
     compiled.compile_seconds = time.perf_counter() - start
+    compiled.sigmoid_form = form
     return compiled

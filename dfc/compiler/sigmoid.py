@@ -1,4 +1,4 @@
-"""An opt-in cheaper logistic sigmoid (docs/speed.md): OFF by default, because it rounds differently.
+"""The logistic sigmoid's two forms (docs/speed.md): ``exp`` (the default since stop 17) and ``tanh``.
 
 The lowering writes the logistic f(u) = 1 / (1 + exp(-beta (u - theta))) as (1 + tanh(x)) / 2 with
 x = beta/2 (u - theta), which cannot overflow. NumPy's float64 ``tanh`` is scalar on this project's machine
@@ -10,8 +10,9 @@ of COSIVINA's scene preset. ``exp_sigmoid`` rewrites every such sigmoid of a pla
 (-2 x = -beta (u - theta) exactly; the bound L keeps exp finite, so no overflow is raised, and changes a value
 below 1e-38 by less than that). The C kernels run the element-wise part; ``exp`` stays NumPy's. The numbers are
 a different rounding of the same function (within a few ulp; the reference interpreter's tolerance of 1e-12
-holds), so every trace of an architecture with an exp sigmoid changes: the golden record is taken without it.
-Turned on per compile (``compile_network(..., sigmoid="exp")``) or for a whole run (``DFC_SIGMOID=exp``).
+holds), so choosing it changed every trace of an architecture with an exp sigmoid: the golden record was re-taken with it
+(it is also the form Cedar and COSIVINA write). The tanh form stays, per compile
+(``compile_network(..., sigmoid="tanh")``) or for a whole run (``DFC_SIGMOID=tanh``).
 """
 
 from __future__ import annotations
@@ -25,12 +26,13 @@ import numpy as np
 from dfc.ir.ops import Guard, Line, Ufunc
 from dfc.ir.plan import PHASES, Plan
 
-FORMS = ("tanh", "exp")
+FORMS = ("exp", "tanh")
+DEFAULT = "exp"
 
 
 def sigmoid_form(form: Optional[str]) -> str:
-    """The form asked for: ``form``, else ``$DFC_SIGMOID``, else ``tanh`` (the default, the golden record's)."""
-    chosen = form or os.environ.get("DFC_SIGMOID", "") or "tanh"
+    """The form asked for: ``form``, else ``$DFC_SIGMOID``, else ``DEFAULT`` (the golden record's)."""
+    chosen = form or os.environ.get("DFC_SIGMOID", "") or DEFAULT
     if chosen not in FORMS:
         raise ValueError(f"sigmoid form `{chosen}` (from {'the argument' if form else '$DFC_SIGMOID'}) is not one of {', '.join(FORMS)}")
     return chosen

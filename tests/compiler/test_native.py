@@ -86,7 +86,7 @@ def test_the_native_step_keeps_numpy_for_what_it_does_not_translate():
     compiled = dfc.compile("architectures/curiosity/curiosity.yaml", dtype="float32", native=True)
     source = compiled.native.python_source
     assert "np.matmul(" in source  # products stay BLAS calls
-    assert "np.tanh(" in source  # tanh stays NumPy's (its float32 rounding is NumPy's own)
+    assert "np.exp(" in source and "np.tanh(" not in source  # the logistic's exp stays NumPy's (its rounding is NumPy's own)
     assert "np.multiply(" not in source and "np.add(" not in source  # every element-wise call went to C
     assert compiled.native.statements > 400  # of ~600 calls
     assert "int k0(void **P)" in compiled.native.c_source

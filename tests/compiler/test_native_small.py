@@ -137,8 +137,9 @@ def test_a_cosivina_like_step_is_few_kernels_and_bit_identical(cosivina_like, dt
     cyclic = [c.method for c in native.convolutions if c.border == "cyclic"]
     assert cyclic and set(cyclic) == {"taps"}  # every cyclic kernel here tap by tap
     step = native.native.python_source.split("def step(first):")[1]
-    # sums, convolutions and the silent first step all run in the kernels: the only NumPy calls left are tanh
-    assert set(re.findall(r"np\.[a-z_.]+\(", step)) == {"np.tanh("}
+    # sums, convolutions and the silent first step all run in the kernels: the only NumPy calls left are the
+    # logistic's exp (its float32 rounding is NumPy's own)
+    assert set(re.findall(r"np\.[a-z_.]+\(", step)) == {"np.exp("}
     assert "_FIRST[0] = first" in step and "if first:" not in step.split("outputs()", 1)[1]
 
 
@@ -232,22 +233,24 @@ def test_a_cyclic_fft_is_scipy_s_fft_bit_for_bit(dtype, shape):
     assert np.abs(got - reference_convolve(x.astype(float), terms, "cyclic")).max() <= (1e-4 if dtype == np.float32 else 1e-12)
 
 
-def test_the_exp_sigmoid_is_opt_in_bit_identical_in_c_and_close_to_tanh(cosivina_like, monkeypatch):
-    """The opt-in exp form of the logistic (dfc/compiler/sigmoid.py): off by default; when on, the C step equals
-    its plan's NumPy step bit for bit and the default (tanh) form's trajectory to 1e-12 in float64."""
+def test_the_exp_sigmoid_is_the_default_bit_identical_in_c_and_close_to_tanh(cosivina_like, monkeypatch):
+    """The exp form of the logistic (dfc/compiler/sigmoid.py) is the default; the C step equals its plan's NumPy
+    step bit for bit, and the tanh form (``DFC_SIGMOID=tanh`` or ``sigmoid="tanh"``) follows the same
+    trajectory to 1e-12 in float64."""
     from dfc.compiler.compiled import compile_network
 
-    default = compile_network(cosivina_like, native=True, noise="philox", seed=3)
-    assert "np.exp(" not in default.generated.source and "np.tanh(" in default.generated.source
-    monkeypatch.setenv("DFC_SIGMOID", "exp")
     native, plain = _drive_both(cosivina_like, steps=30, dtype="float64", noise="philox", seeds=[3])
     _assert_identical(native, plain)
     assert "np.tanh(" not in native.generated.source and "np.exp(" in native.generated.source
+    monkeypatch.setenv("DFC_SIGMOID", "tanh")
+    tanh_env = compile_network(cosivina_like, native=True, noise="philox", seed=3)
+    assert "np.exp(" not in tanh_env.generated.source and "np.tanh(" in tanh_env.generated.source
     monkeypatch.delenv("DFC_SIGMOID")
-    exp_form = compile_network(cosivina_like, native=True, noise="philox", seed=3, sigmoid="exp")
-    for stepper in (default, exp_form):
+    default = compile_network(cosivina_like, native=True, noise="philox", seed=3)
+    tanh_form = compile_network(cosivina_like, native=True, noise="philox", seed=3, sigmoid="tanh")
+    for stepper in (default, tanh_form):
         stepper.run(30)
     for name in default.state_names():
-        assert np.abs(default.ns[name] - exp_form.ns[name]).max() <= 1e-12, name
+        assert np.abs(default.ns[name] - tanh_form.ns[name]).max() <= 1e-12, name
     with pytest.raises(ValueError, match="sigmoid form `fast`"):
         compile_network(cosivina_like, sigmoid="fast")

@@ -47,6 +47,7 @@ def test_dfc_run_writes_the_recording_layout(tmp_path):
     for key in ("architecture", "architecture_sha256", "seed", "dt_ms", "dtype", "dfc_version", "parameters"):
         assert key in attrs
     assert attrs["seed"] == 4 and attrs["dt_ms"] == 20.0 and attrs["dtype"] == "float64"
+    assert attrs["noise"] == "philox" and attrs["sigmoid_form"] == "exp"  # what the numbers depend on
     assert json.loads(attrs["parameters"]) == {"stimulus_strength": 7}
     reloaded = tmp_path / "arch.yaml"
     reloaded.write_text(attrs["architecture"])

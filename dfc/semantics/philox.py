@@ -218,9 +218,12 @@ def _c_vector() -> str:
     normals of the current ones (independent work for the out-of-order core across the call). GCC's first
     scheduling pass with register pressure (DFC_OPT; off at -O3 on x86) reorders the long polynomial chains:
     about 5 % fewer ns a number here (Zen 3); the inlining is fixed (DFC_INLINE) because the attribute changes
-    GCC's inlining choices, and an outlined ``dfc_normals8`` in the loop costs a third more."""
+    GCC's inlining choices (Philox outlined from the loop, or Box-Muller inlined into it, costs a third more).
+    At most DFC_FEW blocks left (a stream of at most 16 cells; a 0-D element's one) run through the scalar
+    functions, which give the same bits, instead of eight DFC_G blocks of vectors."""
     return f"""\
 #define DFC_G 3  /* groups of eight blocks a step of the loop */
+#define DFC_FEW 4  /* at most this many blocks left: the scalar functions, block by block (fewer ns below 5) */
 #define DFC_EACH(k) _Pragma("GCC unroll 16") for (int k = 0; k < K; k++)
 #if defined(__GNUC__) && !defined(__clang__)
 #define DFC_OPT __attribute__((optimize("schedule-insns", "sched-pressure")))
@@ -279,28 +282,37 @@ DFC_INLINE void dfc_add8_double(double *d, __m256 z, double scale) {{
 }}
 /* dst[i] = dst[i] + (T)xi_i * scale for the n cells of one stream's step (NumPy: tmp = xi * scale; dst += tmp),
    8 DFC_G blocks (32 DFC_G cells, 8 DFC_G in each quarter) at a time, the words of the next blocks computed
-   (past the last too: Philox is a function of the counter alone) before this ones' normals; the last blocks
-   through a buffer, keeping the lanes that are cells; then the stream's step count (c[2], c[3]) + 1.
+   before this ones' normals (past the last too, harmless: Philox is a function of the counter alone); the
+   last blocks through a buffer, keeping the lanes that are cells; then the stream's step count (c[2], c[3]) + 1.
    za, zb [g] lane l = the number of cell j + 8 g + l in quarters 0, 1; [DFC_G + g] in quarters 2, 3 */
 #define DFC_NOISE(NAME, T) \\
 static __attribute__((noinline)) DFC_OPT void NAME(uint32_t *restrict c, T *restrict dst, long n, T scale) {{ \\
     const long m = (n + 3) / 4, b = 8 * DFC_G; \\
     long j = 0; \\
+    long wj = -1;  /* the blocks whose words w holds */ \\
     __m256i w[4][DFC_G], ra[2 * DFC_G], rb[2 * DFC_G]; \\
     __m256 za[2 * DFC_G], zb[2 * DFC_G]; \\
-    dfc_philox8(c[0], c[1], c[2], c[3], 0, w); \\
     for (; j + b <= m && 3 * m + j + b <= n; j += b) {{ \\
+        if (wj != j) dfc_philox8(c[0], c[1], c[2], c[3], j, w); \\
         dfc_pairs8(w, ra, rb); \\
-        dfc_philox8(c[0], c[1], c[2], c[3], j + b, w); \\
+        dfc_philox8(c[0], c[1], c[2], c[3], wj = j + b, w); \\
         dfc_box_muller8(ra, rb, za, zb); \\
         for (int g = 0; g < DFC_G; g++) {{ \\
             dfc_add8_##T(dst + j + 8 * g, za[g], scale); dfc_add8_##T(dst + m + j + 8 * g, zb[g], scale); \\
             dfc_add8_##T(dst + 2 * m + j + 8 * g, za[DFC_G + g], scale); dfc_add8_##T(dst + 3 * m + j + 8 * g, zb[DFC_G + g], scale); \\
         }} \\
     }} \\
+    if (m - j <= DFC_FEW) {{  /* a few blocks left (a 0-D element: one): block by block, scalar */ \\
+        for (; j < m; j++) {{ \\
+            uint32_t r[4]; float x[4]; \\
+            dfc_philox(c[0], c[1], (uint32_t)j, c[2], c[3], 0u, r); \\
+            dfc_box_muller(r[0], r[1], x, x + 1); dfc_box_muller(r[2], r[3], x + 2, x + 3); \\
+            for (int q = 0; q < 4 && q * m + j < n; q++) dst[q * m + j] = dst[q * m + j] + (T)x[q] * scale; \\
+        }} \\
+    }} \\
     for (; j < m; j += b) {{ \\
         float r[4][8 * DFC_G]; \\
-        dfc_philox8(c[0], c[1], c[2], c[3], j, w); \\
+        if (wj != j) dfc_philox8(c[0], c[1], c[2], c[3], j, w); \\
         dfc_pairs8(w, ra, rb); \\
         dfc_box_muller8(ra, rb, za, zb); \\
         for (int g = 0; g < DFC_G; g++) {{ \\

@@ -31,6 +31,7 @@ until ``t >= tau`` and ``|x - g| < goal_tolerance`` (at most ``max_duration_fact
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Iterable, Iterator
 
 import numpy as np
 
@@ -56,6 +57,7 @@ class DMP:
         self.config = config
         self.tau_demo = tau_demo
         self._table = table  # rbf: (n_basis, dims) weights; linear: (n_samples, dims) values of f_target / s
+        self._forcings: dict[tuple[float, float, int, int], np.ndarray] = {}  # f(s) of a rollout's block of phases
 
     @property
     def dims(self) -> int:
@@ -108,17 +110,20 @@ class DMP:
         h = cfg.integration_dt
         every = max(1, round(dt / h))
         max_steps = int(np.ceil(cfg.max_duration_factor * tau / h))
+        tau_steps = int(np.ceil(tau / h))
         phase = np.exp(-cfg.phase_decay * h * np.arange(max_steps + 1) / tau)
-        # Everything that does not depend on the state, per step: K (g - (g - x0) s + f(s)).
-        drive = cfg.stiffness * (goal - np.outer(phase, goal - start) + self.forcing(phase))
         # The integration in Python floats, one dimension at a time: the same IEEE operations in the same order as
         # NumPy's on the (dims,) vectors (bit for bit; tests/sim/test_sim_dmp.py), without a NumPy call per step.
+        # Step k adds the drive of row k - 1, everything that does not depend on the state: K (g - (g - x0) s + f(s)).
+        # A rollout usually ends soon after tau, a third of the horizon: the rows are made a block at a time.
+        rows = self._drive_rows(phase[:max_steps], start, goal, tau_steps + _SETTLE_ROWS, (tau, h))
+        if self.dims == 3:
+            positions, times = _integrate3(rows, start.tolist(), goal, tau, h, every, tau_steps, cfg)
+            return Rollout(times=np.asarray(times), positions=np.asarray(positions))
         stiffness, damping, tolerance = cfg.stiffness, cfg.damping, cfg.goal_tolerance
         x, v, g = start.tolist(), [0.0] * self.dims, goal.tolist()
         positions, times = [list(x)], [0.0]
-        tau_steps = int(np.ceil(tau / h))
-        # (rows made one at a time from the columns: a list per row would wake the garbage collector)
-        for step, row in enumerate(zip(*drive[:max_steps].T.tolist()), start=1):
+        for step, row in enumerate(rows, start=1):
             v = [vi + h * (di - stiffness * xi - damping * vi) / tau for vi, di, xi in zip(v, row, x)]
             x = [xi + h * vi / tau for xi, vi in zip(x, v)]
             done = step >= tau_steps and _within(x, g, goal, tolerance)
@@ -128,6 +133,63 @@ class DMP:
             if done:
                 break
         return Rollout(times=np.asarray(times), positions=np.asarray(positions))
+
+
+    def _drive_rows(self, phase: np.ndarray, start: np.ndarray, goal: np.ndarray, first: int, clock: tuple[float, float]) -> Iterator[tuple[float, ...]]:
+        """The drive ``K (g - (g - x0) s + f(s))`` of each phase, as tuples of Python floats: ``first`` rows, then
+        blocks of ``_BLOCK_ROWS`` as the integration asks for them. Each row's numbers do not depend on the block it
+        is made in (the element-wise operations, the sums over a row's bases and the BLAS product of two or more
+        rows round the same; a block is never one row, whose product is a matrix-vector one). The phases depend on
+        ``clock`` (tau, integration step) only, so f(s) of each block is kept for the next rollout of the same tau."""
+        stiffness, n = self.config.stiffness, len(phase)
+        begin = 0
+        while begin < n:
+            end = min(n, begin + (first if begin == 0 else _BLOCK_ROWS))
+            if n - end == 1:
+                end = n
+            block = phase[begin:end]
+            forcing = self._forcings.get((*clock, begin, end))
+            if forcing is None:
+                forcing = self._forcings[(*clock, begin, end)] = self.forcing(block)
+            drive = stiffness * (goal - np.outer(block, goal - start) + forcing)
+            # (rows made one at a time from the columns: a list per row would wake the garbage collector)
+            yield from zip(*drive.T.tolist())
+            begin = end
+
+
+_SETTLE_ROWS = 1500
+"""Rows past tau in the first block: most rollouts are within the goal tolerance by then."""
+_BLOCK_ROWS = 4000
+
+
+def _integrate3(rows: Iterable[tuple[float, ...]], x: list[float], goal: np.ndarray, tau: float, h: float, every: int, tau_steps: int, cfg: DMPConfig) -> tuple[list, list]:
+    """``rollout``'s loop for three dimensions with one float per variable: the same operations in the same order."""
+    stiffness, damping, tolerance = cfg.stiffness, cfg.damping, cfg.goal_tolerance
+    x0, x1, x2 = x
+    g0, g1, g2 = goal.tolist()
+    v0 = v1 = v2 = 0.0
+    bound = tolerance * tolerance
+    positions, times = [[x0, x1, x2]], [0.0]
+    for step, (d0, d1, d2) in enumerate(rows, start=1):
+        v0 = v0 + h * (d0 - stiffness * x0 - damping * v0) / tau
+        v1 = v1 + h * (d1 - stiffness * x1 - damping * v1) / tau
+        v2 = v2 + h * (d2 - stiffness * x2 - damping * v2) / tau
+        x0 = x0 + h * v0 / tau
+        x1 = x1 + h * v1 / tau
+        x2 = x2 + h * v2 / tau
+        done = False
+        if step >= tau_steps:  # ``_within``, inlined: 0 + a + b + c, as its sum
+            squared = (x0 - g0) * (x0 - g0) + (x1 - g1) * (x1 - g1) + (x2 - g2) * (x2 - g2)
+            if abs(squared - bound) > 1e-9 * bound:
+                done = squared < bound
+            else:
+                done = float(np.linalg.norm(np.asarray([x0, x1, x2]) - goal)) < tolerance
+        if step % every == 0 or done:
+            positions.append([x0, x1, x2])
+            times.append(step * h)
+        if done:
+            break
+    return positions, times
 
 
 def _within(x: list[float], g: list[float], goal: np.ndarray, tolerance: float) -> bool:

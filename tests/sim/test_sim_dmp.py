@@ -113,14 +113,21 @@ def numpy_rollout(dmp: DMP, start: np.ndarray, goal: np.ndarray, dt: float) -> t
     return np.asarray(times), np.asarray(positions)
 
 
-@pytest.mark.parametrize("config", [*FORCINGS, DMPConfig(goal_tolerance=0.02, max_duration_factor=1.2)], ids=["rbf", "linear", "loose"])
-def test_rollout_is_bit_identical_to_the_numpy_integration(config):
-    """The world's exploitations replay these rollouts: a rounding moved here would move every committed result."""
+@pytest.mark.parametrize("dims", [3, 2], ids=["3-D", "2-D"])
+@pytest.mark.parametrize("config", [*FORCINGS, DMPConfig(goal_tolerance=0.02, max_duration_factor=1.2), DMPConfig(goal_tolerance=1e-12)], ids=["rbf", "linear", "loose", "to the horizon"])
+def test_rollout_is_bit_identical_to_the_numpy_integration(config, dims):
+    """The world's exploitations replay these rollouts: a rounding moved here would move every committed result.
+    The rollout makes its drive a block of phases at a time and keeps each block's f(s) for the next rollout of the
+    same DMP ("to the horizon" never reaches its goal, so it runs every block); the three-dimensional loop has its
+    own code."""
     rng = np.random.default_rng(7)
-    for _ in range(6):
-        demo = PUSH_DEMO + rng.normal(0.0, 0.01, PUSH_DEMO.shape)
+    for _ in range(6 if config.goal_tolerance > 1e-9 else 2):
+        demo = (PUSH_DEMO + rng.normal(0.0, 0.01, PUSH_DEMO.shape))[:, :dims]
         dmp = DMP.learn(demo, 1.0 / DEMO_HZ, config)
-        start, goal = demo[0] + rng.normal(0.0, 0.05, 3), demo[-1] + rng.normal(0.0, 0.05, 3)
-        rollout = dmp.rollout(start, goal, dt=1.0 / 60.0)
-        times, positions = numpy_rollout(dmp, start, goal, 1.0 / 60.0)
-        assert np.array_equal(rollout.times, times) and np.array_equal(rollout.positions, positions)
+        for _ in range(2):  # the second from the kept f(s)
+            start, goal = demo[0] + rng.normal(0.0, 0.05, dims), demo[-1] + rng.normal(0.0, 0.05, dims)
+            rollout = dmp.rollout(start, goal, dt=1.0 / 60.0)
+            times, positions = numpy_rollout(dmp, start, goal, 1.0 / 60.0)
+            assert np.array_equal(rollout.times, times) and np.array_equal(rollout.positions, positions)
+    if config.goal_tolerance < 1e-9:
+        assert rollout.duration == pytest.approx(config.max_duration_factor * config.tau_factor * dmp.tau_demo, abs=0.02)

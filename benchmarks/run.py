@@ -42,6 +42,7 @@ sys.path.insert(0, str(ROOT))
 import numpy as np  # noqa: E402
 
 import dfc  # noqa: E402
+from dfc.compiler import native_noise  # noqa: E402
 from dfc.semantics.noise import DEFAULT as NOISE_DEFAULT  # noqa: E402
 
 SHARED = ROOT.parent / "shared"
@@ -286,15 +287,35 @@ def section_noise(bench: Bench) -> None:
     table("noise: ns per number, CPU time (one 100 x 100 float32 field: draw, scale and add)", ["generator", "where", "ns/number"], rows)
     network = dfc.network(str(CURIOSITY))
     compiled = {g: dfc.compile(network, dtype="float32", noise=g) for g in METHODS}
-    best = {g: 0.0 for g in METHODS}
-    for _ in range(1 if bench.quick else bench.repeats):  # alternating generators: a drifting machine slows each alike
-        for g, c in compiled.items():
-            best[g] = max(best[g], bench.rate(c, 300, time.process_time))
-    rows = [[g, best[g], best[g] / best["pool"], best[g] / best["numpy"]] for g in METHODS]
-    for g in METHODS:
-        bench.record("noise", {"curiosity_float32_steps_per_s": best[g], "generator": g})
-    table("noise: curiosity float32, native kernels, CPU time (targets for philox: >= 95 % of pool, >= 4x numpy)",
-          ["generator", "steps/s", "x pool", "x numpy"], rows)
+    for c in compiled.values():
+        c.wait_native()
+    lib = compiled["philox"].ns.get("_native_lib")
+    # philox twice: the next step's numbers drawn by the noise thread (dfc/compiler/native_noise.py), and in place
+    cases = [("philox", 1), ("philox", 0)] if lib is not None else [("philox", None)]
+    cases += [(g, None) for g in METHODS if g != "philox"]
+    best = {case: (0.0, 0.0) for case in cases}
+    steps = 30 if bench.quick else 300
+    for _ in range(1 if bench.quick else bench.repeats):  # alternating: a drifting machine slows each alike
+        for case in cases:
+            g, thread = case
+            if thread is not None:
+                lib.dfc_prefetch(thread)
+            c = compiled[g]
+            c.run(20)
+            wall, cpu = time.perf_counter(), time.process_time()
+            c.run(steps)
+            rates = (steps / (time.perf_counter() - wall), steps / (time.process_time() - cpu))
+            best[case] = tuple(max(a, b) for a, b in zip(best[case], rates))
+    if lib is not None:
+        lib.dfc_prefetch(int(native_noise.prefetch()))
+    pool, numpy_ = best[("pool", None)], best[("numpy", None)]
+    rows = []
+    for (g, thread), (wall, cpu) in best.items():
+        label = g if thread is None else f"{g} ({'noise thread' if thread else 'in place'})"
+        rows.append([label, wall, wall / pool[0], wall / numpy_[0], cpu, cpu / pool[1], cpu / numpy_[1]])
+        bench.record("noise", {"curiosity_float32_steps_per_s": wall, "cpu_steps_per_s": cpu, "generator": g, "noise_thread": thread})
+    table("noise: curiosity float32, native kernels, wall time and CPU time (all threads) (targets for philox: >= 95 % of pool, >= 4x numpy)",
+          ["generator", "steps/s wall", "x pool", "x numpy", "steps/s CPU", "x pool", "x numpy"], rows)
 
 
 def _ns_per_number(call: Callable[[], Any], calls: int, cells: int, repeats: int) -> float:

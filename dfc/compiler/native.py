@@ -34,6 +34,7 @@ from typing import Any, Optional
 import numpy as np
 
 from dfc.compiler.native_c import CRenderer
+from dfc.compiler import native_noise
 from dfc.compiler.native_ir import _BINARY, _COMPARE, _CTYPE, _MINMAX, _UNARY, Access, Any_, BoolOp, Elementwise, First, Flag, FlagRef, If, Item, Operand, PhiloxNoise, Reduce, Untranslatable, compute_dtype, squeezed, sum_order
 from dfc.compiler.numpy_backend import render
 from dfc.ir import ops as o
@@ -362,6 +363,9 @@ class NativePlan:
         for arr, dtype in zip(owners, tr.dtypes):
             assert arr.dtype == dtype and arr.flags.c_contiguous, "a kernel's base array is not what the plan says"
         lib = ctypes.CDLL(str(library))
+        if tr.philox:  # the next step's noise on a worker thread, when this process may use two cores
+            lib.dfc_prefetch.argtypes = [ctypes.c_int]
+            lib.dfc_prefetch(int(native_noise.prefetch()))
         table = (ctypes.c_void_p * len(owners))(*[a.ctypes.data for a in owners])
         fillers = {name: _starts_filler([(slot, ns[tr.streams[slot][0]].pool_windows[0][tr.streams[slot][1]]) for slot in slots], starts) for name, slots in tr.fillers.items()}
         namespace: dict[str, Any] = {"_NZ": nz, "_FIRST": tables["first"], "_fp_errors": _fp_errors, "_native_table": table, "_native_owners": owners, "_native_lib": lib, **fillers}

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Iterator, Optional, Sequence
 
+from dfc.compiler import native_noise
 from dfc.sweep.outputs import State, now, run_state, write_manifest, write_summary
 from dfc.sweep.spec import Run, Sweep, settings_of
 from dfc.sweep.task import Task, base_record, run_task, task_for, write_failed
@@ -51,6 +52,20 @@ def plan(sweep: Sweep, out: Path, force: bool = False, only: Sequence[str] = ())
 Report = Callable[[dict[str, Any]], None]
 
 
+@contextmanager
+def _noise_thread(workers: int) -> Iterator[None]:
+    """A worker per core leaves no core for the philox noise thread (dfc/compiler/native_noise.py): its runs
+    draw in place (``$DFC_NOISE_THREAD=0``, inherited by the worker processes), unless the user set it."""
+    if workers < len(os.sched_getaffinity(0)) or native_noise.ENV in os.environ:
+        yield
+        return
+    os.environ[native_noise.ENV] = "0"
+    try:
+        yield
+    finally:
+        os.environ.pop(native_noise.ENV, None)
+
+
 def run_sweep(
     sweep: Sweep,
     out: Path,
@@ -80,7 +95,7 @@ def run_sweep(
     interrupted = False
     workers = max(1, min(workers, len(tasks)))
     try:
-        with _sigterm_interrupts():
+        with _sigterm_interrupts(), _noise_thread(workers if not dask or dask == "local" else 0):
             if not tasks:
                 pass
             elif dask:

@@ -120,7 +120,7 @@ def test_correlated_noise_is_generated_in_the_kernels_too(tmp_path):
     """))
     native, plain = _drive_both(dfc.network(str(arch)), steps=15, dtype="float32", noise="philox", batch=2, seeds=[5, 6])
     _assert_identical(native, plain)
-    assert native.native.c_source.count("dfc_noise_f(") >= 4  # u and v, two instances each
+    assert native.native.c_source.count("dfc_pnoise_f(") >= 4  # u and v, two instances each (a call site each)
 
 
 def test_a_resumed_native_run_with_philox_noise_is_bit_identical():

@@ -290,3 +290,21 @@ def test_a_probe_the_architecture_lacks_fails_the_run_at_its_line(tmp_path):
     assert result.exit_code == 1
     assert f"{spec}:3:13: error: probe `trce`: the architecture has no element `trce`\n    hint: did you mean `trace`?" in result.stderr
     assert f"{spec}:5:17: error: probe `uu:activation`: the architecture has no element `uu`" in result.stderr
+
+
+def test_a_worker_per_core_turns_the_noise_thread_off_unless_the_user_chose(monkeypatch):
+    """A sweep's worker processes inherit $DFC_NOISE_THREAD=0 when there is one per core (no core left for the
+    philox noise thread, dfc/compiler/native_noise.py); fewer workers, or the user's own setting, leave it alone."""
+    from dfc.compiler.native_noise import ENV
+    from dfc.sweep.runner import _noise_thread
+
+    cores = len(os.sched_getaffinity(0))
+    monkeypatch.delenv(ENV, raising=False)
+    with _noise_thread(cores):
+        assert os.environ[ENV] == "0"
+    assert ENV not in os.environ
+    with _noise_thread(cores - 1):
+        assert ENV not in os.environ
+    monkeypatch.setenv(ENV, "1")
+    with _noise_thread(cores):
+        assert os.environ[ENV] == "1"

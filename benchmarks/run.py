@@ -15,8 +15,9 @@ Sections (``--only`` picks some):
                COSIVINA presets, each imported with ``dfc import-cosivina``, noise as in the file and off,
                alternating runs (benchmarks/peer.py);
 ``world``      the closed loop on the simulated Panda (ground-truth perception) and on the replay world:
-               simulated seconds per wall second, CPU s per simulated s; and the paper's whole grid estimated
-               from it (every spec's runs x duration, in CPU hours and hours on this machine's cores);
+               simulated seconds per wall second, CPU s per simulated s;
+``grid``       the paper's whole experiment grid in CPU hours and hours on this machine's cores, from one measured
+               run of each spec, as ``dfc sweep`` runs it (benchmarks/grid.py; ~7 min);
 ``live``       ``dfc live`` on the curiosity architecture at its default refresh, with and without a page in a real
                Chromium, against ``dfc run`` headless (benchmarks/bench_live.py).
 
@@ -47,7 +48,7 @@ from dfc.semantics.noise import DEFAULT as NOISE_DEFAULT  # noqa: E402
 
 SHARED = ROOT.parent / "shared"
 CURIOSITY = ROOT / "architectures" / "curiosity" / "curiosity.yaml"
-SECTIONS = ("examples", "field", "curiosity", "noise", "imports", "scene", "peer", "world", "live")
+SECTIONS = ("examples", "field", "curiosity", "noise", "imports", "scene", "peer", "world", "grid", "live")
 
 
 class Bench:
@@ -372,43 +373,12 @@ def section_world(bench: Bench) -> None:
         rows.append(["(fields alone)", noise, "", "", fields_only * arch.dt_ms / 1000.0, "", "", fields_only, ""])
     table(f"closed loop: curiosity float32 + world as experiments/persistence.yaml runs it, best of {runs} runs (target: >= 25x real time with the Panda and the {NOISE_DEFAULT} noise)",
           ["world", "noise", "simulated s", "wall s", "x real time", "slowest run", "CPU s / simulated s", "steps/s", "counters"], rows)
-    grid_estimate(bench, min(timings[noises.index(grid.spec.noise)])[1] / seconds, grid.spec.noise, seconds)
 
 
-def grid_estimate(bench: Bench, cpu_per_simulated_s: float, noise: str, seconds: float) -> None:
-    """The paper's whole grid (every spec of experiments/ but the smoke test: runs x simulated duration) at the
-    closed loop's measured CPU s per simulated s (the cube; the ball's runs measured ~20 % cheaper, the cylinder's
-    ~10 % dearer: experiments/README.md has a run of each), in CPU hours and in hours on this machine's cores."""
-    from dfc.sweep.spec import load_sweep
+def section_grid(bench: Bench) -> None:
+    from grid import section_grid as measured_grid  # benchmarks/grid.py
 
-    rows: list = []
-    total = 0.0
-    for path in sorted((ROOT / "experiments").glob("*.yaml")):
-        if path.stem == "smoke":
-            continue
-        sweep = load_sweep(path)
-        simulated = len(sweep.runs()) * sweep.spec.duration / 1000.0
-        total += simulated
-        rows.append([path.stem, len(sweep.runs()), simulated, simulated * cpu_per_simulated_s / 3600.0])
-    cores = os.cpu_count() or 1
-    rows.append(["the whole grid", sum(r[1] for r in rows), total, total * cpu_per_simulated_s / 3600.0])
-    bench.record("grid", {"simulated_s": total, "cpu_s_per_simulated_s": cpu_per_simulated_s, "noise": noise,
-                          "cpu_h": total * cpu_per_simulated_s / 3600.0, "cores": cores, "hours_on_the_cores": total * cpu_per_simulated_s / 3600.0 / cores})
-    table(f"the grid, estimated at {cpu_per_simulated_s:.3f} CPU s per simulated s ({noise} noise, the cube's first {seconds:g} s; a run's "
-          "first seconds, before the arm moves, are cheaper than its average): "
-          f"{total * cpu_per_simulated_s / 3600.0 / cores:.1f} h on {cores} cores (target: <= 3 h)",
-          ["spec", "runs", "simulated s", "CPU h"], rows)
-
-
-def section_live(bench: Bench) -> None:
-    """``dfc live`` on the curiosity architecture at its default refresh: the run's rate without and with a page in
-    a real Chromium, against ``dfc run`` headless, and the page's frames per second (benchmarks/bench_live.py)."""
-    sys.path.insert(0, str(Path(__file__).resolve().parent))
-    import bench_live
-
-    rounds, seconds = (1, 3.0) if bench.quick else (3, 8.0)
-    result = bench_live.main(["--rounds", str(rounds), "--seconds", str(seconds)])
-    bench.record("live", {k: v for k, v in result.items() if k not in ("samples", "thread")})
+    measured_grid(bench, table)
 
 
 def main(argv: Optional[list[str]] = None) -> int:

@@ -41,15 +41,20 @@ def test_compare_runs_two_commits_side_by_side_and_removes_its_worktrees():
     assert subprocess.run(["git", "-C", str(ROOT), "worktree", "list"], capture_output=True, text=True, check=True).stdout == before
 
 
-def test_the_grid_estimate_sums_every_specs_runs_times_its_duration(capsys):
+def test_the_grid_estimate_sums_every_specs_runs_times_its_measured_run(tmp_path):
+    """benchmarks/grid.py: a spec's CPU h = its runs x its measured run's CPU s (scaled when only a part of the run
+    was measured); and one measured run, the exploitation spec's first 2 s, really runs as dfc sweep runs it."""
     import importlib.util
 
-    spec = importlib.util.spec_from_file_location("bench_run", ROOT / "benchmarks" / "run.py")
-    run = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(run)
-    bench = run.Bench(quick=True, repeats=1)
-    run.grid_estimate(bench, 0.05, "pool", 60.0)
-    (row,) = bench.results["grid"]
-    # 20 x 600 s + 60 x 600 s + 3 x 1800 s + 60 x (2100 + 6000 + 2500) s: exploitation, habituation, incremental, persistence x 3
-    assert row["simulated_s"] == 689_400.0 and abs(row["cpu_h"] - 689_400 * 0.05 / 3600) < 1e-9
-    assert "the whole grid" in capsys.readouterr().out
+    spec = importlib.util.spec_from_file_location("bench_grid", ROOT / "benchmarks" / "grid.py")
+    grid = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(grid)
+    assert [p.stem for p in grid.specs()] == ["exploitation", "habituation", "incremental", "persistence", "persistence_ball", "persistence_cylinder"]
+    measured = [{"spec": "a", "runs": 20, "run_s": 600.0, "spec_duration_s": 600.0, "cpu_s": 30.0},
+                {"spec": "b", "runs": 3, "run_s": 60.0, "spec_duration_s": 1800.0, "cpu_s": 3.0}]
+    got = grid.estimate(measured, cores=2)
+    assert [r["cpu_h"] for r in got["rows"]] == [20 * 30.0 / 3600, 3 * 90.0 / 3600]
+    assert abs(got["cpu_h"] - (600 + 270) / 3600) < 1e-12 and got["hours_on_the_cores"] == got["cpu_h"] / 2 and got["runs"] == 23
+    one = grid.measure(ROOT / "experiments" / "exploitation.yaml", seconds=2.0)
+    assert one["run"] == "p000-seed1" and one["runs"] == 20 and one["run_s"] == 2.0 and one["noise"] == "pool"
+    assert one["cpu_s"] > 0 and one["wall_s"] > 0

@@ -167,10 +167,10 @@ def _c_horner8(name: str, coefficients: tuple, x: str) -> str:
 def _c_box_muller8() -> str:
     """The body of ``dfc_box_muller8``, each statement over the K vectors: the logarithm's chain to y, then the
     angle's, then the radius, the rotation and the products (the compiler's scheduler interleaves the
-    independent chains; see ``_c_vector``). Two operations differ from ``dfc_box_muller``'s, with the same
-    bits: u = v 2^-31 (v >= 1/2, u normal) is v's exponent bits minus 31; x = (g 2^-30 - 1/2) pi/2 is
-    (g - 2^29) (2^-30 pi/2), the same two roundings scaled by 2^-30 (|x| >= 2^-30 pi/2 or 0: normal; every g
-    in tests/runtime/test_philox_kernels.py)."""
+    independent chains; see ``_c_vector``). Two operations differ from ``box_muller``'s, with the same bits:
+    u = v 2^-31 (v >= 1/2, u normal) is v's exponent bits minus 31; x = (g 2^-30 - 1/2) pi/2 is (g - 2^29)
+    (2^-30 pi/2), the same two roundings scaled by 2^-30 (|x| >= 2^-30 pi/2 or 0: normal; every g in
+    tests/runtime/test_philox_kernels.py), in ``dfc_box_muller`` too."""
     log = _c_horner8("p", LOG_POLY, "f")
     trig = _c_horner8("ps", SIN_POLY, "zx") + "\n" + _c_horner8("pc", COS_POLY, "zx")
     return f"""\
@@ -360,8 +360,8 @@ static inline float dfc_log(float u) {{
 static inline void dfc_box_muller(uint32_t ra, uint32_t rb, float *xa, float *xb) {{
     float u = ((float)(int32_t)(ra >> 1) + 0.5f) * 0x1p-31f;
     float rho = sqrtf(dfc_log(u) * -2.0f);
-    float g = (float)(int32_t)(rb & 0x3fffffffu) * 0x1p-30f - 0.5f;
-    float x = g * {_c_float(HALF_PI)}, z = x * x;
+    /* x = (g 2^-30 - 1/2) pi/2 as (g - 2^29) (2^-30 pi/2): the same bits, one product fewer (_c_box_muller8) */
+    float x = ((float)(int32_t)(rb & 0x3fffffffu) - 0x1p29f) * {_c_float(np.float32(HALF_PI) * 2.0**-30)}, z = x * x;
 {_c_horner("ps", SIN_POLY, "z")}
 {_c_horner("pc", COS_POLY, "z")}
     float s = (ps * z) * x + x, c = ((pc * z) * z - z * 0.5f) + 1.0f;

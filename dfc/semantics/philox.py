@@ -21,7 +21,8 @@ Box-Muller turns each pair of words (r0, r1), (r2, r3) into two independent norm
 in float32, with our own ``log`` (the exponent from the bits, Cephes' logf polynomial for the mantissa) and
 Cephes' sinf/cosf polynomials on [-pi/4, pi/4]; the quadrant's rotation swaps and negates by bits. No libm:
 NumPy and C execute the same IEEE operations in the same order (C compiled without FMA contraction; sqrt
-is correctly rounded in both), so they give the same bits. Accuracy: docs/semantics.md (measured).
+is correctly rounded in both; C's angle is one product fewer, exactly: ``_c_box_muller8``), so they give
+the same bits. Accuracy: docs/semantics.md (measured).
 """
 
 from __future__ import annotations
@@ -167,17 +168,18 @@ def _c_horner8(name: str, coefficients: tuple, x: str) -> str:
 def _c_box_muller8() -> str:
     """The body of ``dfc_box_muller8``, each statement over the K vectors: the logarithm's chain to y, then the
     angle's, then the radius, the rotation and the products (the compiler's scheduler interleaves the
-    independent chains; see ``_c_vector``). Two operations differ from ``box_muller``'s, with the same bits:
-    u = v 2^-31 (v >= 1/2, u normal) is v's exponent bits minus 31; x = (g 2^-30 - 1/2) pi/2 is (g - 2^29)
-    (2^-30 pi/2), the same two roundings scaled by 2^-30 (|x| >= 2^-30 pi/2 or 0: normal; every g in
-    tests/runtime/test_philox_kernels.py), in ``dfc_box_muller`` too."""
+    independent chains; see ``_c_vector``). One operation differs from ``box_muller``'s, with the same bits
+    (in ``dfc_box_muller`` too): x = (g 2^-30 - 1/2) pi/2 is (g - 2^29) (2^-30 pi/2), the same two roundings
+    scaled by 2^-30 (|x| >= 2^-30 pi/2 or 0: normal; every g in tests/runtime/test_philox_kernels.py), one
+    product fewer. (u = v 2^-31 as v's exponent bits minus 31, also exact, measured no faster.)"""
     log = _c_horner8("p", LOG_POLY, "f")
     trig = _c_horner8("ps", SIN_POLY, "zx") + "\n" + _c_horner8("pc", COS_POLY, "zx")
     return f"""\
     const __m256 half = _mm256_set1_ps(0.5f), one = _mm256_set1_ps(1.0f);
     __m256 f[K], z[K], fe[K], y[K], x[K], zx[K], s[K], c[K];
     DFC_EACH(k) {{  /* u and dfc_log(u): the exponent and mantissa by bits */
-        __m256i bits = _mm256_sub_epi32(_mm256_castps_si256(_mm256_add_ps(_mm256_cvtepi32_ps(_mm256_srli_epi32(ra[k], 1)), half)), _mm256_set1_epi32(31 << 23));
+        __m256 u = _mm256_mul_ps(_mm256_add_ps(_mm256_cvtepi32_ps(_mm256_srli_epi32(ra[k], 1)), half), _mm256_set1_ps(0x1p-31f));
+        __m256i bits = _mm256_castps_si256(u);
         __m256i mb = _mm256_or_si256(_mm256_and_si256(bits, _mm256_set1_epi32(0x7fffff)), _mm256_set1_epi32(0x3f800000));
         __m256i big = _mm256_cmpgt_epi32(mb, _mm256_set1_epi32({_SQRT2_BITS:#x}));  /* all ones where m > sqrt 2 */
         mb = _mm256_sub_epi32(mb, _mm256_and_si256(big, _mm256_set1_epi32(1 << 23)));

@@ -100,6 +100,7 @@ def test_sigterm_leaves_a_readable_recording_of_every_step_before_it(tmp_path):
         time.sleep(0.5)
         if out.exists() and out.stat().st_size > 2_000_000:
             break
+    time.sleep(1.0)  # past the first flush (64 steps): steps held only in the recorder's buffer must land too
     proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 143, err

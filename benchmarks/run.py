@@ -252,12 +252,22 @@ def section_peer(bench: Bench) -> None:
     if not peer.PEER.is_dir():
         print(f"\n## peer: {peer.PEER} not found (cosivina_python beside the repository); section skipped")
         return
-    with tempfile.TemporaryDirectory() as tmp:
-        rows, warm, notes = peer.measure(bench.quick, bench.repeats, Path(tmp), lambda row: bench.record("peer", row))
+    # CPU time compares work: dfc draws its philox noise in place, as the single-threaded peer does (the noise
+    # thread, dfc/compiler/native_noise.py, would make dfc faster in wall time for ~10 % more CPU)
+    thread = os.environ.get(native_noise.ENV)
+    os.environ[native_noise.ENV] = "0"
+    try:
+        with tempfile.TemporaryDirectory() as tmp:
+            rows, warm, notes = peer.measure(bench.quick, bench.repeats, Path(tmp), lambda row: bench.record("peer", row))
+    finally:
+        if thread is None:
+            os.environ.pop(native_noise.ENV)
+        else:
+            os.environ[native_noise.ENV] = thread
     for note in notes:
         print(f"\nnote: {note}")
     table("cosivina_python numba: its warm-up (numba compiles on the first 20 steps; s)", ["preset", "variant", "numba warm-up s", "plain first 20 steps s"], warm)
-    table(f"the peer in this run: steps/s (CPU time), dfc (noise {NOISE_DEFAULT}) vs cosivina_python, alternating runs, best of {1 if bench.quick else bench.repeats} "
+    table(f"the peer in this run: steps/s (CPU time), dfc (noise {NOISE_DEFAULT}, drawn in place) vs cosivina_python, alternating runs, best of {1 if bench.quick else bench.repeats} "
           "(targets: >= 6x numba float32, >= 3x float64)",
           ["preset", "variant", "dfc float32", "dfc float64", "cosivina numba", "cosivina plain", "float32 / numba", "float64 / numba"], rows)
 

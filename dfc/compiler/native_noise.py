@@ -16,7 +16,7 @@ left to it (the kernel draws in place: it never waits). The worker sleeps on a c
 variable when it has nothing to do (it never spins, so it burns no CPU a step's own work could use) and is woken
 for a batch of requests (a quarter of the call sites, or the step's last site): a few wake-ups a step. It is
 started by ``dfc_prefetch(1)`` (``prefetch`` below decides: ``$DFC_NOISE_THREAD`` = 1, 0 or auto, auto
-meaning "this process may use two cores"); a forked child starts without it and restarts it when asked.
+meaning "this process may use two cores, and one is free"); a forked child starts without it and restarts it when asked.
 """
 
 from __future__ import annotations
@@ -28,18 +28,20 @@ ENV = "DFC_NOISE_THREAD"
 
 def prefetch() -> bool:
     """Whether to draw the next step's philox noise on a worker thread: ``$DFC_NOISE_THREAD`` 1 or 0, else (auto)
-    when this process may run on two cores or more (a sweep with a worker per core sets 0 for its workers)."""
+    when this process may run on two cores or more and the last minute's load average leaves one of them free
+    (on busy cores the thread only competes with the step; a sweep with a worker per core sets 0 for its workers)."""
     wanted = os.environ.get(ENV, "auto").strip().lower()
     if wanted in ("1", "on", "true"):
         return True
     if wanted in ("0", "off", "false"):
         return False
     if wanted != "auto":
-        raise ValueError(f"${ENV}={wanted!r}: use 1 (a noise thread), 0 (none) or auto (one when two cores are free)")
+        raise ValueError(f"${ENV}={wanted!r}: use 1 (a noise thread), 0 (none) or auto (one when a core is free)")
     try:
-        return len(os.sched_getaffinity(0)) >= 2
+        cores = len(os.sched_getaffinity(0))
     except AttributeError:  # pragma: no cover - not Linux
-        return (os.cpu_count() or 1) >= 2
+        cores = os.cpu_count() or 1
+    return cores >= 2 and os.getloadavg()[0] < cores - 0.5
 
 
 def c_source(sizes: list[int]) -> str:

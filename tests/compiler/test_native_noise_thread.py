@@ -77,7 +77,11 @@ def test_the_setting_is_read_from_the_environment(monkeypatch):
         monkeypatch.setenv(native_noise.ENV, value)
         assert native_noise.prefetch() is expected
     monkeypatch.setenv(native_noise.ENV, "auto")
-    assert native_noise.prefetch() is (len(os.sched_getaffinity(0)) >= 2)
+    two = len(os.sched_getaffinity(0)) >= 2
+    monkeypatch.setattr(os, "getloadavg", lambda: (0.2, 0.2, 0.2))
+    assert native_noise.prefetch() is two  # a core free: on
+    monkeypatch.setattr(os, "getloadavg", lambda: (9.0, 9.0, 9.0))
+    assert native_noise.prefetch() is False  # every core busy: the thread would only compete with the step
     monkeypatch.setenv(native_noise.ENV, "sometimes")
     with pytest.raises(ValueError, match="DFC_NOISE_THREAD='sometimes': use 1"):
         native_noise.prefetch()

@@ -12,6 +12,7 @@ from typing import Annotated, Any, Literal, Mapping, Optional, Sequence
 
 from pydantic import Field, StringConstraints, ValidationError, ValidationInfo, field_validator, model_validator
 
+from dfc.compiler.sigmoid import sigmoid_form
 from dfc.lang.diagnostics import DiagnosticError, Diagnostics, Location, did_you_mean
 from dfc.lang.errors import validation_diagnostics
 from dfc.lang.schema import NAME_PATTERN, PATH_PATTERN, PositiveDuration, Strict
@@ -310,5 +311,6 @@ def settings_of(sweep: Sweep, run: Run) -> dict[str, Any]:
         "seed": run.seed, "duration": format_duration(spec.duration), "dt": format_duration(spec.dt) if spec.dt is not None else None,
         "dtype": spec.dtype, "noise": spec.noise, "world": spec.world, "objects": spec.objects, "options": spec.options,
         "bindings": spec.bindings, "inputs": spec.inputs, "probes": spec.probes, "every": spec.every,
+        "sigmoid_form": sigmoid_form(None),  # the logistic's rounding ($DFC_SIGMOID; runs recorded without it: tanh)
     }
     return json.loads(json.dumps(data, sort_keys=True))

@@ -125,6 +125,27 @@ def test_other_settings_in_the_output_are_refused_unless_forced(small_spec, tmp_
     assert forced.ran == 4 and {r["steps"] for r in forced.rows} == {50}
 
 
+def test_the_logistics_form_is_a_setting_and_old_runs_count_as_tanh(small_spec, tmp_path, monkeypatch):
+    """Runs made with one form of the logistic are stale for a sweep in the other (their numbers differ at the
+    rounding level); a record without the key (made before it was a setting) was made with tanh."""
+    out = tmp_path / "out"
+    monkeypatch.delenv("DFC_SIGMOID", raising=False)
+    sweep = load_sweep(small_spec)
+    run_sweep(sweep, out, workers=1)
+    with pytest.raises(StaleRuns, match="recorded with other settings"):
+        monkeypatch.setenv("DFC_SIGMOID", "tanh")
+        run_sweep(load_sweep(small_spec), out, workers=1)
+    monkeypatch.delenv("DFC_SIGMOID")
+    for done in out.glob("*/done.json"):  # as a run recorded before stop 17 reads
+        record = json.loads(done.read_text())
+        assert record["settings"].pop("sigmoid_form") == "exp"
+        done.write_text(json.dumps(record))
+    with pytest.raises(StaleRuns):
+        run_sweep(load_sweep(small_spec), out, workers=1)
+    monkeypatch.setenv("DFC_SIGMOID", "tanh")
+    assert run_sweep(load_sweep(small_spec), out, workers=1).ran == 0  # tanh: the old runs are this sweep's
+
+
 def test_new_metrics_are_computed_from_the_recordings_without_rerunning(small_spec, tmp_path):
     out = tmp_path / "out"
     run_sweep(load_sweep(small_spec), out, workers=1)

@@ -391,6 +391,17 @@ def section_grid(bench: Bench) -> None:
     measured_grid(bench, table)
 
 
+def section_live(bench: Bench) -> None:
+    """``dfc live`` on the curiosity architecture at its default refresh: the run's rate without and with a page in
+    a real Chromium, against ``dfc run`` headless, and the page's frames per second (benchmarks/bench_live.py)."""
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    import bench_live
+
+    rounds, seconds = (1, 3.0) if bench.quick else (3, 8.0)
+    result = bench_live.main(["--rounds", str(rounds), "--seconds", str(seconds)])
+    bench.record("live", {k: v for k, v in result.items() if k not in ("samples", "thread")})
+
+
 def main(argv: Optional[list[str]] = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--only", nargs="*", choices=SECTIONS, help="run only these sections")

@@ -58,3 +58,13 @@ def test_the_grid_estimate_sums_every_specs_runs_times_its_measured_run(tmp_path
     one = grid.measure(ROOT / "experiments" / "exploitation.yaml", seconds=2.0)
     assert one["run"] == "p000-seed1" and one["runs"] == 20 and one["run_s"] == 2.0 and one["noise"] == "pool"
     assert one["cpu_s"] > 0 and one["wall_s"] > 0
+
+
+def test_every_section_named_on_the_command_line_has_its_function():
+    import importlib.util
+
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    spec = importlib.util.spec_from_file_location("bench_run_sections", ROOT / "benchmarks" / "run.py")
+    run = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(run)
+    assert [s for s in run.SECTIONS if not callable(getattr(run, f"section_{s}", None))] == []

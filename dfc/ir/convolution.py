@@ -278,19 +278,49 @@ class TapsConvolution(Convolution):
                 self._taps(code, windows, [w * term.amplitude for w in term.taps[0]], res, tmp)
             else:
                 (n0, n1), (K0, K1), (h0, h1) = self.shape, Ks, his
-                p0, p1 = View(f"bp{c}0_{n0}x{n1}_{K0}_{h0}"), View(f"bp{c}1_{n0}x{n1}_{K1}_{h1}")
-                code.scratch[p0.text] = ((B, n0 + K0 - 1, n1), not cyclic)
+                p1 = View(f"bp{c}1_{n0}x{n1}_{K1}_{h1}")
                 code.scratch[p1.text] = ((B, n0, n1 + K1 - 1), not cyclic)
-                _fill(code, p0, src, n0, K0, h0, ":, ", ", :", cyclic)
-                rows = [p0[f":, {K0 - 1 - j}:{K0 - 1 - j + n0}, :"] for j in range(K0)]
                 interior = p1[f":, :, {h1}:{h1 + n1}"]
-                self._taps(code, rows, list(term.taps[0]), interior, tmp)
+                for rows, (r0, m) in self._pass0(code, src, c, B, n0, n1, K0, h0, cyclic):
+                    part = (lambda v: v[f":, {r0}:{r0 + m}, :"]) if m < n0 else (lambda v: v)
+                    self._taps(code, rows, list(term.taps[0]), part(interior), part(tmp))
                 if cyclic:
                     _fill(code, p1, interior, n1, K1, h1, ":, :, ", "", cyclic, interior=False)
                 cols = [p1[f":, :, {K1 - 1 - j}:{K1 - 1 - j + n1}"] for j in range(K1)]
                 self._taps(code, cols, [w * term.amplitude for w in term.taps[1]], res, tmp)
             code.lines.append(Ufunc("add", (dst, res), dst) if acc else Copy(dst, res))
         return code
+
+    @staticmethod
+    def _pass0(code: Emitted, src: View, c: str, B: int, n0: int, n1: int, K0: int, h0: int, cyclic: bool) -> list:
+        """The row windows of the 2-D pass 0, as (windows, (first output row, rows)) pieces. Output row r reads
+        input rows r + K0 - 1 - j - h0 (tap j). Cyclic, or a kernel as long as the field: one padded copy of
+        the input. Zero border: the rows whose every tap is inside the field read the input itself; the
+        ``h0`` rows above them read a pad of ``h0`` zero rows over the first K0 - 1 input rows, the rows below a
+        pad of the last K0 - 1 rows over zeros, so only 2 (K0 - 1) rows are copied a pass, and every cell adds
+        the same terms in the same order as over a fully padded copy (the margins' zeros are the pad's)."""
+        def windows(buf: View, m: int) -> list[View]:
+            return [buf[f":, {K0 - 1 - j}:{K0 - 1 - j + m}, :"] for j in range(K0)]
+
+        a, b = h0, n0 - (K0 - 1 - h0)
+        if cyclic or a >= b:
+            p0 = View(f"bp{c}0_{n0}x{n1}_{K0}_{h0}")
+            code.scratch[p0.text] = ((B, n0 + K0 - 1, n1), not cyclic)
+            _fill(code, p0, src, n0, K0, h0, ":, ", ", :", cyclic)
+            return [(windows(p0, n0), (0, n0))]
+        pieces = []
+        if a:
+            top = View(f"bpt0_{n0}x{n1}_{K0}_{h0}")
+            code.scratch[top.text] = ((B, h0 + K0 - 1, n1), True)
+            code.lines.append(Copy(top[f":, {h0}:{h0 + K0 - 1}, :"], src[f":, 0:{K0 - 1}, :"]))
+            pieces.append((windows(top, a), (0, a)))
+        pieces.append((windows(src, b - a), (a, b - a)))
+        if b < n0:
+            bottom = View(f"bpb0_{n0}x{n1}_{K0}_{h0}")
+            code.scratch[bottom.text] = ((B, n0 - b + K0 - 1, n1), True)
+            code.lines.append(Copy(bottom[f":, 0:{K0 - 1}, :"], src[f":, {b - h0}:{n0}, :"]))
+            pieces.append((windows(bottom, n0 - b), (b, n0 - b)))
+        return pieces
 
     @staticmethod
     def _taps(code: Emitted, windows: list[View], weights: list[float], out: View, tmp: View) -> None:

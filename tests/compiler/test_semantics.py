@@ -237,7 +237,8 @@ def test_every_convolution_method_gives_the_same_result(shape, kernel, border):
 
 def test_symmetric_taps_are_summed_in_pairs():
     """A Gauss's taps mirror each other: the taps method multiplies once per pair (and the centre), a shifted
-    Gauss's taps do not mirror and are multiplied one by one; both equal the reference."""
+    Gauss's taps do not mirror and are multiplied one by one; both equal the reference. (Pass 0 runs in three
+    pieces of rows, above, inside and below the field's interior: its products count three times.)"""
     x = np.random.default_rng(3).standard_normal((1, 30, 20))
     for kernel, products in ((GaussKernel(kind="gauss", sigma=[3]), 2 * 8), (BoxKernel(kind="box", width=[4]), 2 * 2),
                              (GaussKernel(kind="gauss", sigma=[2.5], shift=[0.5]), None)):
@@ -246,9 +247,29 @@ def test_symmetric_taps_are_summed_in_pairs():
         lines = conv.method.emit(View("x"), View("out"), accumulate=False).lines
         taps = terms[0].taps
         assert symmetric(list(taps[0])) == (products is not None)
-        expected = products if products is not None else len(taps[0]) + len(taps[1])
+        expected = 2 * products if products is not None else 3 * len(taps[0]) + len(taps[1])  # pass 0: 3 pieces
         assert sum(isinstance(op, Ufunc) and op.op == "multiply" for op in walk(lines)) == expected, kernel
         assert np.abs(conv.apply(x) - reference_convolve(x, terms, "zero")).max() <= 1e-12
+
+
+@pytest.mark.parametrize("rows", [1, 5, 12, 13, 30])
+@pytest.mark.parametrize("kernel", [GaussKernel(kind="gauss", sigma=[2.0]), GaussKernel(kind="gauss", sigma=[2.5], shift=[1.5]),
+                                    BoxKernel(kind="box", width=[4])])
+def test_taps_pass_0_copies_only_the_margin_rows(rows, kernel):
+    """Zero border, 2-D: pass 0 reads the field itself where every tap is inside it and copies only the K0 - 1
+    rows at each end into pads (a kernel as long as the field: one padded copy, as before); the result
+    equals the reference either way."""
+    shape = (rows, 7)
+    terms = kernel_terms(kernel, shape, "zero")
+    conv = make_convolution("taps", "c", terms, shape, "zero", 2, np.float64)
+    code = conv.method.emit(View("x"), View("out"), accumulate=False)
+    K0 = len(terms[0].taps[0])
+    pads = {name.split("_")[0] for name in code.scratch if name.startswith("bp")}
+    h0 = terms[0].lows[0] + K0 - 1  # rows of the output above the interior
+    split = ({"bpt0"} if h0 > 0 else set()) | ({"bpb0"} if K0 - 1 - h0 > 0 else set())
+    assert pads == {"bp1"} | ({"bp0"} if K0 - 1 >= rows else split), (K0, terms[0].lows)
+    x = np.random.default_rng(rows).standard_normal((2,) + shape)
+    assert np.abs(conv.apply(x) - reference_convolve(x, terms, "zero")).max() <= 1e-12
 
 
 @pytest.mark.parametrize("border,mode", [("zero", "constant"), ("cyclic", "wrap"), ("reflect", "reflect"), ("replicate", "nearest")])

@@ -37,22 +37,53 @@ static inline double dfc_mind(double a, double b) { return (a <= b || a != a) ? 
 """
 
 _PAIRWISE = """
-/* NumPy's pairwise summation of a contiguous run (numpy/_core/src/umath/loops_utils.h.src), operation for operation */
+/* NumPy's pairwise summation of a contiguous run (numpy/_core/src/umath/loops_utils.h.src), operation for operation:
+   under 8 values in order from -0; up to 128 a block (8 accumulators); above that halved at a multiple of 8 */
+static inline T dfc_block_T(const T *a, long n) {
+    T r[8];
+    long i;
+    for (int j = 0; j < 8; j++) r[j] = a[j];
+    for (i = 8; i < n - (n % 8); i += 8)
+        for (int j = 0; j < 8; j++) r[j] += a[i + j];
+    T res = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]));
+    for (; i < n; i++) res += a[i];
+    return res;
+}
+/* the blocks of a run of more than 128 values, in order (64 to 128 values each: at most 33 in 4096) */
+static void dfc_blocks_T(long off, long n, long *at, long *len, int *m) {
+    if (n <= 128) {
+        at[*m] = off;
+        len[*m] = n;
+        (*m)++;
+        return;
+    }
+    long n2 = n / 2;
+    n2 -= n2 % 8;
+    dfc_blocks_T(off, n2, at, len, m);
+    dfc_blocks_T(off + n2, n - n2, at, len, m);
+}
+/* the halving's sums over the block sums s, in the halving's order */
+static T dfc_halves_T(const T *s, long n, int *k) {
+    if (n <= 128) return s[(*k)++];
+    long n2 = n / 2;
+    n2 -= n2 % 8;
+    T left = dfc_halves_T(s, n2, k);
+    return left + dfc_halves_T(s, n - n2, k);
+}
 static T dfc_pairwise_T(const T *a, long n) {
     if (n < 8) {
         T res = -0.0; /* as NumPy: a sum of only -0 stays -0 */
         for (long i = 0; i < n; i++) res += a[i];
         return res;
     }
-    if (n <= 128) {
-        T r[8];
-        long i;
-        for (int j = 0; j < 8; j++) r[j] = a[j];
-        for (i = 8; i < n - (n % 8); i += 8)
-            for (int j = 0; j < 8; j++) r[j] += a[i + j];
-        T res = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]));
-        for (; i < n; i++) res += a[i];
-        return res;
+    if (n <= 128) return dfc_block_T(a, n);
+    if (n <= 4096) { /* every block first (independent sums, which the CPU overlaps), then the halving's sums */
+        long at[64], len[64];
+        T s[64];
+        int m = 0, k = 0;
+        dfc_blocks_T(0, n, at, len, &m);
+        for (int b = 0; b < m; b++) s[b] = dfc_block_T(a + at[b], len[b]);
+        return dfc_halves_T(s, n, &k);
     }
     long n2 = n / 2;
     n2 -= n2 % 8;

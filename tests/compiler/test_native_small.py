@@ -212,6 +212,33 @@ def test_a_kernel_sum_is_numpy_s_sum_bit_for_bit(tmp_path, n):
 
 
 @pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_the_kernels_pairwise_sum_is_numpy_s_at_every_length(dtype):
+    """The kernels' pairwise sum (blocks of a run up to 4096 summed first, then combined in the halving's order;
+    longer runs halved) as the kernels use it (``0 + pairwise(run)``) against ``np.add.reduce`` on every length to 600 and lengths up to 70 000 around the
+    block and halving boundaries, at offsets that misalign the run."""
+    import ctypes
+
+    from dfc.compiler.cbuild import NativeUnavailable, library_path
+    from dfc.compiler.native_c import _PAIRWISE
+
+    c = {np.float32: "float", np.float64: "double"}[dtype]
+    source = _PAIRWISE.replace("T", c) + f"\nvoid sums(const {c} *a, long n, long count, {c} *out) {{ for (long k = 0; k < count; k++) out[k] = ({c})0 + dfc_pairwise_{c}(a + k, n); }}\n"
+    try:
+        lib = ctypes.CDLL(str(library_path(source)))
+    except NativeUnavailable as exc:
+        pytest.skip(str(exc))
+    lib.sums.argtypes = [ctypes.c_void_p, ctypes.c_long, ctypes.c_long, ctypes.c_void_p]
+    rng = np.random.default_rng(3)
+    a = (rng.standard_normal(70_010) * 10.0 ** rng.uniform(-4, 4, 70_010)).astype(dtype)
+    lengths = list(range(0, 601)) + [1023, 1024, 1025, 2047, 2048, 2049, 4095, 4096, 4097, 4104, 8191, 8192, 8193, 10_000, 60_000, 70_000]
+    out = np.empty(3, dtype)
+    for n in lengths:
+        lib.sums(a.ctypes.data, n, 3, out.ctypes.data)
+        expected = np.array([np.add.reduce(a[k:k + n]) for k in range(3)], dtype)
+        assert out.tobytes() == expected.tobytes(), n
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
 @pytest.mark.parametrize("shape", [(100,), (37, 100), (24, 24)])
 def test_a_cyclic_fft_is_scipy_s_fft_bit_for_bit(dtype, shape):
     """A cyclic FFT convolution calls pocketfft's r2c/c2r directly (without scipy.fft's argument handling): the

@@ -15,14 +15,17 @@ Random123's published known-answer vectors (tests/runtime/test_noise_stats.py).
 Box-Muller turns each pair of words (r0, r1), (r2, r3) into two independent normals:
 
     u = (float(ra >> 1) + 0.5) 2^-31, in (2^-32, 1];  radius rho = sqrt(-2 log u)  (tails to 6.66)
-    q = rb >> 30 (the quadrant), g = float(rb & (2^30 - 1)) 2^-30 - 1/2, phi = g pi/2 in [-pi/4, pi/4)
-    (xi_a, xi_b) = rho (cos, sin)(q pi/2 + phi)   (the angle q pi/2 + phi is uniform on the circle)
+    q = rb >> 30 (the quadrant), x = float(int32(rb << 2)) (pi/2) 2^-32 in [-pi/4, pi/4) (the other 30 bits)
+    (xi_a, xi_b) = rho (cos, sin)(q pi/2 + x)   (the angle q pi/2 + x is uniform on the circle)
 
-in float32, with our own ``log`` (the exponent from the bits, Cephes' logf polynomial for the mantissa) and
-Cephes' sinf/cosf polynomials on [-pi/4, pi/4]; the quadrant's rotation swaps and negates by bits. No libm:
-NumPy and C execute the same IEEE operations in the same order (C compiled without FMA contraction; sqrt
-is correctly rounded in both; C's angle is one product fewer, exactly: ``_c_box_muller8``), so they give
-the same bits. Accuracy: docs/semantics.md (measured).
+in float32, with our own -2 log u (the exponent and a mantissa m in [sqrt(1/2), sqrt 2) from the bits, then
+log m = 2 atanh((m - 1) / (m + 1)): one division and a three-term minimax polynomial) and Cephes' sinf/cosf
+polynomials on [-pi/4, pi/4]; the quadrant's rotation swaps and negates by bits. No libm: NumPy and C execute
+the same IEEE operations in the same order (C compiled without FMA contraction; division and sqrt are
+correctly rounded in both; C's 4 m and u's 2^-31 are exponent adds, exact), so they give the same bits.
+These are the numbers of ``VERSION`` 2 (2026-12-24, issue 16: ~20 % fewer ns a number in the kernels);
+version 1 took log from Cephes' logf (nine terms) and the angle as (g 2^-30 - 1/2) pi/2. Accuracy against
+float64 on the same words: docs/semantics.md (measured) and tests/runtime/test_philox_kernels.py.
 """
 
 from __future__ import annotations
@@ -34,18 +37,25 @@ W0, W1 = 0x9E3779B9, 0xBB67AE85  # key bumps (golden ratio, sqrt(3) - 1)
 ROUNDS = 10
 _MASK = 0xFFFFFFFF
 
-# log(1 + f), f in [sqrt(1/2) - 1, sqrt(2) - 1]: f - f^2/2 + f^3 * LOG_POLY(f) (Cephes logf)
-LOG_POLY = (7.0376836292e-2, -1.1514610310e-1, 1.1676998740e-1, -1.2420140846e-1, 1.4249322787e-1,
-            -1.6668057665e-1, 2.0000714765e-1, -2.4999993993e-1, 3.3333331174e-1)
-LN2_HI, LN2_LO = 0.693359375, -2.12194440e-4
-# sin(x) = x + x z SIN_POLY(z), cos(x) = 1 - z/2 + z^2 COS_POLY(z), z = x^2, |x| <= pi/4 (Cephes sinf, cosf)
+VERSION = 2  # of the numbers (the transform): 1 = Cephes' logf form (until 2026-12-24), 2 = the atanh form below
+# log m = 2 atanh(s), s = (m - 1) / (m + 1), m in [sqrt(1/2), sqrt 2) so |s| <= 0.1716 (w = s^2 <= 0.0295):
+# atanh(s) = s + s w ATANH_POLY(w), minimax on that range (|error| <= 1.9e-9 of atanh with these float32 values)
+ATANH_POLY = (0.14852562546730042, 0.1999293714761734, 0.33333340287208557)
+MINUS_TWO_LN2 = -1.3862943649291992  # float32(-2 ln 2): 2.7e-9 off, so the exponent's term needs no split
+# sin(x) = x + x z SIN_POLY(z), cos(x) = 1 + z COS_POLY(z), z = x^2, |x| <= pi/4 (Cephes sinf, cosf: cos's -1/2
+# is COS_POLY's last coefficient, evaluated in the one Horner chain)
 SIN_POLY = (-1.9515295891e-4, 8.3321608736e-3, -1.6666654611e-1)
-COS_POLY = (2.443315711809948e-5, -1.388731625493765e-3, 4.166664568298827e-2)
+COS_POLY = (2.443315711809948e-5, -1.388731625493765e-3, 4.166664568298827e-2, -0.5)
 HALF_PI = 1.5707963267948966
-SQRT_HALF_UP = 1.41421356  # mantissas above this are halved (exponent + 1): f stays within +-0.42
+ANGLE_SCALE = HALF_PI * 2.0**-32  # float32(pi/2) 2^-32 (exact in float32): a signed 32-bit integer to [-pi/4, pi/4)
+SQRT_HALF_BITS = 0x3F3504F3  # float32 sqrt(1/2): mantissas m >= 2 of it are halved (exponent + 1), |s| <= 0.1716
 
 _f = np.float32
-_SQRT2_BITS = int(np.float32(SQRT_HALF_UP).view(np.uint32))
+# ATANH_POLY for w = 16 s^2, divided by 16 (powers of two: the same float32 digits): w p(w) = (16 s^2) ATANH_POLY(s^2) / 16
+_SCALED_ATANH_POLY = tuple(c * 16.0 ** -(len(ATANH_POLY) - i) for i, c in enumerate(ATANH_POLY))
+# v = float32(ra >> 1) + 1/2 (u = v 2^-31) to e, m: t = bits(v) + _LOG_OFFSET carries into the exponent exactly where
+# the mantissa is >= 2 SQRT_HALF, e = t >> 23 (u's exponent: - 31 - 127 folded in), bits(m) = (t & 0x7fffff) + SQRT_HALF_BITS
+_LOG_OFFSET = 0x3F800000 - SQRT_HALF_BITS - (158 << 23)
 
 
 def round_keys(k0: np.ndarray, k1: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -79,34 +89,26 @@ def _horner(coefficients: tuple, x: np.ndarray) -> np.ndarray:
     return p
 
 
-def _log(u: np.ndarray) -> np.ndarray:
-    """log(u) for normal float32 u > 0, as ``dfc_log`` in C: u = 2^e m with m in [1, 2) (halved above
-    sqrt 2), log = e ln2 + log(1 + f), f = m - 1, ln2 split in two for an exact e * LN2_HI."""
-    bits = u.view(np.uint32)
-    e = (bits >> np.uint32(23)).astype(np.int32) - np.int32(127)
-    mb = (bits & np.uint32(0x7FFFFF)) | np.uint32(0x3F800000)
-    big = (mb > np.uint32(_SQRT2_BITS)).astype(np.uint32)  # m > sqrt 2: halve it (exponent - 1), e + 1
-    m = (mb - (big << np.uint32(23))).view(np.float32)
-    e = e + big.astype(np.int32)
-    f = m - _f(1.0)
-    z = f * f
-    y = (f * z) * _horner(LOG_POLY, f)
-    fe = e.astype(np.float32)
-    y = y + fe * _f(LN2_LO)
-    y = y + z * _f(-0.5)
-    r = f + y
-    return r + fe * _f(LN2_HI)
+def minus_two_log(v: np.ndarray) -> np.ndarray:
+    """-2 log(u) of u = v 2^-31 (v = float32(ra >> 1) + 1/2: Box-Muller's squared radius), as ``dfc_radius2`` in C:
+    u = 2^e m by the bits, m in [sqrt(1/2), sqrt 2), -2 log u = -4 atanh(s) - 2 e ln 2, s = (m - 1) / (m + 1),
+    computed as -4 s (so -4 atanh(s) = -4 s + (-4 s) (16 s^2) ATANH_POLY(s^2) / 16 needs no product by -4)."""
+    bits = v.view(np.int32) + np.int32(_LOG_OFFSET)
+    fe = (bits >> np.int32(23)).astype(np.float32)
+    m = ((bits & np.int32(0x7FFFFF)) + np.int32(SQRT_HALF_BITS)).view(np.float32)
+    s = (_f(4.0) - m * _f(4.0)) / (m + _f(1.0))  # -4 (m - 1) / (m + 1): the -4 of -4 atanh in s (exact)
+    w = s * s  # 16 s^2: ATANH_POLY scaled to match
+    t = s + (s * w) * _horner(_SCALED_ATANH_POLY, w)  # -4 atanh = -2 log m
+    return t + fe * _f(MINUS_TWO_LN2)
 
 
 def box_muller(ra: np.ndarray, rb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Two independent N(0, 1) float32 arrays from two uint32 arrays, as ``dfc_box_muller`` in C."""
-    u = ((ra >> np.uint32(1)).astype(np.float32) + _f(0.5)) * _f(2.0**-31)
-    rho = np.sqrt(_log(u) * _f(-2.0))
-    g = (rb & np.uint32(0x3FFFFFFF)).astype(np.float32) * _f(2.0**-30) - _f(0.5)
-    x = g * _f(HALF_PI)
+    rho = np.sqrt(minus_two_log((ra >> np.uint32(1)).astype(np.float32) + _f(0.5)))  # u = that 2^-31 in (2^-32, 1]
+    x = (rb << np.uint32(2)).view(np.int32).astype(np.float32) * _f(ANGLE_SCALE)
     z = x * x
-    sin = ((_horner(SIN_POLY, z) * z) * x + x).view(np.uint32)
-    cos = (((_horner(COS_POLY, z) * z) * z - z * _f(0.5)) + _f(1.0)).view(np.uint32)
+    sin = (x + (x * z) * _horner(SIN_POLY, z)).view(np.uint32)
+    cos = (_horner(COS_POLY, z) * z + _f(1.0)).view(np.uint32)
     q = rb >> np.uint32(30)
     swap = np.uint32(0) - (q & np.uint32(1))  # quadrants 1 and 3: (cos, sin) -> (sin, cos), then the signs
     a = (cos & ~swap) | (sin & swap)
@@ -166,45 +168,38 @@ def _c_horner8(name: str, coefficients: tuple, x: str) -> str:
 
 
 def _c_box_muller8() -> str:
-    """The body of ``dfc_box_muller8``, each statement over the K vectors: the logarithm's chain to y, then the
+    """The body of ``dfc_box_muller8``, each statement over the K vectors: the squared radius's chain, then the
     angle's, then the radius, the rotation and the products (the compiler's scheduler interleaves the
-    independent chains; see ``_c_vector``). One operation differs from ``box_muller``'s, with the same bits
-    (in ``dfc_box_muller`` too): x = (g 2^-30 - 1/2) pi/2 is (g - 2^29) (2^-30 pi/2), the same two roundings
-    scaled by 2^-30 (|x| >= 2^-30 pi/2 or 0: normal; every g in tests/runtime/test_philox_kernels.py), one
-    product fewer. (u = v 2^-31 as v's exponent bits minus 31, also exact, measured no faster.)"""
-    log = _c_horner8("p", LOG_POLY, "f")
+    independent chains; see ``_c_vector``): ``box_muller``'s operations in its order, 4 m as m's exponent + 2
+    (exact). Measured, no faster: Estrin's scheme for the polynomials (a product more each), the quadrant's signs
+    as -x and -rho (an operation fewer, on the chains), the vectors a few at a time, 16 or 32 of them."""
+    atanh = _c_horner8("p", _SCALED_ATANH_POLY, "w")
     trig = _c_horner8("ps", SIN_POLY, "zx") + "\n" + _c_horner8("pc", COS_POLY, "zx")
     return f"""\
-    const __m256 half = _mm256_set1_ps(0.5f), one = _mm256_set1_ps(1.0f);
-    __m256 f[K], z[K], fe[K], y[K], x[K], zx[K], s[K], c[K];
-    DFC_EACH(k) {{  /* u and dfc_log(u): the exponent and mantissa by bits */
-        __m256 u = _mm256_mul_ps(_mm256_add_ps(_mm256_cvtepi32_ps(_mm256_srli_epi32(ra[k], 1)), half), _mm256_set1_ps(0x1p-31f));
-        __m256i bits = _mm256_castps_si256(u);
-        __m256i mb = _mm256_or_si256(_mm256_and_si256(bits, _mm256_set1_epi32(0x7fffff)), _mm256_set1_epi32(0x3f800000));
-        __m256i big = _mm256_cmpgt_epi32(mb, _mm256_set1_epi32({_SQRT2_BITS:#x}));  /* all ones where m > sqrt 2 */
-        mb = _mm256_sub_epi32(mb, _mm256_and_si256(big, _mm256_set1_epi32(1 << 23)));
-        fe[k] = _mm256_cvtepi32_ps(_mm256_srai_epi32(_mm256_sub_epi32(bits, mb), 23));  /* e = (bits - mb) >> 23 */
-        f[k] = _mm256_sub_ps(_mm256_castsi256_ps(mb), one);
+    const __m256 one = _mm256_set1_ps(1.0f);
+    __m256 s[K], w[K], fe[K], r2[K], x[K], zx[K], sn[K], cs[K];
+    DFC_EACH(k) {{  /* u = 2^e m by the bits (m in [sqrt 1/2, sqrt 2)), s = -4 (m - 1) / (m + 1) = (4 - 4 m) / (m + 1) */
+        __m256 v = _mm256_add_ps(_mm256_cvtepi32_ps(_mm256_srli_epi32(ra[k], 1)), _mm256_set1_ps(0.5f));
+        __m256i t = _mm256_add_epi32(_mm256_castps_si256(v), _mm256_set1_epi32({_LOG_OFFSET}));
+        fe[k] = _mm256_cvtepi32_ps(_mm256_srai_epi32(t, 23));
+        __m256i mb = _mm256_add_epi32(_mm256_and_si256(t, _mm256_set1_epi32(0x7fffff)), _mm256_set1_epi32({SQRT_HALF_BITS:#x}));
+        __m256 m = _mm256_castsi256_ps(mb), m4 = _mm256_castsi256_ps(_mm256_add_epi32(mb, _mm256_set1_epi32(2 << 23)));
+        s[k] = _mm256_div_ps(_mm256_sub_ps(_mm256_set1_ps(4.0f), m4), _mm256_add_ps(m, one));
     }}
-    DFC_EACH(k) z[k] = _mm256_mul_ps(f[k], f[k]);
-{log}
-    DFC_EACH(k) y[k] = _mm256_mul_ps(_mm256_mul_ps(f[k], z[k]), p[k]);
-    DFC_EACH(k) y[k] = _mm256_add_ps(y[k], _mm256_mul_ps(fe[k], {_c_set(LN2_LO)}));
-    DFC_EACH(k) y[k] = _mm256_add_ps(y[k], _mm256_mul_ps(z[k], _mm256_set1_ps(-0.5f)));
-    DFC_EACH(k) y[k] = _mm256_add_ps(_mm256_add_ps(f[k], y[k]), _mm256_mul_ps(fe[k], {_c_set(LN2_HI)}));
-    DFC_EACH(k) {{
-        __m256 g = _mm256_cvtepi32_ps(_mm256_and_si256(rb[k], _mm256_set1_epi32(0x3fffffff)));
-        x[k] = _mm256_mul_ps(_mm256_sub_ps(g, _mm256_set1_ps(0x1p29f)), {_c_set(np.float32(HALF_PI) * 2.0**-30)});
-    }}
+    DFC_EACH(k) w[k] = _mm256_mul_ps(s[k], s[k]);
+{atanh}
+    DFC_EACH(k) r2[k] = _mm256_add_ps(s[k], _mm256_mul_ps(_mm256_mul_ps(s[k], w[k]), p[k]));
+    DFC_EACH(k) r2[k] = _mm256_add_ps(r2[k], _mm256_mul_ps(fe[k], {_c_set(MINUS_TWO_LN2)}));
+    DFC_EACH(k) x[k] = _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_slli_epi32(rb[k], 2)), {_c_set(ANGLE_SCALE)});
     DFC_EACH(k) zx[k] = _mm256_mul_ps(x[k], x[k]);
 {trig}
-    DFC_EACH(k) s[k] = _mm256_add_ps(_mm256_mul_ps(_mm256_mul_ps(ps[k], zx[k]), x[k]), x[k]);
-    DFC_EACH(k) c[k] = _mm256_add_ps(_mm256_sub_ps(_mm256_mul_ps(_mm256_mul_ps(pc[k], zx[k]), zx[k]), _mm256_mul_ps(zx[k], half)), one);
+    DFC_EACH(k) sn[k] = _mm256_add_ps(x[k], _mm256_mul_ps(_mm256_mul_ps(x[k], zx[k]), ps[k]));
+    DFC_EACH(k) cs[k] = _mm256_add_ps(_mm256_mul_ps(pc[k], zx[k]), one);
     DFC_EACH(k) {{
-        __m256 rho = _mm256_sqrt_ps(_mm256_mul_ps(y[k], _mm256_set1_ps(-2.0f)));
+        __m256 rho = _mm256_sqrt_ps(r2[k]);
         /* q = rb >> 30: quadrants 1, 3 (bit 30) swap; a's sign flips by bit 31 ^ bit 30, b's by bit 31 */
         __m256 swap = _mm256_castsi256_ps(_mm256_slli_epi32(rb[k], 1)), sign = _mm256_castsi256_ps(_mm256_set1_epi32((int)0x80000000u));
-        __m256 a = _mm256_blendv_ps(c[k], s[k], swap), b = _mm256_blendv_ps(s[k], c[k], swap);
+        __m256 a = _mm256_blendv_ps(cs[k], sn[k], swap), b = _mm256_blendv_ps(sn[k], cs[k], swap);
         a = _mm256_xor_ps(a, _mm256_and_ps(_mm256_xor_ps(_mm256_castsi256_ps(rb[k]), swap), sign));
         b = _mm256_xor_ps(b, _mm256_and_ps(_mm256_castsi256_ps(rb[k]), sign));
         xa[k] = _mm256_mul_ps(a, rho); xb[k] = _mm256_mul_ps(b, rho);
@@ -212,12 +207,13 @@ def _c_box_muller8() -> str:
 
 
 def _c_vector() -> str:
-    """The AVX2 pipeline, eight lanes: Philox of eight blocks (the same integer operations), ``dfc_log``
+    """The AVX2 pipeline, eight lanes: Philox of eight blocks (the same integer operations), ``dfc_radius2``
     and ``dfc_box_muller`` operation for operation (separate products and sums, the same conversions, the
     quadrant's swap and signs by the same bits), fused with the scale and the add into the destination.
     Each statement runs over DFC_G groups of eight blocks (K independent vectors) before the next, so the
     dependency chains of the vectors interleave; the main loop computes the next blocks' words before the
-    normals of the current ones (independent work for the out-of-order core across the call). GCC's first
+    normals of the current ones (independent work for the out-of-order core across the call), into the other of
+    two buffers (no copy). GCC's first
     scheduling pass with register pressure (DFC_OPT; off at -O3 on x86) reorders the long polynomial chains:
     about 5 % fewer ns a number here (Zen 3); the inlining is fixed (DFC_INLINE) because the attribute changes
     GCC's inlining choices (Philox outlined from the loop, or Box-Muller inlined into it, costs a third more).
@@ -233,25 +229,37 @@ def _c_vector() -> str:
 #define DFC_OPT
 #endif
 #define DFC_INLINE static inline __attribute__((always_inline)) DFC_OPT
-/* the high and low words of eight 32 x 32 -> 64-bit products: the high ones from the even and odd lanes'
-   full products, the low ones in one instruction (a shift and a blend fewer) */
+/* the high and low words of eight 32 x 32 -> 64-bit products: the high ones from the even and odd lanes' full
+   products by one shuffle, which leaves them in the order [0, 2, 1, 3] of the input's lanes within each 128-bit
+   half (a shift and a blend would keep the order); the low ones in one instruction, in the input's order. The two
+   orders alternate from round to round (c0, c2 the one, c1, c3 the other): Philox's xors only ever meet words in
+   the same order, or a value common to every lane */
 DFC_INLINE void dfc_mulhilo8(__m256i a, __m256i m, __m256i *hi, __m256i *lo) {{
-    __m256i pe = _mm256_mul_epu32(a, m), po = _mm256_mul_epu32(_mm256_srli_epi64(a, 32), m);
-    *lo = _mm256_mullo_epi32(a, m);
-    *hi = _mm256_blend_epi32(_mm256_srli_epi64(pe, 32), po, 0xAA);
+    __m256 pe = _mm256_castsi256_ps(_mm256_mul_epu32(a, m)), po = _mm256_castsi256_ps(_mm256_mul_epu32(_mm256_srli_epi64(a, 32), m));
+    *hi = _mm256_castps_si256(_mm256_shuffle_ps(pe, po, 0xdd)); *lo = _mm256_mullo_epi32(a, m);
 }}
-/* the four words of blocks j .. j + 8 DFC_G - 1 of step (t0, t1): w[q][g] lane l = word q of block j + 8 g + l
-   (the key is xored into the other word while the product runs: the same xors, regrouped) */
-DFC_INLINE void dfc_philox8(uint32_t k0, uint32_t k1, uint32_t t0, uint32_t t1, long j, __m256i w[4][DFC_G]) {{
+/* the four words of blocks j .. j + 8 DFC_G - 1 of step (t0, t1) as Box-Muller's pairs: ra, rb [g] lane l = words
+   0, 1 of block j + 8 g + l, ra, rb [DFC_G + g] its words 2, 3
+   (the key is xored into the other word while the product runs: the same xors, regrouped). Only c0 = j differs
+   between the blocks of a step, so round 1's product M1 t1 and round 2's M0 c0 (c0 = hi(M1 t1) ^ t0 ^ k0 in
+   every lane) are the same for all: scalars, once a call (two of the twenty vector products fewer) */
+DFC_INLINE void dfc_philox8(uint32_t k0, uint32_t k1, uint32_t t0, uint32_t t1, long j, __m256i *ra, __m256i *rb) {{
     enum {{ K = DFC_G }};
     const __m256i m0 = _mm256_set1_epi32((int){M0:#x}u), m1 = _mm256_set1_epi32((int){M1:#x}u);
+    const uint64_t p1 = (uint64_t)t1 * {M1:#x}u, p0 = (uint64_t)((uint32_t)(p1 >> 32) ^ t0 ^ k0) * {M0:#x}u;
+    /* after round 1: c0 = hi(p1) ^ t0 ^ k0, c1 = lo(p1) (all lanes), c2 = hi(M0 j) ^ k1, c3 = lo(M0 j);
+       after round 2: c0 = hi(M1 c2) ^ c1 ^ k0', c1 = lo(M1 c2), c2 = hi(p0) ^ c3 ^ k1', c3 = lo(p0) (all lanes) */
+    const __m256i ka = _mm256_set1_epi32((int)((uint32_t)p1 ^ (k0 + {W0:#x}u))), kb = _mm256_set1_epi32((int)((uint32_t)(p0 >> 32) ^ (k1 + {W1:#x}u)));
+    const __m256i k1v = _mm256_set1_epi32((int)k1), l0 = _mm256_set1_epi32((int)(uint32_t)p0);
     __m256i c0[K], c1[K], c2[K], c3[K];
     DFC_EACH(k) {{
-        c0[k] = _mm256_add_epi32(_mm256_set1_epi32((int)(j + 8 * k)), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
-        c1[k] = _mm256_set1_epi32((int)t0); c2[k] = _mm256_set1_epi32((int)t1); c3[k] = _mm256_setzero_si256();
+        __m256i h, l, h1, l1;
+        dfc_mulhilo8(_mm256_add_epi32(_mm256_set1_epi32((int)(j + 8 * k)), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7)), m0, &h, &l);
+        dfc_mulhilo8(_mm256_xor_si256(h, k1v), m1, &h1, &l1);
+        c0[k] = _mm256_xor_si256(h1, ka); c1[k] = l1; c2[k] = _mm256_xor_si256(l, kb); c3[k] = l0;
     }}
-    uint32_t a = k0, b = k1;
-    _Pragma("GCC unroll {ROUNDS}") for (int r = 0; r < {ROUNDS}; r++) {{
+    uint32_t a = k0 + 2 * {W0:#x}u, b = k1 + 2 * {W1:#x}u;
+    _Pragma("GCC unroll {ROUNDS - 2}") for (int r = 2; r < {ROUNDS}; r++) {{
         const __m256i ka = _mm256_set1_epi32((int)a), kb = _mm256_set1_epi32((int)b);
         DFC_EACH(k) {{
             __m256i h0, l0, h1, l1;
@@ -261,7 +269,9 @@ DFC_INLINE void dfc_philox8(uint32_t k0, uint32_t k1, uint32_t t0, uint32_t t1, 
         }}
         a += {W0:#x}u; b += {W1:#x}u;
     }}
-    DFC_EACH(k) {{ w[0][k] = c0[k]; w[1][k] = c1[k]; w[2][k] = c2[k]; w[3][k] = c3[k]; }}
+    /* after the ten rounds from c0 = j, c0 and c2 are in the counter's lane order, c1 and c3 in the other (lanes 1
+       and 2 of each half swapped back by a shuffle) */
+    DFC_EACH(k) {{ ra[k] = c0[k]; rb[k] = _mm256_shuffle_epi32(c1[k], 0xd8); ra[K + k] = c2[k]; rb[K + k] = _mm256_shuffle_epi32(c3[k], 0xd8); }}
 }}
 /* dfc_box_muller on K vectors of eight pairs each: xa[k], xb[k] from ra[k], rb[k] */
 #define K (2 * DFC_G)
@@ -269,11 +279,6 @@ static __attribute__((noinline)) DFC_OPT void dfc_box_muller8(const __m256i *ra,
 {_c_box_muller8()}
 }}
 #undef K
-/* the words w of blocks j .. j + 8 DFC_G - 1 as Box-Muller's pairs: ra, rb [g] from words 0, 1 of group g,
-   [DFC_G + g] from words 2, 3 */
-DFC_INLINE void dfc_pairs8(__m256i w[4][DFC_G], __m256i *ra, __m256i *rb) {{
-    for (int g = 0; g < DFC_G; g++) {{ ra[g] = w[0][g]; rb[g] = w[1][g]; ra[DFC_G + g] = w[2][g]; rb[DFC_G + g] = w[3][g]; }}
-}}
 DFC_INLINE void dfc_add8_float(float *d, __m256 z, float scale) {{
     _mm256_storeu_ps(d, _mm256_add_ps(_mm256_loadu_ps(d), _mm256_mul_ps(z, _mm256_set1_ps(scale))));
 }}
@@ -291,14 +296,14 @@ DFC_INLINE void dfc_add8_double(double *d, __m256 z, double scale) {{
 static __attribute__((noinline)) DFC_OPT void NAME(uint32_t *restrict c, T *restrict dst, long n, T scale) {{ \\
     const long m = (n + 3) / 4, b = 8 * DFC_G; \\
     long j = 0; \\
-    long wj = -1;  /* the blocks whose words w holds */ \\
-    __m256i w[4][DFC_G], ra[2 * DFC_G], rb[2 * DFC_G]; \\
+    long wj = -1;  /* the blocks whose words ra[h], rb[h] hold (two buffers, h the current one) */ \\
+    int h = 0; \\
+    __m256i ra[2][2 * DFC_G], rb[2][2 * DFC_G]; \\
     __m256 za[2 * DFC_G], zb[2 * DFC_G]; \\
-    for (; j + b <= m && 3 * m + j + b <= n; j += b) {{ \\
-        if (wj != j) dfc_philox8(c[0], c[1], c[2], c[3], j, w); \\
-        dfc_pairs8(w, ra, rb); \\
-        dfc_philox8(c[0], c[1], c[2], c[3], wj = j + b, w); \\
-        dfc_box_muller8(ra, rb, za, zb); \\
+    for (; j + b <= m && 3 * m + j + b <= n; j += b, h ^= 1) {{ \\
+        if (wj != j) dfc_philox8(c[0], c[1], c[2], c[3], j, ra[h], rb[h]); \\
+        dfc_philox8(c[0], c[1], c[2], c[3], wj = j + b, ra[h ^ 1], rb[h ^ 1]); \\
+        dfc_box_muller8(ra[h], rb[h], za, zb); \\
         for (int g = 0; g < DFC_G; g++) {{ \\
             dfc_add8_##T(dst + j + 8 * g, za[g], scale); dfc_add8_##T(dst + m + j + 8 * g, zb[g], scale); \\
             dfc_add8_##T(dst + 2 * m + j + 8 * g, za[DFC_G + g], scale); dfc_add8_##T(dst + 3 * m + j + 8 * g, zb[DFC_G + g], scale); \\
@@ -314,9 +319,8 @@ static __attribute__((noinline)) DFC_OPT void NAME(uint32_t *restrict c, T *rest
     }} \\
     for (; j < m; j += b) {{ \\
         float r[4][8 * DFC_G]; \\
-        if (wj != j) dfc_philox8(c[0], c[1], c[2], c[3], j, w); \\
-        dfc_pairs8(w, ra, rb); \\
-        dfc_box_muller8(ra, rb, za, zb); \\
+        if (wj != j) dfc_philox8(c[0], c[1], c[2], c[3], j, ra[h], rb[h]); \\
+        dfc_box_muller8(ra[h], rb[h], za, zb); \\
         for (int g = 0; g < DFC_G; g++) {{ \\
             _mm256_storeu_ps(r[0] + 8 * g, za[g]); _mm256_storeu_ps(r[1] + 8 * g, zb[g]); \\
             _mm256_storeu_ps(r[2] + 8 * g, za[DFC_G + g]); _mm256_storeu_ps(r[3] + 8 * g, zb[DFC_G + g]); \\
@@ -344,29 +348,23 @@ static inline void dfc_philox(uint32_t k0, uint32_t k1, uint32_t c0, uint32_t c1
 {_c_rounds()}
     r[0] = c0; r[1] = c1; r[2] = c2; r[3] = c3;
 }}
-static inline float dfc_log(float u) {{
-    uint32_t bits; memcpy(&bits, &u, 4);
-    int32_t e = (int32_t)(bits >> 23) - 127;
-    uint32_t mb = (bits & 0x7fffffu) | 0x3f800000u;
-    uint32_t big = mb > {_SQRT2_BITS:#x}u;  /* m > sqrt 2: halve it (exponent - 1), e + 1 */
-    mb -= big << 23; e += (int32_t)big;
-    float m; memcpy(&m, &mb, 4);
-    float f = m - 1.0f, z = f * f;
-{_c_horner("p", LOG_POLY, "f")}
-    float y = (f * z) * p, fe = (float)e;
-    y = y + fe * {_c_float(LN2_LO)};
-    y = y + z * -0.5f;
-    float r = f + y;
-    return r + fe * {_c_float(LN2_HI)};
+static inline float dfc_radius2(float v) {{  /* -2 log u, u = v 2^-31: e and m by the bits */
+    uint32_t bits; memcpy(&bits, &v, 4);
+    int32_t eb = (int32_t)(bits + (uint32_t){_LOG_OFFSET});
+    uint32_t mb = (uint32_t)(eb & 0x7fffff) + {SQRT_HALF_BITS:#x}u;
+    float fe = (float)(eb >> 23), m;
+    memcpy(&m, &mb, 4);
+    float s = (4.0f - m * 4.0f) / (m + 1.0f), w = s * s;  /* -4 (m - 1) / (m + 1), 16 s^2 */
+{_c_horner("p", _SCALED_ATANH_POLY, "w")}
+    float t = s + (s * w) * p;
+    return t + fe * {_c_float(MINUS_TWO_LN2)};
 }}
 static inline void dfc_box_muller(uint32_t ra, uint32_t rb, float *xa, float *xb) {{
-    float u = ((float)(int32_t)(ra >> 1) + 0.5f) * 0x1p-31f;
-    float rho = sqrtf(dfc_log(u) * -2.0f);
-    /* x = (g 2^-30 - 1/2) pi/2 as (g - 2^29) (2^-30 pi/2): the same bits, one product fewer (_c_box_muller8) */
-    float x = ((float)(int32_t)(rb & 0x3fffffffu) - 0x1p29f) * {_c_float(np.float32(HALF_PI) * 2.0**-30)}, z = x * x;
+    float rho = sqrtf(dfc_radius2((float)(int32_t)(ra >> 1) + 0.5f));
+    float x = (float)(int32_t)(rb << 2) * {_c_float(ANGLE_SCALE)}, z = x * x;
 {_c_horner("ps", SIN_POLY, "z")}
 {_c_horner("pc", COS_POLY, "z")}
-    float s = (ps * z) * x + x, c = ((pc * z) * z - z * 0.5f) + 1.0f;
+    float s = x + (x * z) * ps, c = pc * z + 1.0f;
     uint32_t sb, cb, q = rb >> 30, swap = 0u - (q & 1u);  /* quadrants 1, 3: swap; then the signs, by bits */
     memcpy(&sb, &s, 4); memcpy(&cb, &c, 4);
     uint32_t a = (cb & ~swap) | (sb & swap), b = (sb & ~swap) | (cb & swap);

@@ -192,8 +192,8 @@ def test_the_transform_is_accurate_to_float32():
     u = (((ra >> 1).astype(np.float32) + np.float32(0.5)) * np.float32(2.0**-31)).astype(np.float64)
     rho = np.sqrt(-2.0 * np.log(u))
     q = (rb >> 30).astype(np.float64)
-    g = ((rb & 0x3FFFFFFF).astype(np.float32) * np.float32(2.0**-30) - np.float32(0.5)).astype(np.float64)
-    angle = (q + g) * np.pi / 2
+    x = ((rb << 2).view(np.int32).astype(np.float32) * np.float32(philox.ANGLE_SCALE)).astype(np.float64)  # [-pi/4, pi/4)
+    angle = q * np.pi / 2 + x
     for z, exact in ((za, rho * np.cos(angle)), (zb, rho * np.sin(angle))):
         error = np.abs(z.astype(np.float64) - exact)
-        assert np.max(error / rho) < 4e-7  # relative to the radius: ~ 3 float32 ulps (measured: 1.6e-7)
+        assert np.max(error / rho) < 4e-7  # relative to the radius: ~ 3 float32 ulps (measured: 1.9e-7)

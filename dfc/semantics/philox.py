@@ -172,7 +172,7 @@ def _c_box_muller8() -> str:
     angle's, then the radius, the rotation and the products (the compiler's scheduler interleaves the
     independent chains; see ``_c_vector``): ``box_muller``'s operations in its order, 4 m as m's exponent + 2
     (exact). Measured, no faster: Estrin's scheme for the polynomials (a product more each), the quadrant's signs
-    as -x and -rho (an operation fewer, on the chains), the vectors a few at a time, 16 or 32 of them."""
+    as -x and -rho (an operation fewer, on the chains), the vectors a few at a time, 4 or 8 of them (DFC_G 2, 4)."""
     atanh = _c_horner8("p", _SCALED_ATANH_POLY, "w")
     trig = _c_horner8("ps", SIN_POLY, "zx") + "\n" + _c_horner8("pc", COS_POLY, "zx")
     return f"""\

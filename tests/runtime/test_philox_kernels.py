@@ -60,7 +60,8 @@ def test_the_normals_are_float64_box_muller_to_two_tenths_of_a_millionth_of_the_
 
 def test_the_constants_are_the_float32_values_they_stand_for():
     """The C kernels' scaled coefficients are exact scalings (the same float32 digits), -2 ln 2 and the angle's
-    scale round as documented."""
+    scale round as documented; the bounds in this file are version 2's."""
+    assert philox.VERSION == 2
     for i, (c, scaled) in enumerate(zip(philox.ATANH_POLY, philox._SCALED_ATANH_POLY)):
         assert float(_f(scaled)) == float(_f(c)) * 16.0 ** -(len(philox.ATANH_POLY) - i)
     assert abs(float(_f(philox.MINUS_TWO_LN2)) / (-2 * np.log(2)) - 1) < 3e-9

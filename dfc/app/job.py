@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any, Callable, Mapping, Optional, Protocol, Sequence
 
 from dfc.lang.diagnostics import Diagnostics
+from dfc.semantics import philox
 
 
 def default_probes(network: Any) -> list[str]:
@@ -151,6 +152,8 @@ def start(job: Job, prepared: Prepared) -> Session:
         if job.record:
             attributes = architecture_attributes(prepared.architecture, stepper.noise.seeds, stepper.dtype, job.batch, job.noise, command=job.command)
             attributes["sigmoid_form"] = getattr(stepper, "sigmoid_form", "reference")  # the logistic's rounding (docs/speed.md)
+            if job.noise == "philox":
+                attributes["philox_version"] = philox.VERSION  # the normals' transform (docs/semantics.md)
             events = schema_of(attached.world) if attached is not None else GENERIC_EVENTS
             recorder = Recorder(job.record, attributes, sim.probe_shapes(), dtype=stepper.dtype, events=events)
     except BaseException:

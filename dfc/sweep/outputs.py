@@ -48,9 +48,13 @@ def run_state(directory: Path, settings: Mapping[str, Any]) -> tuple[State, Opti
 
 
 def _with_form(settings: Any) -> Any:
-    """A run's recorded settings; one recorded before the logistic's form was a setting (stop 17) computed it as tanh."""
-    if isinstance(settings, dict) and "sigmoid_form" not in settings:
-        return {**settings, "sigmoid_form": "tanh"}
+    """A run's recorded settings; one recorded before the logistic's form was a setting (stop 17) computed it as tanh,
+    a philox run recorded before the transform's version was one drew version 1's numbers."""
+    if not isinstance(settings, dict):
+        return settings
+    settings = {"sigmoid_form": "tanh", **settings}
+    if settings.get("noise") == "philox":
+        settings = {"philox_version": 1, **settings}
     return settings
 
 

@@ -14,6 +14,7 @@ from pydantic import Field, StringConstraints, ValidationError, ValidationInfo, 
 
 from dfc.compiler.sigmoid import sigmoid_form
 from dfc.lang.diagnostics import DiagnosticError, Diagnostics, Location, did_you_mean
+from dfc.semantics import philox
 from dfc.lang.errors import validation_diagnostics
 from dfc.lang.schema import NAME_PATTERN, PATH_PATTERN, PositiveDuration, Strict
 from dfc.lang.yamlsource import SourceMap, read_yaml_file
@@ -313,4 +314,6 @@ def settings_of(sweep: Sweep, run: Run) -> dict[str, Any]:
         "bindings": spec.bindings, "inputs": spec.inputs, "probes": spec.probes, "every": spec.every,
         "sigmoid_form": sigmoid_form(None),  # the logistic's rounding ($DFC_SIGMOID; runs recorded without it: tanh)
     }
+    if spec.noise == "philox":  # the normals' transform (philox runs recorded without it: version 1)
+        data["philox_version"] = philox.VERSION
     return json.loads(json.dumps(data, sort_keys=True))

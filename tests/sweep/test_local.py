@@ -146,6 +146,28 @@ def test_the_logistics_form_is_a_setting_and_old_runs_count_as_tanh(small_spec, 
     assert run_sweep(load_sweep(small_spec), out, workers=1).ran == 0  # tanh: the old runs are this sweep's
 
 
+def test_the_philox_transforms_version_is_a_setting_and_old_philox_runs_count_as_version_1(small_spec, tmp_path):
+    """philox's numbers changed with its transform (dfc/semantics/philox.py VERSION): a philox run recorded
+    without the version drew version 1's numbers and is stale for this sweep; a pool sweep carries no version."""
+    from dfc.semantics import philox
+
+    out = tmp_path / "out"
+    run_sweep(load_sweep(small_spec), out, workers=1)
+    for done in out.glob("*/done.json"):
+        record = json.loads(done.read_text())
+        assert record["settings"]["philox_version"] == philox.VERSION == 2
+        with h5py.File(done.parent / "run.h5", "r") as f:
+            assert f.attrs["philox_version"] == philox.VERSION
+        record["settings"].pop("philox_version")  # as a run recorded before the version was a setting reads
+        done.write_text(json.dumps(record))
+    with pytest.raises(StaleRuns, match="recorded with other settings"):
+        run_sweep(load_sweep(small_spec), out, workers=1)
+    pool = small_spec.with_name("pool.yaml")
+    pool.write_text(small_spec.read_text() + "noise: pool\n")
+    run_sweep(load_sweep(pool), tmp_path / "pool", workers=1)
+    assert all("philox_version" not in json.loads(d.read_text())["settings"] for d in (tmp_path / "pool").glob("*/done.json"))
+
+
 def test_new_metrics_are_computed_from_the_recordings_without_rerunning(small_spec, tmp_path):
     out = tmp_path / "out"
     run_sweep(load_sweep(small_spec), out, workers=1)

@@ -198,6 +198,8 @@ def architectures(draw):
         elements["rsz"] = {"kind": "resize", "shape": to, "method": method}
         couplings.append({"from": src, "to": "rsz"})
         names.append("rsz")
+        if src in mean_free:  # an interpolation of values 0 up to rounding is that too
+            mean_free.add("rsz")
     if resizable and draw(st.booleans()):  # Cedar's Convolution by its `kernel` input: another element of the same dimensionality, or 0-D
         src = draw(st.sampled_from(resizable))
         ndim = len(_shape(elements[src]))
@@ -210,6 +212,8 @@ def architectures(draw):
         elements["kconv"] = {"kind": "kernel_convolution", "shape": _shape(elements[src]), "kernel_shape": _shape(elements[kernel]), "border": border, "alternate_even_centre": draw(st.booleans())}
         couplings += [{"from": src, "to": "kconv"}, {"from": kernel, "to": "kconv", "slot": "kernel", "gain": draw(st.sampled_from([0.1, -0.3]))}]
         names.append("kconv")
+        if src in mean_free:
+            mean_free.add("kconv")
     if shapes[-1] and draw(st.booleans()):  # Cedar's BoxInput
         n = len(shapes[-1])
         elements["box"] = {"kind": "box_input", "shape": shapes[-1], "widths": draw(st.lists(st.integers(0, 9), min_size=n, max_size=n)),
@@ -224,7 +228,7 @@ def architectures(draw):
             elements["tmpl"] |= {"mu_theta": 0.0, "variant": "gaussian_sigmoid", "invert_sides": draw(st.booleans()), "horizontal": draw(st.booleans()),
                                  "sigmoid_weight": draw(st.floats(0, 1)), "sigmoid": draw(st.sampled_from(SIGMOIDS))}
         names.append("tmpl")
-    one_d = [n for n in names if len(_shape(elements[n])) == 1 and _shape(elements[n])[0] >= 2]
+    one_d = [n for n in names if len(_shape(elements[n])) == 1 and _shape(elements[n])[0] >= 2 and n not in mean_free]  # a centroid is scale-free
     if one_d and draw(st.booleans()):  # Cedar's SpaceToRateCode reading a 1-D element
         src = draw(st.sampled_from(one_d))
         elements["rate"] = {"kind": "space_to_rate_code", "size": _shape(elements[src])[0], "tau": f"{draw(st.sampled_from([30, 100]))} ms",
@@ -238,7 +242,7 @@ def architectures(draw):
         for i in sorted(set(draw(st.lists(st.integers(0, size - 1), min_size=1, max_size=size)))):
             couplings.append({"from": draw(st.sampled_from(zero_d)), "to": "vec", "slot": f"scalar_{i}", "gain": draw(st.floats(-2, 2))})
         names.append("vec")
-    small = [n for n in names if 1 <= len(_shape(elements[n])) <= 2 and not n.startswith("rate")]
+    small = [n for n in names if 1 <= len(_shape(elements[n])) <= 2 and not n.startswith("rate") and n not in mean_free]  # bins: discontinuous
     if small and draw(st.booleans()):  # Cedar's RateMatrixToSpaceCode of a 1-D or 2-D element, read back by a projection
         src = draw(st.sampled_from(small))
         elements["bins"] = {"kind": "rate_to_space_code", "bins": draw(st.integers(1, 6)), "lower": draw(st.floats(-1, 0)), "upper": draw(st.floats(0.5, 2))}

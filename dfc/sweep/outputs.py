@@ -40,14 +40,14 @@ def run_state(directory: Path, settings: Mapping[str, Any]) -> tuple[State, Opti
     failed) or ``todo`` (never run, interrupted or damaged); with the record found, if any."""
     record = _read_json(directory / "done.json")
     if record is not None and record.get("status") == "done":
-        if not same_settings(_with_form(record.get("settings")), settings):
+        if not same_settings(_with_old_defaults(record.get("settings")), settings):
             return "stale", record
         return ("done", record) if recording_intact(directory / "run.h5", record) else ("todo", None)
     failed = _read_json(directory / "failed.json")
-    return ("failed", failed) if failed is not None and same_settings(_with_form(failed.get("settings")), settings) else ("todo", None)
+    return ("failed", failed) if failed is not None and same_settings(_with_old_defaults(failed.get("settings")), settings) else ("todo", None)
 
 
-def _with_form(settings: Any) -> Any:
+def _with_old_defaults(settings: Any) -> Any:
     """A run's recorded settings; one recorded before the logistic's form was a setting (stop 17) computed it as tanh,
     a philox run recorded before the transform's version was one drew version 1's numbers."""
     if not isinstance(settings, dict):

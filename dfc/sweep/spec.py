@@ -14,11 +14,11 @@ from pydantic import Field, StringConstraints, ValidationError, ValidationInfo, 
 
 from dfc.compiler.sigmoid import sigmoid_form
 from dfc.lang.diagnostics import DiagnosticError, Diagnostics, Location, did_you_mean
-from dfc.semantics import philox
 from dfc.lang.errors import validation_diagnostics
 from dfc.lang.schema import NAME_PATTERN, PATH_PATTERN, PositiveDuration, Strict
 from dfc.lang.yamlsource import SourceMap, read_yaml_file
 from dfc.runtime.events import GENERIC_EVENTS
+from dfc.semantics import philox
 from dfc.units import format_duration, parse_duration_ms
 
 RESERVED_COLUMNS = ("run", "status", "seed", "steps", "wall_s", "message")

@@ -254,16 +254,8 @@ def section_peer(bench: Bench) -> None:
         return
     # CPU time compares work: dfc draws its philox noise in place, as the single-threaded peer does (the noise
     # thread, dfc/compiler/native_noise.py, would make dfc faster in wall time for ~10 % more CPU)
-    thread = os.environ.get(native_noise.ENV)
-    os.environ[native_noise.ENV] = "0"
-    try:
-        with tempfile.TemporaryDirectory() as tmp:
-            rows, warm, notes = peer.measure(bench.quick, bench.repeats, Path(tmp), lambda row: bench.record("peer", row))
-    finally:
-        if thread is None:
-            os.environ.pop(native_noise.ENV)
-        else:
-            os.environ[native_noise.ENV] = thread
+    with native_noise.drawn_in_place(override_user=True), tempfile.TemporaryDirectory() as tmp:
+        rows, warm, notes = peer.measure(bench.quick, bench.repeats, Path(tmp), lambda row: bench.record("peer", row))
     for note in notes:
         print(f"\nnote: {note}")
     table("cosivina_python numba: its warm-up (numba compiles on the first 20 steps; s)", ["preset", "variant", "numba warm-up s", "plain first 20 steps s"], warm)

@@ -22,6 +22,8 @@ meaning "this process may use two cores, and one is free"); a forked child start
 from __future__ import annotations
 
 import os
+from contextlib import contextmanager
+from typing import Iterator
 
 ENV = "DFC_NOISE_THREAD"
 
@@ -42,6 +44,24 @@ def prefetch() -> bool:
     except AttributeError:  # pragma: no cover - not Linux
         cores = os.cpu_count() or 1
     return cores >= 2 and os.getloadavg()[0] < cores - 0.5
+
+
+@contextmanager
+def drawn_in_place(override_user: bool = False) -> Iterator[None]:
+    """Within the block the philox noise is drawn in place (``$DFC_NOISE_THREAD=0``, inherited by child processes);
+    a value the user set is kept unless ``override_user``, and is back afterwards either way."""
+    before = os.environ.get(ENV)
+    if before is not None and not override_user:
+        yield
+        return
+    os.environ[ENV] = "0"
+    try:
+        yield
+    finally:
+        if before is None:
+            os.environ.pop(ENV, None)
+        else:
+            os.environ[ENV] = before
 
 
 def c_source(sizes: list[int]) -> str:

@@ -56,14 +56,11 @@ Report = Callable[[dict[str, Any]], None]
 def _noise_thread(workers: int) -> Iterator[None]:
     """A worker per core leaves no core for the philox noise thread (dfc/compiler/native_noise.py): its runs
     draw in place (``$DFC_NOISE_THREAD=0``, inherited by the worker processes), unless the user set it."""
-    if workers < len(os.sched_getaffinity(0)) or native_noise.ENV in os.environ:
+    if workers < len(os.sched_getaffinity(0)):
         yield
         return
-    os.environ[native_noise.ENV] = "0"
-    try:
+    with native_noise.drawn_in_place():
         yield
-    finally:
-        os.environ.pop(native_noise.ENV, None)
 
 
 def run_sweep(

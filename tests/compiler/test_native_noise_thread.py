@@ -152,3 +152,18 @@ def test_a_forked_child_steps_without_the_parents_worker(network, monkeypatch):
     _, status = os.waitpid(pid, 0)
     assert os.WIFEXITED(status) and os.WEXITSTATUS(status) == 0
     _same(child, _run(on, 20))
+
+
+def test_drawn_in_place_sets_the_switch_for_a_block_and_puts_back_the_users(monkeypatch):
+    from dfc.compiler.native_noise import ENV, drawn_in_place
+
+    monkeypatch.delenv(ENV, raising=False)
+    with drawn_in_place():
+        assert os.environ[ENV] == "0"
+    assert ENV not in os.environ
+    monkeypatch.setenv(ENV, "1")
+    with drawn_in_place():
+        assert os.environ[ENV] == "1"  # the user's choice stands
+    with drawn_in_place(override_user=True):
+        assert os.environ[ENV] == "0"
+    assert os.environ[ENV] == "1"

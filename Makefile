@@ -21,7 +21,7 @@ prereqs:
 	@bash tools/prereqs.sh
 
 ## demo: the paper's architecture closed-loop with the simulated Panda (headless), 600 s on the cube (the closed-loop
-## test's run: seven goals discovered by 235 s, then exploitation from 320 s); a recording (every 100 ms) and a figure
+## test's run: five goals discovered by 167 s, then exploitation from 252 s); a recording (every 100 ms) and a figure
 demo: prereqs setup
 	mkdir -p out
 	$(BIN)/dfc run architectures/curiosity/curiosity.yaml --world panda --object cube \
